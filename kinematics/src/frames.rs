@@ -1,0 +1,67 @@
+//! Frame conventions: the planner's grasp frame and the wrist camera's mount on the hand.
+//!
+//! The grasp frame is the gripper frame of 6-DOF GraspNet: origin at the hand frame's origin
+//! (the palm, where the hand meets the flange), approach along +z, fingers closing along x.
+//! The URDF hand frame has the same origin and approach axis but moves its fingers along y,
+//! so `grasp = hand · Rz(+π/2)`: grasp x = hand y, grasp y = −hand x, grasp z = hand z.
+//! [`hand_from_grasp`] and [`grasp_from_hand`] are the one place this conversion is made.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+/// The grasp frame expressed in the URDF hand frame: a rotation of +π/2 about z.
+pub fn grasp_in_hand() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2),
+    )
+}
+
+/// The hand pose (world ← hand) that puts the grasp frame at `grasp` (world ← grasp).
+pub fn hand_from_grasp(grasp: &Isometry3<f64>) -> Isometry3<f64> {
+    grasp * grasp_in_hand().inverse()
+}
+
+/// The grasp-frame pose (world ← grasp) of a hand at `hand` (world ← hand).
+pub fn grasp_from_hand(hand: &Isometry3<f64>) -> Isometry3<f64> {
+    hand * grasp_in_hand()
+}
+
+/// Where the wrist camera's optical frame (z forward, x right, y down) sits on the hand.
+///
+/// The default models a RealSense D415 clamped to the side of the Franka Hand: 6 cm along the
+/// hand's −x, 4 cm along +z from the palm, looking along the approach direction (optical
+/// z = hand z) with the image x along hand −y and the image y (down) along hand +x, tilted
+/// 10° towards the fingers so that the fingertips' workspace is centred in the image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraMount {
+    /// The camera's optical frame expressed in the hand frame (hand ← camera).
+    pub hand_from_camera: Isometry3<f64>,
+}
+
+impl Default for CameraMount {
+    fn default() -> Self {
+        let look_along_approach =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_2);
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -10f64.to_radians());
+        Self {
+            hand_from_camera: Isometry3::from_parts(
+                Translation3::new(-0.06, 0.0, 0.04),
+                look_along_approach * tilt,
+            ),
+        }
+    }
+}
+
+impl CameraMount {
+    /// A mount at `translation` (m) and `rotation` (hand ← camera).
+    pub fn new(translation: Vector3<f64>, rotation: UnitQuaternion<f64>) -> Self {
+        Self {
+            hand_from_camera: Isometry3::from_parts(translation.into(), rotation),
+        }
+    }
+
+    /// The camera's optical frame in the world for a hand at `hand` (world ← hand).
+    pub fn camera_pose(&self, hand: &Isometry3<f64>) -> Isometry3<f64> {
+        hand * self.hand_from_camera
+    }
+}

@@ -1,0 +1,18 @@
+//! Everything clutch knows about the Franka Panda's geometry: the model loaded from its URDF,
+//! forward kinematics of every link, Franka's limits, inverse kinematics for the grasp frame,
+//! and the collision geometry of the arm and hand.
+
+pub mod error;
+pub mod fk;
+pub mod frames;
+pub mod ik;
+pub mod limits;
+pub mod model;
+pub mod pose;
+
+pub use error::{KinematicsError, Result};
+pub use fk::{Jacobian, LinkPoses};
+pub use frames::CameraMount;
+pub use ik::{IkConfig, IkMethod, IkSolution, IkSolver, Q7Choice};
+pub use limits::{DOF, FRANKA_LIMITS, JointLimits, JointVector, SafetyScale};
+pub use model::{Link, PandaModel};
