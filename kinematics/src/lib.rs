@@ -2,6 +2,7 @@
 //! forward kinematics of every link, Franka's limits, inverse kinematics for the grasp frame,
 //! and the collision geometry of the arm and hand.
 
+pub mod collision;
 pub mod error;
 pub mod fk;
 pub mod frames;
@@ -10,6 +11,7 @@ pub mod limits;
 pub mod model;
 pub mod pose;
 
+pub use collision::{ArmCollision, LinkSet};
 pub use error::{KinematicsError, Result};
 pub use fk::{Jacobian, LinkPoses};
 pub use frames::CameraMount;

@@ -125,7 +125,7 @@ impl JointLimits {
             }
         }
         let m = scale.position_margin;
-        if !(m >= 0.0 && m < 0.1) {
+        if !(0.0..0.1).contains(&m) {
             return Err(KinematicsError::InvalidParameter {
                 what: "safety position margin".into(),
                 reason: format!("{m} rad must lie in [0, 0.1)"),
