@@ -10,6 +10,7 @@ pub mod ik;
 pub mod limits;
 pub mod model;
 pub mod pose;
+mod urdf_check;
 
 pub use collision::{ArmCollision, LinkSet};
 pub use error::{KinematicsError, Result};

@@ -160,6 +160,7 @@ impl PandaModel {
             file: file.clone(),
             reason: e.to_string(),
         })?;
+        crate::urdf_check::check_urdf_text(&text, &file)?;
         let robot = urdf_rs::read_from_string(&text).map_err(|e| KinematicsError::UrdfElement {
             file: file.clone(),
             element: "robot".into(),

@@ -1,0 +1,47 @@
+//! Argument parsing and dispatch of the `clutch` subcommands.
+
+mod kin;
+mod output;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// The error type of a subcommand: anything printable.
+pub type CliError = Box<dyn std::error::Error>;
+
+/// clutch: target-driven 6-DOF grasping in clutter for the Franka Panda.
+#[derive(Debug, Parser)]
+#[command(name = "clutch", version, about)]
+pub struct Cli {
+    /// The Panda URDF (default: assets/franka_panda/panda.urdf, or $CLUTCH_ASSETS).
+    #[arg(long, global = true, value_name = "FILE")]
+    urdf: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Kinematics of the Panda: forward and inverse.
+    Kin {
+        #[command(subcommand)]
+        command: kin::KinCommand,
+    },
+}
+
+impl Cli {
+    /// True when the subcommand prints JSON (errors are then printed as JSON too).
+    pub fn json(&self) -> bool {
+        match &self.command {
+            Command::Kin { command } => command.json(),
+        }
+    }
+}
+
+/// Runs the parsed command.
+pub fn run(cli: &Cli) -> Result<(), CliError> {
+    match &cli.command {
+        Command::Kin { command } => kin::run(cli.urdf.as_deref(), command),
+    }
+}
