@@ -12,7 +12,11 @@ pub type CliError = Box<dyn std::error::Error>;
 
 /// clutch: target-driven 6-DOF grasping in clutter for the Franka Panda.
 #[derive(Debug, Parser)]
-#[command(name = "clutch", version, about)]
+#[command(
+    name = "clutch",
+    version,
+    about = "clutch: target-driven 6-DOF grasping in clutter for the Franka Panda"
+)]
 pub struct Cli {
     /// The Panda URDF (default: assets/franka_panda/panda.urdf, or $CLUTCH_ASSETS).
     #[arg(long, global = true, value_name = "FILE")]

@@ -232,9 +232,17 @@ impl IkSolver {
             found = self.numerical_fallback(grasp, &seed);
         }
         if found.is_empty() {
+            let tried = match self.config.q7 {
+                Q7Choice::Fixed(q7) => {
+                    format!("closed form at the chosen q7 = {q7}; sweeping q7 may find one")
+                }
+                _ => format!(
+                    "closed form at {tried_q7} values of q7, damped least squares from {numerical_starts} starts"
+                ),
+            };
             return Err(KinematicsError::Unreachable {
                 reason: format!(
-                    "no configuration inside the joint limits reaches the pose (closed form at {tried_q7} values of q7, {numerical_starts} numerical starts)"
+                    "no configuration inside the joint limits reaches the pose ({tried})"
                 ),
             });
         }
