@@ -65,3 +65,33 @@ impl CameraMount {
         hand * self.hand_from_camera
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grasp_and_hand_conversions_are_inverse() {
+        let hand = Isometry3::from_parts(
+            Translation3::new(0.4, -0.1, 0.3),
+            UnitQuaternion::from_euler_angles(0.3, -1.2, 2.0),
+        );
+        let back = hand_from_grasp(&grasp_from_hand(&hand));
+        assert!((back.to_homogeneous() - hand.to_homogeneous()).norm() < 1e-12);
+        // Grasp x (closing direction) is hand y (the URDF's finger axis); z is shared.
+        let g = grasp_from_hand(&hand);
+        assert!((g.rotation * Vector3::x() - hand.rotation * Vector3::y()).norm() < 1e-12);
+        assert!((g.rotation * Vector3::z() - hand.rotation * Vector3::z()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn default_camera_looks_along_the_approach() {
+        let mount = CameraMount::default();
+        let cam = mount.camera_pose(&Isometry3::identity());
+        let forward = cam.rotation * Vector3::z();
+        // Optical z is within 10° of the hand's approach axis, tilted towards +x (fingers).
+        assert!((forward.dot(&Vector3::z()) - 10f64.to_radians().cos()).abs() < 1e-12);
+        assert!(forward.x > 0.0);
+        assert!((cam.translation.vector - Vector3::new(-0.06, 0.0, 0.04)).norm() < 1e-12);
+    }
+}

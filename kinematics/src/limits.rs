@@ -182,3 +182,59 @@ impl JointLimits {
         std::array::from_fn(|j| 0.5 * (self.q_min[j] + self.q_max[j]))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scale_is_a_quarter_of_the_accelerations() {
+        let l = FRANKA_LIMITS.scaled(&SafetyScale::default()).unwrap();
+        let moveit = [3.75, 1.875, 2.5, 3.125, 3.75, 5.0, 5.0];
+        for j in 0..DOF {
+            assert!((l.ddq_max[j] - moveit[j]).abs() < 1e-12);
+            assert_eq!(l.dq_max[j], FRANKA_LIMITS.dq_max[j]);
+            assert!((l.q_max[j] - (FRANKA_LIMITS.q_max[j] - 0.001)).abs() < 1e-12);
+        }
+        assert_eq!(
+            FRANKA_LIMITS.scaled(&SafetyScale::FULL).unwrap(),
+            FRANKA_LIMITS
+        );
+    }
+
+    #[test]
+    fn invalid_scales_are_rejected() {
+        for bad in [0.0, -0.5, 1.5, f64::NAN] {
+            let scale = SafetyScale {
+                jerk: bad,
+                ..SafetyScale::default()
+            };
+            assert!(matches!(
+                FRANKA_LIMITS.scaled(&scale),
+                Err(KinematicsError::InvalidParameter { .. })
+            ));
+        }
+        let margin = SafetyScale {
+            position_margin: -0.1,
+            ..SafetyScale::default()
+        };
+        assert!(FRANKA_LIMITS.scaled(&margin).is_err());
+    }
+
+    #[test]
+    fn configuration_checks_name_the_joint() {
+        let ok = [0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0];
+        assert_eq!(FRANKA_LIMITS.check_configuration(&ok).unwrap(), ok);
+        let mut nan = ok;
+        nan[2] = f64::NAN;
+        let err = FRANKA_LIMITS.check_configuration(&nan).unwrap_err();
+        assert_eq!(err.to_string(), "joint 3 is not finite (NaN)");
+        let mut high = ok;
+        high[3] = 0.0;
+        assert!(matches!(
+            FRANKA_LIMITS.check_configuration(&high),
+            Err(KinematicsError::OutsideLimits { joint: 4, .. })
+        ));
+        assert!(FRANKA_LIMITS.contains(&FRANKA_LIMITS.center()));
+    }
+}

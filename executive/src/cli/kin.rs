@@ -4,7 +4,7 @@ use std::path::Path;
 
 use clap::Subcommand;
 use kinematics::pose::pose_from_xyz_quat;
-use kinematics::{IkConfig, IkMethod, IkSolver, Link, PandaModel, Q7Choice};
+use kinematics::{CameraMount, IkConfig, IkMethod, IkSolver, Link, PandaModel, Q7Choice};
 use serde::Serialize;
 
 use super::CliError;
@@ -15,7 +15,7 @@ const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 
 #[derive(Debug, Subcommand)]
 pub enum KinCommand {
-    /// Forward kinematics: grasp-frame, hand and TCP poses for seven joint values.
+    /// Forward kinematics: grasp-frame, hand, TCP and wrist-camera poses for seven joint values.
     #[command(allow_negative_numbers = true)]
     Fk {
         /// Joint values q1 … q7 (rad).
@@ -78,6 +78,7 @@ struct FkOut {
     grasp: PoseOut,
     hand: PoseOut,
     tcp: PoseOut,
+    camera: PoseOut,
     #[serde(skip_serializing_if = "Option::is_none")]
     links: Option<Vec<LinkOut>>,
 }
@@ -123,6 +124,7 @@ pub fn run(urdf: Option<&Path>, command: &KinCommand) -> Result<(), CliError> {
                 grasp: (&poses.grasp()).into(),
                 hand: poses.get(Link::Hand).into(),
                 tcp: poses.get(Link::GraspTarget).into(),
+                camera: (&CameraMount::default().camera_pose(poses.get(Link::Hand))).into(),
                 links: links.then(|| {
                     Link::ALL
                         .iter()
@@ -142,6 +144,7 @@ pub fn run(urdf: Option<&Path>, command: &KinCommand) -> Result<(), CliError> {
                 println!("grasp      {}", out.grasp.line());
                 println!("panda_hand {}", out.hand.line());
                 println!("tcp        {}", out.tcp.line());
+                println!("camera     {}", out.camera.line());
                 for l in out.links.iter().flatten() {
                     println!("{:<18} {}", l.name, l.pose.line());
                 }
