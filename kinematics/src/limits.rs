@@ -191,8 +191,8 @@ mod tests {
     fn default_scale_is_a_quarter_of_the_accelerations() {
         let l = FRANKA_LIMITS.scaled(&SafetyScale::default()).unwrap();
         let moveit = [3.75, 1.875, 2.5, 3.125, 3.75, 5.0, 5.0];
-        for j in 0..DOF {
-            assert!((l.ddq_max[j] - moveit[j]).abs() < 1e-12);
+        for (j, want) in moveit.iter().enumerate() {
+            assert!((l.ddq_max[j] - want).abs() < 1e-12);
             assert_eq!(l.dq_max[j], FRANKA_LIMITS.dq_max[j]);
             assert!((l.q_max[j] - (FRANKA_LIMITS.q_max[j] - 0.001)).abs() < 1e-12);
         }
