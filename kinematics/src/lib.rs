@@ -6,6 +6,7 @@ pub mod collision;
 pub mod error;
 pub mod fk;
 pub mod frames;
+pub mod franka_rules;
 pub mod ik;
 pub mod limits;
 pub mod model;

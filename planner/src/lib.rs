@@ -1,3 +1,9 @@
-//! Grasp planning (samplers, evaluators, refinement, collision scorers, blocker ranking) and motion (IK choice, trajectories, Cartesian segments, path checks).
-//!
-//! This crate's contents arrive with its issue; see docs/ARCHITECTURE.md for its place.
+//! Grasp planning and motion for the Panda. `motion` turns IK solutions into motions a real
+//! Panda accepts: jerk-limited joint trajectories, straight Cartesian approach and lift
+//! segments, 1 kHz setpoint streams, and path collision checks. Grasp planning (`grasp`)
+//! arrives with its issues.
+
+pub mod error;
+pub mod motion;
+
+pub use error::{PlannerError, Result};

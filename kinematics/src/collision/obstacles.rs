@@ -23,6 +23,14 @@ pub struct ShapeObstacles {
     shapes: Vec<(Isometry<f64>, SharedShape, Aabb)>,
 }
 
+impl std::fmt::Debug for ShapeObstacles {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShapeObstacles")
+            .field("shapes", &self.shapes.len())
+            .finish()
+    }
+}
+
 impl ShapeObstacles {
     /// No shapes.
     pub fn new() -> Self {

@@ -1,0 +1,246 @@
+//! Straight Cartesian segments (approach, lift, retreat): dense IK along the line, kept in
+//! one branch, a C² joint spline through the solutions, and a jerk-limited time scaling of
+//! the path parameter that keeps every joint inside its limits.
+
+use kinematics::ik::refine::{RefineConfig, refine};
+use kinematics::{DOF, IkSolver, JointVector};
+use nalgebra::Isometry3;
+use rsruckig::prelude::*;
+
+use super::Setpoint;
+use super::limits::MotionLimits;
+use super::spline::JointSpline;
+use crate::error::{PlannerError, Result};
+
+/// How densely a line is sampled for IK.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineSampling {
+    /// Largest translation between IK samples (m).
+    pub max_translation: f64,
+    /// Largest rotation between IK samples (rad).
+    pub max_rotation: f64,
+    /// Largest change of any joint between neighbouring samples (rad); more is a branch flip.
+    pub max_joint_step: f64,
+}
+
+impl Default for LineSampling {
+    /// 5 mm and 1° (half the 1 cm / 2° the motion must at least hold), 0.2 rad per step.
+    fn default() -> Self {
+        Self {
+            max_translation: 0.005,
+            max_rotation: 1f64.to_radians(),
+            max_joint_step: 0.2,
+        }
+    }
+}
+
+/// A straight-line motion of the grasp frame, timed from rest to rest.
+#[derive(Debug, Clone)]
+pub struct CartesianPath {
+    spline: JointSpline,
+    timing: Trajectory<1>,
+    start_pose: Isometry3<f64>,
+    end_pose: Isometry3<f64>,
+}
+
+/// The grasp-frame pose a fraction `s` of the way from `a` to `b` (lerp and slerp).
+pub fn interpolate(a: &Isometry3<f64>, b: &Isometry3<f64>, s: f64) -> Isometry3<f64> {
+    a.lerp_slerp(b, s)
+}
+
+impl CartesianPath {
+    /// Plans the grasp frame along the straight line from its pose at `start` to `end`.
+    /// `segment` names the segment in errors.
+    pub fn plan(
+        ik: &IkSolver,
+        start: &JointVector,
+        end: &Isometry3<f64>,
+        limits: &MotionLimits,
+        sampling: &LineSampling,
+        segment: &str,
+    ) -> Result<Self> {
+        let fail = |percent: f64, reason: String| PlannerError::CartesianPath {
+            segment: segment.to_string(),
+            percent,
+            reason,
+        };
+        limits
+            .joint
+            .check_configuration(start)
+            .map_err(|e| fail(0.0, format!("start configuration: {e}")))?;
+        let model = ik.model();
+        let start_pose = model.grasp_pose(start);
+        let length = (end.translation.vector - start_pose.translation.vector).norm();
+        let angle = start_pose.rotation.angle_to(&end.rotation);
+        if !(length.is_finite() && angle.is_finite()) {
+            return Err(fail(0.0, "target pose is not finite".into()));
+        }
+        if length < 1e-6 && angle < 1e-6 {
+            return Err(fail(0.0, "the line has zero length".into()));
+        }
+        let steps = ((length / sampling.max_translation).ceil())
+            .max((angle / sampling.max_rotation).ceil())
+            .max(2.0) as usize;
+        let mut knots = Vec::with_capacity(steps + 1);
+        knots.push(*start);
+        let refine_config = RefineConfig::default();
+        for k in 1..=steps {
+            let s = k as f64 / steps as f64;
+            let pose = interpolate(&start_pose, end, s);
+            let prev = *knots.last().expect("knots start with the start");
+            // Closed form at the previous q7 keeps the branch; DLS from the previous
+            // configuration where the closed form finds nothing near.
+            let nearest = ik
+                .solve_q7(&pose, prev[DOF - 1], prev[0])
+                .as_slice()
+                .iter()
+                .copied()
+                .min_by(|a, b| {
+                    kinematics::ik::distance(a, &prev)
+                        .total_cmp(&kinematics::ik::distance(b, &prev))
+                });
+            let q = match nearest {
+                Some(q) if max_step(&q, &prev) <= sampling.max_joint_step => q,
+                _ => {
+                    let r = refine(model, &limits.joint, &refine_config, &pose, &prev);
+                    if r.position_error > 1e-5 || r.rotation_error > 1e-4 {
+                        return Err(fail(
+                            100.0 * s,
+                            format!(
+                                "no IK solution continuous with the previous one (best {:.1e} m, {:.1e} rad)",
+                                r.position_error, r.rotation_error
+                            ),
+                        ));
+                    }
+                    r.q
+                }
+            };
+            let step = max_step(&q, &prev);
+            if step > sampling.max_joint_step {
+                return Err(fail(
+                    100.0 * s,
+                    format!("a joint would jump {step:.3} rad between samples (branch flip)"),
+                ));
+            }
+            knots.push(q);
+        }
+        let spline = JointSpline::new(knots);
+        let timing = time_scaling(&spline, limits, length, angle).map_err(|e| fail(0.0, e))?;
+        Ok(Self {
+            spline,
+            timing,
+            start_pose,
+            end_pose: *end,
+        })
+    }
+
+    /// Duration (s).
+    pub fn duration(&self) -> f64 {
+        self.timing.get_duration()
+    }
+
+    /// Grasp-frame pose at the start of the line.
+    pub fn start_pose(&self) -> &Isometry3<f64> {
+        &self.start_pose
+    }
+
+    /// Grasp-frame pose at the end of the line.
+    pub fn end_pose(&self) -> &Isometry3<f64> {
+        &self.end_pose
+    }
+
+    /// Configuration at the end of the line.
+    pub fn goal(&self) -> &JointVector {
+        self.spline.knots().last().expect("a spline has knots")
+    }
+
+    /// The state at time `t` (clamped to the segment), without allocation.
+    pub fn sample(&self, t: f64) -> Setpoint {
+        let t = t.clamp(0.0, self.duration());
+        let mut s = DataArrayOrVec::Stack([0.0; 1]);
+        let mut ds = DataArrayOrVec::Stack([0.0; 1]);
+        let mut dds = DataArrayOrVec::Stack([0.0; 1]);
+        let mut section = None;
+        self.timing.at_time(
+            t,
+            &mut Some(&mut s),
+            &mut Some(&mut ds),
+            &mut Some(&mut dds),
+            &mut None,
+            &mut section,
+        );
+        let p = self.spline.eval(s[0]);
+        let (v, a) = (ds[0], dds[0]);
+        Setpoint {
+            q: p.q,
+            dq: std::array::from_fn(|j| p.d1[j] * v),
+            ddq: std::array::from_fn(|j| p.d2[j] * v * v + p.d1[j] * a),
+        }
+    }
+}
+
+fn max_step(a: &JointVector, b: &JointVector) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// A rest-to-rest profile of s from 0 to 1 whose speed, acceleration and jerk keep
+/// q̇ = q′ṡ, q̈ = q″ṡ² + q′s̈ and q⃛ = q‴ṡ³ + 3q″ṡs̈ + q′s⃛ inside the joint limits (each
+/// term gets its share of the budget) and the TCP inside the Cartesian limits.
+fn time_scaling(
+    spline: &JointSpline,
+    limits: &MotionLimits,
+    length: f64,
+    angle: f64,
+) -> std::result::Result<Trajectory<1>, String> {
+    let [m1, m2, m3] = spline.derivative_bounds();
+    let l = &limits.joint;
+    let ratio = |num: f64, den: f64| {
+        if den > 1e-12 {
+            num / den
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut v = f64::INFINITY;
+    let mut a = f64::INFINITY;
+    let mut j = f64::INFINITY;
+    for k in 0..DOF {
+        v = v
+            .min(ratio(l.dq_max[k], m1[k]))
+            .min(ratio(0.5 * l.ddq_max[k], m2[k]).sqrt())
+            .min(ratio(l.dddq_max[k], 3.0 * m3[k]).cbrt());
+    }
+    v = v
+        .min(ratio(limits.cartesian_speed, length))
+        .min(ratio(limits.cartesian_angular_speed, angle));
+    for k in 0..DOF {
+        a = a
+            .min(ratio(0.5 * l.ddq_max[k], m1[k]))
+            .min(ratio(l.dddq_max[k], 9.0 * m2[k] * v));
+    }
+    a = a.min(ratio(limits.cartesian_acceleration, length));
+    for (jerk, m) in l.dddq_max.iter().zip(&m1) {
+        j = j.min(ratio(*jerk, 3.0 * m));
+    }
+    j = j.min(ratio(limits.cartesian_jerk, length));
+    if !(v.is_finite() && a.is_finite() && j.is_finite() && v > 0.0 && a > 0.0 && j > 0.0) {
+        return Err(format!("no usable time scaling (v {v}, a {a}, j {j})"));
+    }
+    let mut input = InputParameter::<1>::new(None);
+    input.current_position = DataArrayOrVec::Stack([0.0]);
+    input.target_position = DataArrayOrVec::Stack([1.0]);
+    input.max_velocity = DataArrayOrVec::Stack([v]);
+    input.max_acceleration = DataArrayOrVec::Stack([a]);
+    input.max_jerk = DataArrayOrVec::Stack([j]);
+    let mut otg =
+        Ruckig::<1, ThrowErrorHandler>::new(None, kinematics::franka_rules::CONTROL_PERIOD);
+    let mut trajectory = Trajectory::<1>::new(None);
+    match otg.calculate(&input, &mut trajectory) {
+        Ok(RuckigResult::Working | RuckigResult::Finished) => Ok(trajectory),
+        Ok(other) => Err(format!("{other:?}")),
+        Err(e) => Err(e.to_string()),
+    }
+}

@@ -1,0 +1,97 @@
+//! Path collision checks: the arm and hand swept densely along a motion against the scene
+//! (the table, the clutter's voxel grid, the target), with the target allowed to touch the
+//! fingers while they close in on it and carry it.
+
+use kinematics::collision::{Obstacle, ShapeObstacles, VoxelGrid};
+use kinematics::{ArmCollision, Link, LinkSet, PandaModel};
+
+use super::{Motion, SegmentKind};
+use crate::error::{PlannerError, Result};
+
+/// What the arm may not touch.
+#[derive(Debug, Clone)]
+pub struct SceneObstacles {
+    /// Known shapes: the table and anything else modelled exactly.
+    pub table: ShapeObstacles,
+    /// Occupied voxels of everything in the scene except the target.
+    pub clutter: VoxelGrid,
+    /// Occupied voxels of the target, if there is one.
+    pub target: Option<VoxelGrid>,
+}
+
+/// Sweeps a motion through the scene.
+#[derive(Debug, Clone, Copy)]
+pub struct PathChecker<'a> {
+    model: &'a PandaModel,
+    arm: &'a ArmCollision,
+    /// Largest joint displacement between checked configurations (rad).
+    pub max_joint_step: f64,
+}
+
+impl<'a> PathChecker<'a> {
+    /// A checker with a 0.01 rad sweep resolution (≤ 1 cm at the hand).
+    pub fn new(model: &'a PandaModel, arm: &'a ArmCollision) -> Self {
+        Self {
+            model,
+            arm,
+            max_joint_step: 0.01,
+        }
+    }
+
+    /// The first collision along `motion`, as an error naming segment, time and links.
+    pub fn check(&self, motion: &Motion, scene: &SceneObstacles) -> Result<()> {
+        // The base stands on the table; everything else must clear it.
+        let above_base = LinkSet::ALL.without(LinkSet::of(Link::Link0));
+        let mut t = 0.0;
+        loop {
+            let sp = motion.sample(t);
+            let index = motion.segment_at(t).unwrap_or(0);
+            let segment = motion.segments().get(index);
+            let kind = segment.map_or(SegmentKind::Transit, |s| s.kind);
+            let opening = segment.map_or(0.08, |s| s.opening);
+            let poses = self.model.link_poses(&sp.q, opening);
+            let collide = |what: String| PlannerError::Collision {
+                segment: kind.name().into(),
+                time: t,
+                what,
+            };
+            if let Some((a, b)) = self.arm.self_collision(&poses) {
+                return Err(collide(format!(
+                    "{} touches {}",
+                    a.urdf_name(),
+                    b.urdf_name()
+                )));
+            }
+            let checks: [(&dyn Obstacle, LinkSet, &str); 2] = [
+                (&scene.table, above_base, "the table"),
+                (&scene.clutter, LinkSet::ALL, "the clutter"),
+            ];
+            for (obstacle, links, name) in checks {
+                if let Some(l) = self.arm.obstacle_collision(&poses, links, obstacle) {
+                    return Err(collide(format!("{} touches {name}", l.urdf_name())));
+                }
+            }
+            if let Some(target) = &scene.target {
+                let links = match kind {
+                    SegmentKind::Approach | SegmentKind::Lift => {
+                        LinkSet::ALL.without(LinkSet::fingers())
+                    }
+                    SegmentKind::Transit | SegmentKind::Retreat => LinkSet::ALL,
+                };
+                if let Some(l) = self.arm.obstacle_collision(&poses, links, target) {
+                    return Err(collide(format!("{} touches the target", l.urdf_name())));
+                }
+            }
+            if t >= motion.duration() {
+                return Ok(());
+            }
+            let speed = sp.dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let dt = if speed > 1e-9 {
+                (self.max_joint_step / speed).min(0.02)
+            } else {
+                0.002
+            };
+            t = (t + dt.max(1e-4)).min(motion.duration());
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! The motions of a pick: transit to the pre-grasp, straight approach along the gripper's
+//! +z, straight lift along world +z; and the straight retreat along the gripper's −z.
+
+use kinematics::{IkSolver, JointVector};
+use nalgebra::{Isometry3, Translation3, Vector3};
+
+use super::cartesian::{CartesianPath, LineSampling};
+use super::joint::JointTrajectory;
+use super::limits::MotionLimits;
+use super::{Motion, Segment, SegmentKind, SegmentPath};
+use crate::error::{PlannerError, Result};
+
+/// What a pick motion must do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PickRequest {
+    /// Where the arm is now, at rest.
+    pub start: JointVector,
+    /// The grasp-frame pose to close the hand at.
+    pub grasp: Isometry3<f64>,
+    /// Gripper opening on the way in (m).
+    pub opening: f64,
+    /// Length of the approach along the gripper's +z (m); the pre-grasp is this far back.
+    pub approach_distance: f64,
+    /// Height of the lift along world +z (m).
+    pub lift_height: f64,
+}
+
+impl PickRequest {
+    /// The defaults: fully open hand, 10 cm approach, 10 cm lift.
+    pub fn new(start: JointVector, grasp: Isometry3<f64>) -> Self {
+        Self {
+            start,
+            grasp,
+            opening: 0.08,
+            approach_distance: 0.10,
+            lift_height: 0.10,
+        }
+    }
+
+    /// The pre-grasp pose: the grasp moved back along its own −z.
+    pub fn pregrasp(&self) -> Isometry3<f64> {
+        self.grasp * Translation3::new(0.0, 0.0, -self.approach_distance)
+    }
+
+    /// The pose after the lift: the grasp moved up along world +z.
+    pub fn lifted(&self) -> Isometry3<f64> {
+        Translation3::from(Vector3::z() * self.lift_height) * self.grasp
+    }
+}
+
+/// A planned pick and its key configurations.
+#[derive(Debug, Clone)]
+pub struct PickMotion {
+    /// Transit, approach and lift, in that order.
+    pub motion: Motion,
+    /// Configuration at the pre-grasp.
+    pub pregrasp: JointVector,
+    /// Configuration at the grasp.
+    pub grasp: JointVector,
+    /// Configuration after the lift.
+    pub lifted: JointVector,
+}
+
+/// How many pre-grasp IK solutions are tried, nearest to the start first.
+const PREGRASP_CANDIDATES: usize = 8;
+
+/// Plans transit → approach → lift, trying pre-grasp IK solutions nearest to the start first
+/// until the straight segments can be followed from one of them.
+pub fn plan_pick(
+    ik: &IkSolver,
+    limits: &MotionLimits,
+    sampling: &LineSampling,
+    request: &PickRequest,
+) -> Result<PickMotion> {
+    for (what, v) in [
+        ("approach distance", request.approach_distance),
+        ("lift height", request.lift_height),
+    ] {
+        if !(v.is_finite() && (0.005..=0.5).contains(&v)) {
+            return Err(PlannerError::InvalidInput {
+                what: what.into(),
+                reason: format!("{v} m must lie in [0.005, 0.5]"),
+            });
+        }
+    }
+    ik.model().check_opening(request.opening)?;
+    let candidates = ik.solve(&request.pregrasp(), &request.start)?;
+    let mut last_error = None;
+    for candidate in candidates.iter().take(PREGRASP_CANDIDATES) {
+        match plan_from_pregrasp(ik, limits, sampling, request, &candidate.q) {
+            Ok(pick) => return Ok(pick),
+            Err(e) => last_error = Some(e),
+        }
+    }
+    Err(last_error.expect("solve returns at least one candidate"))
+}
+
+fn plan_from_pregrasp(
+    ik: &IkSolver,
+    limits: &MotionLimits,
+    sampling: &LineSampling,
+    request: &PickRequest,
+    pregrasp: &JointVector,
+) -> Result<PickMotion> {
+    let transit = JointTrajectory::plan(&request.start, pregrasp, limits)?;
+    let approach = CartesianPath::plan(ik, pregrasp, &request.grasp, limits, sampling, "approach")?;
+    let grasp = *approach.goal();
+    let lift = CartesianPath::plan(ik, &grasp, &request.lifted(), limits, sampling, "lift")?;
+    let lifted = *lift.goal();
+    let mut motion = Motion::new(request.start);
+    motion.push(Segment {
+        kind: SegmentKind::Transit,
+        opening: request.opening,
+        path: SegmentPath::Joint(transit),
+    })?;
+    motion.push(Segment {
+        kind: SegmentKind::Approach,
+        opening: request.opening,
+        path: SegmentPath::Cartesian(approach),
+    })?;
+    motion.push(Segment {
+        kind: SegmentKind::Lift,
+        opening: request.opening,
+        path: SegmentPath::Cartesian(lift),
+    })?;
+    Ok(PickMotion {
+        motion,
+        pregrasp: *pregrasp,
+        grasp,
+        lifted,
+    })
+}
+
+/// A straight retreat of `distance` (m) along the gripper's −z from configuration `from`.
+pub fn plan_retreat(
+    ik: &IkSolver,
+    limits: &MotionLimits,
+    sampling: &LineSampling,
+    from: &JointVector,
+    distance: f64,
+    opening: f64,
+) -> Result<Segment> {
+    let start = ik.model().grasp_pose(from);
+    let end = start * Translation3::new(0.0, 0.0, -distance);
+    let path = CartesianPath::plan(ik, from, &end, limits, sampling, "retreat")?;
+    Ok(Segment {
+        kind: SegmentKind::Retreat,
+        opening,
+        path: SegmentPath::Cartesian(path),
+    })
+}

@@ -1,0 +1,153 @@
+//! A natural cubic spline through joint configurations at evenly spaced path parameters
+//! s ∈ [0, 1]: the smooth (C²) joint path of a Cartesian segment.
+
+use kinematics::{DOF, JointVector};
+
+/// Joint path q(s) with its first three derivatives in s.
+#[derive(Debug, Clone)]
+pub struct JointSpline {
+    knots: Vec<JointVector>,
+    /// Second derivatives at the knots (natural: zero at both ends).
+    second: Vec<JointVector>,
+    h: f64,
+}
+
+/// q and its derivatives in s at one point of a spline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplinePoint {
+    /// q(s).
+    pub q: JointVector,
+    /// dq/ds.
+    pub d1: JointVector,
+    /// d²q/ds².
+    pub d2: JointVector,
+    /// d³q/ds³.
+    pub d3: JointVector,
+}
+
+impl JointSpline {
+    /// The natural cubic spline through `knots` (at least two), knot i at s = i / (n − 1).
+    pub fn new(knots: Vec<JointVector>) -> Self {
+        assert!(knots.len() >= 2, "a spline needs two knots");
+        let n = knots.len();
+        let h = 1.0 / (n - 1) as f64;
+        let mut second = vec![[0.0; DOF]; n];
+        if n > 2 {
+            // Tridiagonal system h/6 M[i-1] + 2h/3 M[i] + h/6 M[i+1] = Δ² q / h (Thomas).
+            let m = n - 2;
+            for j in 0..DOF {
+                let rhs: Vec<f64> = (1..n - 1)
+                    .map(|i| {
+                        6.0 * (knots[i + 1][j] - 2.0 * knots[i][j] + knots[i - 1][j]) / (h * h)
+                    })
+                    .collect();
+                let (a, b, c) = (1.0, 4.0, 1.0);
+                let mut cp = vec![0.0; m];
+                let mut dp = vec![0.0; m];
+                cp[0] = c / b;
+                dp[0] = rhs[0] / b;
+                for i in 1..m {
+                    let den = b - a * cp[i - 1];
+                    cp[i] = c / den;
+                    dp[i] = (rhs[i] - a * dp[i - 1]) / den;
+                }
+                let mut x = vec![0.0; m];
+                x[m - 1] = dp[m - 1];
+                for i in (0..m - 1).rev() {
+                    x[i] = dp[i] - cp[i] * x[i + 1];
+                }
+                for i in 0..m {
+                    second[i + 1][j] = x[i];
+                }
+            }
+        }
+        Self { knots, second, h }
+    }
+
+    /// The knots the spline passes through.
+    pub fn knots(&self) -> &[JointVector] {
+        &self.knots
+    }
+
+    /// q and its s-derivatives at `s` (clamped to [0, 1]).
+    pub fn eval(&self, s: f64) -> SplinePoint {
+        let n = self.knots.len();
+        let s = s.clamp(0.0, 1.0);
+        let i = ((s / self.h).floor() as usize).min(n - 2);
+        let h = self.h;
+        let t = s - i as f64 * h;
+        let u = h - t;
+        let mut p = SplinePoint {
+            q: [0.0; DOF],
+            d1: [0.0; DOF],
+            d2: [0.0; DOF],
+            d3: [0.0; DOF],
+        };
+        for j in 0..DOF {
+            let (y0, y1) = (self.knots[i][j], self.knots[i + 1][j]);
+            let (m0, m1) = (self.second[i][j], self.second[i + 1][j]);
+            p.q[j] = m0 * u * u * u / (6.0 * h)
+                + m1 * t * t * t / (6.0 * h)
+                + (y0 / h - m0 * h / 6.0) * u
+                + (y1 / h - m1 * h / 6.0) * t;
+            p.d1[j] = -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + (y1 - y0) / h
+                - (m1 - m0) * h / 6.0;
+            p.d2[j] = m0 * u / h + m1 * t / h;
+            p.d3[j] = (m1 - m0) / h;
+        }
+        p
+    }
+
+    /// Per joint, the largest |q'|, |q''| and |q'''| over the spline.
+    pub fn derivative_bounds(&self) -> [JointVector; 3] {
+        let mut b = [[0.0; DOF]; 3];
+        let samples = (self.knots.len() - 1) * 8;
+        for k in 0..=samples {
+            let p = self.eval(k as f64 / samples as f64);
+            for (bound, d) in b.iter_mut().zip([&p.d1, &p.d2, &p.d3]) {
+                for (x, v) in bound.iter_mut().zip(d) {
+                    *x = x.max(v.abs());
+                }
+            }
+        }
+        // |q'| is quadratic between samples; a margin covers its peak between them.
+        for v in b.iter_mut() {
+            for x in v.iter_mut() {
+                *x *= 1.05;
+            }
+        }
+        b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolates_knots_and_is_exact_on_a_line() {
+        let knots: Vec<JointVector> = (0..6).map(|i| [i as f64 * 0.2; DOF]).collect();
+        let s = JointSpline::new(knots.clone());
+        for (i, k) in knots.iter().enumerate() {
+            let p = s.eval(i as f64 / 5.0);
+            assert!((p.q[0] - k[0]).abs() < 1e-12);
+        }
+        let mid = s.eval(0.37);
+        assert!((mid.q[3] - 0.37).abs() < 1e-12);
+        assert!((mid.d1[3] - 1.0).abs() < 1e-12);
+        assert!(mid.d2[3].abs() < 1e-9);
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let knots: Vec<JointVector> = (0..9).map(|i| [(i as f64 * 0.7).sin(); DOF]).collect();
+        let s = JointSpline::new(knots);
+        let h = 1e-6;
+        for x in [0.1, 0.33, 0.61, 0.9] {
+            let (a, b) = (s.eval(x - h), s.eval(x + h));
+            let p = s.eval(x);
+            assert!(((b.q[0] - a.q[0]) / (2.0 * h) - p.d1[0]).abs() < 1e-5);
+            assert!(((b.d1[0] - a.d1[0]) / (2.0 * h) - p.d2[0]).abs() < 1e-4);
+        }
+    }
+}

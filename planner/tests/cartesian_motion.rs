@@ -1,0 +1,144 @@
+//! Straight Cartesian segments and the pick motion: on the line, inside Franka's rules.
+
+use kinematics::franka_rules::StreamChecker;
+use kinematics::pose::pose_error;
+use kinematics::{IkConfig, IkSolver, JointVector, PandaModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use planner::PlannerError;
+use planner::motion::pick::{PickRequest, plan_pick, plan_retreat};
+use planner::motion::{CartesianPath, LineSampling, Motion, MotionLimits, SegmentKind};
+
+const READY: JointVector = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+fn solver() -> IkSolver {
+    let model = PandaModel::load_default().unwrap();
+    let limits = MotionLimits::default().joint;
+    IkSolver::new(model, limits, IkConfig::default()).unwrap()
+}
+
+fn assert_passes_checker(motion: &Motion, limits: &MotionLimits) {
+    let samples: Vec<JointVector> = motion.stream().map(|s| s.q).collect();
+    if let Err(v) = StreamChecker::check_stream(limits.joint, *motion.start(), &samples) {
+        panic!("breaks Franka's rules: {v}");
+    }
+}
+
+/// Largest distance (m) and rotation (rad) of the grasp frame from the segment's line over
+/// the 1 kHz samples of segment `index` of `motion`.
+fn deviation_from_line(
+    ik: &IkSolver,
+    motion: &Motion,
+    index: usize,
+    a: &Isometry3<f64>,
+    b: &Isometry3<f64>,
+) -> (f64, f64) {
+    let t0 = motion.segment_starts()[index];
+    let t1 = t0 + motion.segments()[index].duration();
+    let dir = (b.translation.vector - a.translation.vector).normalize();
+    let (mut worst_d, mut worst_r) = (0.0f64, 0.0f64);
+    let mut t = t0;
+    while t <= t1 {
+        let pose = ik.model().grasp_pose(&motion.sample(t).q);
+        let rel = pose.translation.vector - a.translation.vector;
+        let off_line = (rel - dir * rel.dot(&dir)).norm();
+        worst_d = worst_d.max(off_line);
+        // Orientation is constant along these lines.
+        worst_r = worst_r.max(pose.rotation.angle_to(&a.rotation));
+        t += 1e-3;
+    }
+    (worst_d, worst_r)
+}
+
+#[test]
+fn pick_segments_stay_on_their_lines_and_pass_the_checker() {
+    let ik = solver();
+    let limits = MotionLimits::default();
+    let sampling = LineSampling::default();
+    // A top-down grasp in front of the robot, and a tilted one to the side.
+    let grasps = [
+        Isometry3::from_parts(
+            Translation3::new(0.5, 0.0, 0.2),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        ),
+        Isometry3::from_parts(
+            Translation3::new(0.45, -0.25, 0.25),
+            UnitQuaternion::from_euler_angles(2.6, 0.3, -0.8),
+        ),
+    ];
+    for grasp in grasps {
+        let request = PickRequest::new(READY, grasp);
+        let pick = plan_pick(&ik, &limits, &sampling, &request).unwrap();
+        let m = &pick.motion;
+        assert_eq!(m.segments().len(), 3);
+        assert_eq!(m.segments()[1].kind, SegmentKind::Approach);
+        assert_passes_checker(m, &limits);
+        let (d, r) = deviation_from_line(&ik, m, 1, &request.pregrasp(), &grasp);
+        assert!(
+            d <= 1e-3 && r <= 0.5f64.to_radians(),
+            "approach off the line by {d} m, {r} rad"
+        );
+        let (d, r) = deviation_from_line(&ik, m, 2, &grasp, &request.lifted());
+        assert!(
+            d <= 1e-3 && r <= 0.5f64.to_radians(),
+            "lift off the line by {d} m, {r} rad"
+        );
+        eprintln!("approach+lift deviation ≤ {d:.2e} m");
+        // The motion ends at the lifted pose.
+        let (dp, dr) = pose_error(&ik.model().grasp_pose(m.goal()), &request.lifted());
+        assert!(dp < 1e-5 && dr < 1e-4);
+        // A retreat from the grasp also follows its line.
+        let retreat = plan_retreat(&ik, &limits, &sampling, &pick.grasp, 0.12, 0.08).unwrap();
+        let mut back = Motion::new(pick.grasp);
+        back.push(retreat).unwrap();
+        assert_passes_checker(&back, &limits);
+        let end = grasp * Translation3::new(0.0, 0.0, -0.12);
+        let (d, _) = deviation_from_line(&ik, &back, 0, &grasp, &end);
+        assert!(d <= 1e-3);
+    }
+}
+
+#[test]
+fn cartesian_speed_is_respected() {
+    let ik = solver();
+    let limits = MotionLimits::new(kinematics::SafetyScale::default(), 0.05).unwrap();
+    let start = READY;
+    let a = ik.model().grasp_pose(&start);
+    let b = Translation3::new(0.0, 0.0, -0.1) * a;
+    let path =
+        CartesianPath::plan(&ik, &start, &b, &limits, &LineSampling::default(), "lower").unwrap();
+    // 10 cm at no more than 5 cm/s takes at least 2 s.
+    assert!(path.duration() >= 2.0, "{}", path.duration());
+}
+
+#[test]
+fn unreachable_lines_are_errors() {
+    let ik = solver();
+    let limits = MotionLimits::default();
+    let a = ik.model().grasp_pose(&READY);
+    // 1 m further out: the line leaves the workspace part way.
+    let far = Translation3::new(1.0, 0.0, 0.0) * a;
+    match CartesianPath::plan(
+        &ik,
+        &READY,
+        &far,
+        &limits,
+        &LineSampling::default(),
+        "reach",
+    ) {
+        Err(PlannerError::CartesianPath { percent, .. }) => {
+            assert!(percent > 0.0 && percent < 100.0)
+        }
+        other => panic!("expected a Cartesian path error, got {other:?}"),
+    }
+    // A zero-length line.
+    assert!(
+        CartesianPath::plan(&ik, &READY, &a, &limits, &LineSampling::default(), "none").is_err()
+    );
+    // Approach distances outside the valid range.
+    let mut req = PickRequest::new(READY, a);
+    req.approach_distance = -0.1;
+    assert!(matches!(
+        plan_pick(&ik, &limits, &LineSampling::default(), &req),
+        Err(PlannerError::InvalidInput { .. })
+    ));
+}
