@@ -106,7 +106,7 @@ impl JointSpline {
             let p = self.eval(k as f64 / samples as f64);
             for (bound, d) in b.iter_mut().zip([&p.d1, &p.d2, &p.d3]) {
                 for (x, v) in bound.iter_mut().zip(d) {
-                    *x = x.max(v.abs());
+                    *x = f64::max(*x, v.abs());
                 }
             }
         }
