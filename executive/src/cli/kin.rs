@@ -64,7 +64,8 @@ impl KinCommand {
     }
 }
 
-fn load(urdf: Option<&Path>) -> Result<PandaModel, CliError> {
+/// Loads the Panda model from `urdf`, or the shipped one.
+pub fn load(urdf: Option<&Path>) -> Result<PandaModel, CliError> {
     Ok(match urdf {
         Some(p) => PandaModel::load(p)?,
         None => PandaModel::load_default()?,

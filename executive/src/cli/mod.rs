@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
 mod kin;
+mod motion;
 mod output;
 
 use std::path::PathBuf;
@@ -32,6 +33,11 @@ enum Command {
         #[command(subcommand)]
         command: kin::KinCommand,
     },
+    /// Motion planning: jerk-limited joint and Cartesian motions.
+    Motion {
+        #[command(subcommand)]
+        command: motion::MotionCommand,
+    },
 }
 
 impl Cli {
@@ -39,6 +45,7 @@ impl Cli {
     pub fn json(&self) -> bool {
         match &self.command {
             Command::Kin { command } => command.json(),
+            Command::Motion { command } => command.json(),
         }
     }
 }
@@ -47,5 +54,6 @@ impl Cli {
 pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Kin { command } => kin::run(cli.urdf.as_deref(), command),
+        Command::Motion { command } => motion::run(cli.urdf.as_deref(), command),
     }
 }

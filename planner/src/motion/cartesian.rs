@@ -1,9 +1,10 @@
 //! Straight Cartesian segments (approach, lift, retreat): dense IK along the line, kept in
 //! one branch, a C² joint spline through the solutions, and a jerk-limited time scaling of
-//! the path parameter that keeps every joint inside its limits.
+//! the path parameter whose 1 kHz joint stream passes Franka's rules.
 
+use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker};
 use kinematics::ik::refine::{RefineConfig, refine};
-use kinematics::{DOF, IkSolver, JointVector};
+use kinematics::{DOF, IkSolver, JointLimits, JointVector};
 use nalgebra::Isometry3;
 use rsruckig::prelude::*;
 
@@ -186,16 +187,18 @@ fn max_step(a: &JointVector, b: &JointVector) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// A rest-to-rest profile of s from 0 to 1 whose speed, acceleration and jerk keep
-/// q̇ = q′ṡ, q̈ = q″ṡ² + q′s̈ and q⃛ = q‴ṡ³ + 3q″ṡs̈ + q′s⃛ inside the joint limits (each
-/// term gets its share of the budget) and the TCP inside the Cartesian limits.
+/// A rest-to-rest profile of s from 0 to 1 under the Cartesian limits, stretched in time
+/// until the 1 kHz joint stream it produces passes Franka's rules at the planning limits.
+///
+/// Stretching by k divides the speed by k, the acceleration by k² and the jerk by k³, and
+/// the joint derivatives q̇ = q′ṡ, q̈ = q″ṡ² + q′s̈, q⃛ = q‴ṡ³ + 3q″ṡs̈ + q′s⃛ fall with them.
 fn time_scaling(
     spline: &JointSpline,
     limits: &MotionLimits,
     length: f64,
     angle: f64,
 ) -> std::result::Result<Trajectory<1>, String> {
-    let [m1, m2, m3] = spline.derivative_bounds();
+    let [m1, _, _] = spline.derivative_bounds();
     let l = &limits.joint;
     let ratio = |num: f64, den: f64| {
         if den > 1e-12 {
@@ -204,43 +207,66 @@ fn time_scaling(
             f64::INFINITY
         }
     };
-    let mut v = f64::INFINITY;
-    let mut a = f64::INFINITY;
-    let mut j = f64::INFINITY;
-    for k in 0..DOF {
-        v = v
-            .min(ratio(l.dq_max[k], m1[k]))
-            .min(ratio(0.5 * l.ddq_max[k], m2[k]).sqrt())
-            .min(ratio(l.dddq_max[k], 3.0 * m3[k]).cbrt());
+    let mut v =
+        ratio(limits.cartesian_speed, length).min(ratio(limits.cartesian_angular_speed, angle));
+    for (dq, m) in l.dq_max.iter().zip(&m1) {
+        v = v.min(ratio(*dq, *m));
     }
-    v = v
-        .min(ratio(limits.cartesian_speed, length))
-        .min(ratio(limits.cartesian_angular_speed, angle));
-    for k in 0..DOF {
-        a = a
-            .min(ratio(0.5 * l.ddq_max[k], m1[k]))
-            .min(ratio(l.dddq_max[k], 9.0 * m2[k] * v));
+    let a0 = ratio(limits.cartesian_acceleration, length)
+        .min(ratio(10.0 * limits.cartesian_angular_speed, angle));
+    let j0 = ratio(limits.cartesian_jerk, length)
+        .min(ratio(100.0 * limits.cartesian_angular_speed, angle));
+    if !(v.is_finite() && v > 0.0 && a0.is_finite() && j0.is_finite()) {
+        return Err(format!("no usable time scaling (v {v}, a {a0}, j {j0})"));
     }
-    a = a.min(ratio(limits.cartesian_acceleration, length));
-    for (jerk, m) in l.dddq_max.iter().zip(&m1) {
-        j = j.min(ratio(*jerk, 3.0 * m));
+    let mut k = 1.0f64;
+    for _ in 0..80 {
+        let timing = profile(v / k, a0 / (k * k), j0 / (k * k * k))?;
+        if stream_passes(spline, &timing, l) {
+            return Ok(timing);
+        }
+        k *= 1.1;
     }
-    j = j.min(ratio(limits.cartesian_jerk, length));
-    if !(v.is_finite() && a.is_finite() && j.is_finite() && v > 0.0 && a > 0.0 && j > 0.0) {
-        return Err(format!("no usable time scaling (v {v}, a {a}, j {j})"));
-    }
+    Err("no time scaling keeps the joints inside their limits".into())
+}
+
+/// The time-optimal rest-to-rest profile of s from 0 to 1 under v, a, j.
+fn profile(v: f64, a: f64, j: f64) -> std::result::Result<Trajectory<1>, String> {
     let mut input = InputParameter::<1>::new(None);
     input.current_position = DataArrayOrVec::Stack([0.0]);
     input.target_position = DataArrayOrVec::Stack([1.0]);
     input.max_velocity = DataArrayOrVec::Stack([v]);
     input.max_acceleration = DataArrayOrVec::Stack([a]);
     input.max_jerk = DataArrayOrVec::Stack([j]);
-    let mut otg =
-        Ruckig::<1, ThrowErrorHandler>::new(None, kinematics::franka_rules::CONTROL_PERIOD);
+    let mut otg = Ruckig::<1, ThrowErrorHandler>::new(None, CONTROL_PERIOD);
     let mut trajectory = Trajectory::<1>::new(None);
     match otg.calculate(&input, &mut trajectory) {
         Ok(RuckigResult::Working | RuckigResult::Finished) => Ok(trajectory),
         Ok(other) => Err(format!("{other:?}")),
         Err(e) => Err(e.to_string()),
     }
+}
+
+/// True when the joint positions of the spline timed by `timing`, sampled at 1 kHz, pass
+/// Franka's rules under `limits`.
+fn stream_passes(spline: &JointSpline, timing: &Trajectory<1>, limits: &JointLimits) -> bool {
+    let start = spline.eval(0.0).q;
+    let mut checker = StreamChecker::new(*limits, start);
+    let cycles = (timing.get_duration() / CONTROL_PERIOD).ceil() as u64 + 1;
+    let mut s = DataArrayOrVec::Stack([0.0; 1]);
+    for c in 0..cycles {
+        let mut section = None;
+        timing.at_time(
+            c as f64 * CONTROL_PERIOD,
+            &mut Some(&mut s),
+            &mut None,
+            &mut None,
+            &mut None,
+            &mut section,
+        );
+        if checker.push(&spline.eval(s[0]).q).is_err() {
+            return false;
+        }
+    }
+    true
 }

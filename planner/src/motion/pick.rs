@@ -64,8 +64,12 @@ pub struct PickMotion {
 /// How many pre-grasp IK solutions are tried, nearest to the start first.
 const PREGRASP_CANDIDATES: usize = 8;
 
-/// Plans transit → approach → lift, trying pre-grasp IK solutions nearest to the start first
-/// until the straight segments can be followed from one of them.
+/// How many feasible candidates are compared before the fastest is taken.
+const FEASIBLE_COMPARED: usize = 3;
+
+/// Plans transit → approach → lift. Pre-grasp IK solutions are tried nearest to the start
+/// first; of the first few from which the straight segments can be followed, the one with
+/// the shortest motion wins (a pre-grasp near a singularity makes the lines slow).
 pub fn plan_pick(
     ik: &IkSolver,
     limits: &MotionLimits,
@@ -86,13 +90,26 @@ pub fn plan_pick(
     ik.model().check_opening(request.opening)?;
     let candidates = ik.solve(&request.pregrasp(), &request.start)?;
     let mut last_error = None;
+    let mut best: Option<PickMotion> = None;
+    let mut feasible = 0;
     for candidate in candidates.iter().take(PREGRASP_CANDIDATES) {
         match plan_from_pregrasp(ik, limits, sampling, request, &candidate.q) {
-            Ok(pick) => return Ok(pick),
+            Ok(pick) => {
+                feasible += 1;
+                if best
+                    .as_ref()
+                    .is_none_or(|b| pick.motion.duration() < b.motion.duration())
+                {
+                    best = Some(pick);
+                }
+                if feasible == FEASIBLE_COMPARED {
+                    break;
+                }
+            }
             Err(e) => last_error = Some(e),
         }
     }
-    Err(last_error.expect("solve returns at least one candidate"))
+    best.ok_or_else(|| last_error.expect("solve returns at least one candidate"))
 }
 
 fn plan_from_pregrasp(
