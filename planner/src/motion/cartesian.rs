@@ -219,15 +219,52 @@ fn time_scaling(
     if !(v.is_finite() && v > 0.0 && a0.is_finite() && j0.is_finite()) {
         return Err(format!("no usable time scaling (v {v}, a {a0}, j {j0})"));
     }
-    let mut k = 1.0f64;
-    for _ in 0..80 {
+    // The stretch that brings the worst joint velocity, acceleration and jerk of the
+    // unstretched profile inside the limits, then a check of the 1 kHz stream itself.
+    let mut k = required_stretch(spline, &profile(v, a0, j0)?, l).max(1.0) * 1.01;
+    for _ in 0..40 {
         let timing = profile(v / k, a0 / (k * k), j0 / (k * k * k))?;
         if stream_passes(spline, &timing, l) {
             return Ok(timing);
         }
-        k *= 1.1;
+        k *= 1.05;
     }
     Err("no time scaling keeps the joints inside their limits".into())
+}
+
+/// max(|q̇|/q̇max, √(|q̈|/q̈max), ∛(|q⃛|/q⃛max)) over the profile sampled at 1 kHz: the
+/// stretch k after which every joint derivative is inside its limit.
+fn required_stretch(spline: &JointSpline, timing: &Trajectory<1>, limits: &JointLimits) -> f64 {
+    let mut worst = [0.0f64; 3];
+    let (mut s, mut v, mut a, mut j) = (
+        DataArrayOrVec::Stack([0.0; 1]),
+        DataArrayOrVec::Stack([0.0; 1]),
+        DataArrayOrVec::Stack([0.0; 1]),
+        DataArrayOrVec::Stack([0.0; 1]),
+    );
+    let cycles = (timing.get_duration() / CONTROL_PERIOD).ceil() as u64 + 1;
+    for c in 0..cycles {
+        let mut section = None;
+        timing.at_time(
+            c as f64 * CONTROL_PERIOD,
+            &mut Some(&mut s),
+            &mut Some(&mut v),
+            &mut Some(&mut a),
+            &mut Some(&mut j),
+            &mut section,
+        );
+        let p = spline.eval(s[0]);
+        let (sd, sdd, sddd) = (v[0], a[0], j[0]);
+        for k in 0..DOF {
+            let dq = p.d1[k] * sd;
+            let ddq = p.d2[k] * sd * sd + p.d1[k] * sdd;
+            let dddq = p.d3[k] * sd * sd * sd + 3.0 * p.d2[k] * sd * sdd + p.d1[k] * sddd;
+            worst[0] = worst[0].max(dq.abs() / limits.dq_max[k]);
+            worst[1] = worst[1].max(ddq.abs() / limits.ddq_max[k]);
+            worst[2] = worst[2].max(dddq.abs() / limits.dddq_max[k]);
+        }
+    }
+    worst[0].max(worst[1].sqrt()).max(worst[2].cbrt())
 }
 
 /// The time-optimal rest-to-rest profile of s from 0 to 1 under v, a, j.
