@@ -2,6 +2,7 @@
 //! forward kinematics of every link, Franka's limits, inverse kinematics for the grasp frame,
 //! and the collision geometry of the arm and hand.
 
+pub mod camera;
 pub mod collision;
 pub mod error;
 pub mod fk;

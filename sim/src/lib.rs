@@ -1,3 +1,9 @@
-//! The simulated world: object library, clutter scenes and files, wrist-camera rendering, grasp physics, ground-truth labels, training-data export.
-//!
-//! This crate's contents arrive with its issue; see docs/ARCHITECTURE.md for its place.
+//! The simulated world the controller sees: the object library, clutter scenes and their
+//! files, and the wrist camera's rendering.
+
+pub mod error;
+pub mod objects;
+pub mod scene;
+
+pub use error::{Result, SimError};
+pub use scene::Scene;

@@ -1,0 +1,283 @@
+//! The object library: the paper's categories as procedural meshes with seeded random sizes
+//! that the Franka Hand can grasp somewhere (≤ 8 cm across), and users' own OBJ meshes.
+
+pub mod procedural;
+
+use std::path::{Path, PathBuf};
+
+use kinematics::collision::mesh::{TriangleMesh, load_obj};
+use nalgebra::Vector3;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SimError};
+
+/// The shape of an object: a procedural primitive or an OBJ file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum MeshSpec {
+    /// A box standing on its bottom face: full sizes along x, y, z (m).
+    Box {
+        /// Edge lengths (m).
+        size: [f64; 3],
+    },
+    /// An upright solid cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Height (m).
+        height: f64,
+    },
+    /// A bottle: a cylindrical body, a conical shoulder and a neck.
+    Bottle {
+        /// Body radius (m).
+        radius: f64,
+        /// Total height (m).
+        height: f64,
+        /// Neck radius (m).
+        neck_radius: f64,
+        /// Neck length (m).
+        neck_height: f64,
+    },
+    /// An open bowl with walls of the given thickness.
+    Bowl {
+        /// Rim radius (m).
+        radius: f64,
+        /// Height (m).
+        height: f64,
+        /// Wall thickness (m).
+        thickness: f64,
+    },
+    /// An open cylindrical mug with a handle on its +x side.
+    Mug {
+        /// Outer radius (m).
+        radius: f64,
+        /// Height (m).
+        height: f64,
+        /// Wall thickness (m).
+        thickness: f64,
+    },
+    /// A user's OBJ mesh, relative to the scene file's folder, scaled uniformly.
+    Obj {
+        /// Path of the OBJ file.
+        path: PathBuf,
+        /// Uniform scale applied to the file's coordinates.
+        scale: f64,
+    },
+}
+
+/// The procedural categories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Category {
+    /// Boxes.
+    Box,
+    /// Cylinders (cans).
+    Cylinder,
+    /// Bottles.
+    Bottle,
+    /// Bowls.
+    Bowl,
+    /// Mugs with handles.
+    Mug,
+}
+
+impl Category {
+    /// Every category.
+    pub const ALL: [Category; 5] = [
+        Category::Box,
+        Category::Cylinder,
+        Category::Bottle,
+        Category::Bowl,
+        Category::Mug,
+    ];
+
+    /// A seeded random object of this category, graspable somewhere by the Franka Hand.
+    pub fn sample(self, rng: &mut impl Rng) -> MeshSpec {
+        let mut u = |lo: f64, hi: f64| rng.random_range(lo..hi);
+        match self {
+            Category::Box => MeshSpec::Box {
+                size: [u(0.03, 0.075), u(0.03, 0.075), u(0.03, 0.14)],
+            },
+            Category::Cylinder => MeshSpec::Cylinder {
+                radius: u(0.02, 0.037),
+                height: u(0.05, 0.14),
+            },
+            Category::Bottle => {
+                let radius = u(0.025, 0.037);
+                MeshSpec::Bottle {
+                    radius,
+                    height: u(0.12, 0.22),
+                    neck_radius: u(0.009, 0.015),
+                    neck_height: u(0.025, 0.045),
+                }
+            }
+            Category::Bowl => MeshSpec::Bowl {
+                radius: u(0.05, 0.075),
+                height: u(0.04, 0.065),
+                thickness: u(0.004, 0.008),
+            },
+            Category::Mug => MeshSpec::Mug {
+                radius: u(0.035, 0.045),
+                height: u(0.08, 0.11),
+                thickness: u(0.004, 0.007),
+            },
+        }
+    }
+}
+
+impl MeshSpec {
+    /// Checks the dimensions; the error is `(field, reason)` relative to the spec.
+    pub fn validate(&self, base: &Path) -> std::result::Result<(), (String, String)> {
+        let positive = |name: &str, v: f64| -> std::result::Result<(), (String, String)> {
+            if v.is_finite() && v > 0.0 && v <= 1.0 {
+                Ok(())
+            } else {
+                Err((
+                    name.to_string(),
+                    format!("{v} must be a finite length in (0, 1] m"),
+                ))
+            }
+        };
+        match self {
+            MeshSpec::Box { size } => {
+                for (k, v) in size.iter().enumerate() {
+                    positive(&format!("box.size[{k}]"), *v)?;
+                }
+            }
+            MeshSpec::Cylinder { radius, height } => {
+                positive("cylinder.radius", *radius)?;
+                positive("cylinder.height", *height)?;
+            }
+            MeshSpec::Bottle {
+                radius,
+                height,
+                neck_radius,
+                neck_height,
+            } => {
+                positive("bottle.radius", *radius)?;
+                positive("bottle.height", *height)?;
+                positive("bottle.neck_radius", *neck_radius)?;
+                positive("bottle.neck_height", *neck_height)?;
+                if neck_radius >= radius {
+                    return Err((
+                        "bottle.neck_radius".into(),
+                        "must be smaller than the radius".into(),
+                    ));
+                }
+                if *neck_height + 0.01 >= *height {
+                    return Err((
+                        "bottle.neck_height".into(),
+                        "leaves no room for the body".into(),
+                    ));
+                }
+            }
+            MeshSpec::Bowl {
+                radius,
+                height,
+                thickness,
+            }
+            | MeshSpec::Mug {
+                radius,
+                height,
+                thickness,
+            } => {
+                let kind = if matches!(self, MeshSpec::Bowl { .. }) {
+                    "bowl"
+                } else {
+                    "mug"
+                };
+                positive(&format!("{kind}.radius"), *radius)?;
+                positive(&format!("{kind}.height"), *height)?;
+                positive(&format!("{kind}.thickness"), *thickness)?;
+                if *thickness * 3.0 >= radius.min(*height) {
+                    return Err((
+                        format!("{kind}.thickness"),
+                        "is too thick for the size".into(),
+                    ));
+                }
+            }
+            MeshSpec::Obj { path, scale } => {
+                positive("obj.scale", *scale)
+                    .map_err(|(f, _)| (f, format!("{scale} must be positive")))?;
+                let full = base.join(path);
+                if !full.is_file() {
+                    return Err((
+                        "obj.path".into(),
+                        format!("{} does not exist", full.display()),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The object's closed triangle mesh in its own frame (procedural ones stand on z = 0).
+    pub fn mesh(&self, base: &Path) -> Result<TriangleMesh> {
+        use procedural::*;
+        Ok(match *self {
+            MeshSpec::Box { size } => box_mesh(size[0], size[1], size[2]),
+            MeshSpec::Cylinder { radius, height } => {
+                lathe(&[(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)])
+            }
+            MeshSpec::Bottle {
+                radius,
+                height,
+                neck_radius,
+                neck_height,
+            } => {
+                let shoulder = (radius - neck_radius).max(0.005);
+                let body = (height - neck_height - shoulder).max(0.01);
+                lathe(&[
+                    (0.0, 0.0),
+                    (radius, 0.0),
+                    (radius, body),
+                    (neck_radius, body + shoulder),
+                    (neck_radius, height),
+                    (0.0, height),
+                ])
+            }
+            MeshSpec::Bowl {
+                radius,
+                height,
+                thickness,
+            } => {
+                let base_r = 0.55 * radius;
+                lathe(&[
+                    (0.0, 0.0),
+                    (base_r, 0.0),
+                    (radius, height),
+                    (radius - thickness, height),
+                    (base_r - thickness, thickness),
+                    (0.0, thickness),
+                ])
+            }
+            MeshSpec::Mug {
+                radius,
+                height,
+                thickness,
+            } => {
+                let mut cup = lathe(&[
+                    (0.0, 0.0),
+                    (radius, 0.0),
+                    (radius, height),
+                    (radius - thickness, height),
+                    (radius - thickness, thickness),
+                    (0.0, thickness),
+                ]);
+                let ring = 0.3 * height;
+                let tube = 0.006;
+                merge(
+                    &mut cup,
+                    &handle(Vector3::new(radius - tube, 0.0, 0.5 * height), ring, tube),
+                );
+                cup
+            }
+            MeshSpec::Obj { ref path, scale } => {
+                let full = base.join(path);
+                load_obj(&full, [scale; 3]).map_err(|e| SimError::Object {
+                    reason: e.to_string(),
+                })?
+            }
+        })
+    }
+}

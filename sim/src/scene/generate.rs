@@ -1,0 +1,364 @@
+//! Clutter scene generation: seeded objects from the library at stable resting poses,
+//! placed by rejection sampling without interpenetration (loose) or side by side touching
+//! (packed, as on a shelf), then settled with rapier3d. The same configuration gives the
+//! same scene.
+
+use kinematics::collision::mesh::TriangleMesh;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use parry3d::query;
+use parry3d::shape::ConvexPolyhedron;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+
+use super::{PoseSpec, SCENE_VERSION, Scene, SceneObject, Table};
+use crate::error::{Result, SimError};
+use crate::objects::{Category, MeshSpec};
+
+/// What scene to generate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenerateConfig {
+    /// Number of objects.
+    pub objects: usize,
+    /// Side by side and touching instead of scattered.
+    pub packed: bool,
+    /// The table.
+    pub table: Table,
+    /// Seed of every random choice.
+    pub seed: u64,
+}
+
+impl GenerateConfig {
+    /// `objects` loose objects on the default table.
+    pub fn new(seed: u64, objects: usize) -> Self {
+        Self {
+            objects,
+            packed: false,
+            table: Table::default(),
+            seed,
+        }
+    }
+}
+
+/// Margin kept between objects and the table's edge (m).
+const EDGE_MARGIN: f64 = 0.06;
+/// Smallest gap between loose objects (m): wide enough to tell them apart in a cloud.
+const LOOSE_GAP: f64 = 0.02;
+/// Density used for procedural objects' masses (kg/m³).
+const DENSITY: f64 = 500.0;
+/// Friction of generated objects.
+const FRICTION: f64 = 0.8;
+
+/// An object being placed: its spec, mesh, orientation and hull.
+struct Candidate {
+    spec: MeshSpec,
+    mesh: TriangleMesh,
+    rotation: UnitQuaternion<f64>,
+    hull: ConvexPolyhedron,
+    /// Height of the object's frame above its lowest point once rotated.
+    lift: f64,
+    /// Half-extents of the rotated mesh's bounding box in x and y, and its centre offset.
+    half: [f64; 2],
+    offset: [f64; 2],
+}
+
+/// A stable resting orientation for the spec: boxes on any face, cylinders and bottles
+/// upright or on their side, bowls and mugs upright; any yaw.
+fn resting_rotation(spec: &MeshSpec, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let tip = match spec {
+        MeshSpec::Box { .. } => match rng.random_range(0..3) {
+            0 => UnitQuaternion::identity(),
+            1 => UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+            _ => UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2),
+        },
+        MeshSpec::Cylinder { .. } | MeshSpec::Bottle { .. } if rng.random_bool(0.3) => {
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2)
+        }
+        _ => UnitQuaternion::identity(),
+    };
+    let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), rng.random_range(-PI..PI));
+    yaw * tip
+}
+
+fn candidate(
+    spec: MeshSpec,
+    rotation: UnitQuaternion<f64>,
+    base: &std::path::Path,
+) -> Result<Candidate> {
+    let mesh = spec.mesh(base)?;
+    let rotated: Vec<Point3<f64>> = mesh.vertices.iter().map(|v| rotation * v).collect();
+    let hull = ConvexPolyhedron::from_convex_hull(&rotated).ok_or_else(|| SimError::Object {
+        reason: "the mesh has no volume".into(),
+    })?;
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for v in &rotated {
+        lo = lo.inf(&v.coords);
+        hi = hi.sup(&v.coords);
+    }
+    Ok(Candidate {
+        spec,
+        mesh,
+        rotation,
+        hull,
+        lift: -lo.z,
+        half: [0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y)],
+        offset: [0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y)],
+    })
+}
+
+/// Volume of a closed, outward-facing mesh (m³).
+pub fn mesh_volume(mesh: &TriangleMesh) -> f64 {
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i as usize].coords);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum::<f64>()
+        .abs()
+}
+
+/// Generates a scene; an error when the objects do not fit on the table.
+pub fn generate(config: &GenerateConfig) -> Result<Scene> {
+    if config.objects == 0 || config.objects > 40 {
+        return Err(SimError::Generation {
+            reason: format!(
+                "{} objects: between 1 and 40 fit on a table",
+                config.objects
+            ),
+        });
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let base = std::path::PathBuf::from(".");
+    for _attempt in 0..10 {
+        let placed = if config.packed {
+            place_packed(config, &mut rng, &base)?
+        } else {
+            place_loose(config, &mut rng, &base)?
+        };
+        let Some(placed) = placed else { continue };
+        if let Some(scene) = settle(config, placed)? {
+            return Ok(scene);
+        }
+    }
+    Err(SimError::Generation {
+        reason: format!(
+            "could not place {} objects on a {}×{} m table in 10 attempts",
+            config.objects, config.table.size[0], config.table.size[1]
+        ),
+    })
+}
+
+type Placed = Vec<(Candidate, Isometry3<f64>)>;
+
+fn place_loose(
+    config: &GenerateConfig,
+    rng: &mut ChaCha8Rng,
+    base: &std::path::Path,
+) -> Result<Option<Placed>> {
+    let t = &config.table;
+    let mut placed: Placed = Vec::new();
+    for _ in 0..config.objects {
+        let category = Category::ALL[rng.random_range(0..Category::ALL.len())];
+        let spec = category.sample(rng);
+        let rotation = resting_rotation(&spec, rng);
+        let c = candidate(spec, rotation, base)?;
+        let mut ok = None;
+        for _ in 0..300 {
+            let hx = 0.5 * t.size[0] - EDGE_MARGIN - c.half[0];
+            let hy = 0.5 * t.size[1] - EDGE_MARGIN - c.half[1];
+            if hx <= 0.0 || hy <= 0.0 {
+                break;
+            }
+            let x = t.center[0] + rng.random_range(-hx..hx) - c.offset[0];
+            let y = t.center[1] + rng.random_range(-hy..hy) - c.offset[1];
+            let pose = Isometry3::from_parts(
+                Translation3::new(x, y, t.top_height + c.lift + 0.001),
+                c.rotation,
+            );
+            let clear = placed.iter().all(|(other, other_pose)| {
+                let p1 = Isometry3::translation(
+                    pose.translation.x,
+                    pose.translation.y,
+                    pose.translation.z,
+                );
+                let p2 = Isometry3::translation(
+                    other_pose.translation.x,
+                    other_pose.translation.y,
+                    other_pose.translation.z,
+                );
+                query::distance(&p1, &c.hull, &p2, &other.hull).is_ok_and(|d| d >= LOOSE_GAP)
+            });
+            if clear {
+                ok = Some(pose);
+                break;
+            }
+        }
+        match ok {
+            Some(pose) => placed.push((c, pose)),
+            None => return Ok(None),
+        }
+    }
+    Ok(Some(placed))
+}
+
+fn place_packed(
+    config: &GenerateConfig,
+    rng: &mut ChaCha8Rng,
+    base: &std::path::Path,
+) -> Result<Option<Placed>> {
+    let t = &config.table;
+    let mut placed: Placed = Vec::new();
+    let y_min = t.center[1] - 0.5 * t.size[1] + EDGE_MARGIN;
+    let y_max = t.center[1] + 0.5 * t.size[1] - EDGE_MARGIN;
+    let x_far = t.center[0] + 0.5 * t.size[0] - EDGE_MARGIN;
+    let mut row_x = t.center[0] + 0.05;
+    let mut y = y_min;
+    let mut row_depth: f64 = 0.0;
+    for _ in 0..config.objects {
+        let category = Category::ALL[rng.random_range(0..Category::ALL.len())];
+        let spec = category.sample(rng);
+        // Packed objects stand square to the row, as on a shelf.
+        let rotation = {
+            let r = resting_rotation(&spec, rng);
+            let (roll, pitch, _) = r.euler_angles();
+            let yaw = if rng.random_bool(0.5) {
+                0.0
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
+            UnitQuaternion::from_euler_angles(roll, pitch, yaw)
+        };
+        let c = candidate(spec, rotation, base)?;
+        let gap = rng.random_range(0.001..0.004);
+        if y + 2.0 * c.half[1] > y_max {
+            // Next row, behind the first.
+            row_x -= row_depth + gap;
+            y = y_min;
+            row_depth = 0.0;
+        }
+        let x = row_x - c.half[0] - c.offset[0];
+        if x - c.half[0] < t.center[0] - 0.5 * t.size[0] + EDGE_MARGIN || x + c.half[0] > x_far {
+            return Ok(None);
+        }
+        let cy = y + c.half[1] - c.offset[1];
+        let pose = Isometry3::from_parts(
+            Translation3::new(x, cy, t.top_height + c.lift + 0.001),
+            c.rotation,
+        );
+        y += 2.0 * c.half[1] + gap;
+        row_depth = row_depth.max(2.0 * c.half[0]);
+        placed.push((c, pose));
+    }
+    Ok(Some(placed))
+}
+
+/// Drops the objects onto the table in rapier3d and returns the scene at rest, or `None`
+/// when an object ends up off the table.
+fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
+    let t = &config.table;
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let table = ColliderBuilder::cuboid(0.5 * t.size[0], 0.5 * t.size[1], 0.05)
+        .translation(vector![t.center[0], t.center[1], t.top_height - 0.05])
+        .friction(FRICTION)
+        .build();
+    colliders.insert(table);
+    let mut handles = Vec::with_capacity(placed.len());
+    let mut masses = Vec::with_capacity(placed.len());
+    for (c, pose) in &placed {
+        let mass = (mesh_volume(&c.mesh) * DENSITY).clamp(0.05, 1.5);
+        masses.push(mass);
+        // The hull is in the rotated frame; the body carries the position only.
+        let body = RigidBodyBuilder::dynamic()
+            .translation(pose.translation.vector)
+            .build();
+        let h = bodies.insert(body);
+        let collider = ColliderBuilder::convex_hull(c.hull.points())
+            .ok_or_else(|| SimError::Object {
+                reason: "convex hull failed".into(),
+            })?
+            .mass(mass)
+            .friction(FRICTION)
+            .build();
+        colliders.insert_with_parent(collider, h, &mut bodies);
+        handles.push(h);
+    }
+    let params = IntegrationParameters {
+        dt: 1.0 / 240.0,
+        ..Default::default()
+    };
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad = DefaultBroadPhase::new();
+    let mut narrow = NarrowPhase::new();
+    let mut impulse = ImpulseJointSet::new();
+    let mut multibody = MultibodyJointSet::new();
+    let mut ccd = CCDSolver::new();
+    let gravity = vector![0.0, 0.0, -9.81];
+    for step in 0..960 {
+        pipeline.step(
+            &gravity,
+            &params,
+            &mut islands,
+            &mut broad,
+            &mut narrow,
+            &mut bodies,
+            &mut colliders,
+            &mut impulse,
+            &mut multibody,
+            &mut ccd,
+            &(),
+            &(),
+        );
+        if step > 60
+            && handles.iter().all(|h| {
+                bodies[*h].is_sleeping()
+                    || bodies[*h].linvel().norm() < 1e-3 && bodies[*h].angvel().norm() < 1e-2
+            })
+        {
+            break;
+        }
+    }
+    let mut objects = Vec::with_capacity(placed.len());
+    for (i, ((c, _), h)) in placed.into_iter().zip(&handles).enumerate() {
+        let body = &bodies[*h];
+        let pose = Isometry3::from_parts(
+            Translation3::from(*body.translation()),
+            *body.rotation() * c.rotation,
+        );
+        // Lift out of any contact penetration so the lowest point is on the table.
+        let lowest = c
+            .mesh
+            .vertices
+            .iter()
+            .map(|v| (pose * v).z)
+            .fold(f64::INFINITY, f64::min);
+        let pose = Translation3::new(0.0, 0.0, (t.top_height - lowest).max(0.0)) * pose;
+        let p = pose.translation.vector;
+        let on_table = (p.x - t.center[0]).abs() < 0.5 * t.size[0]
+            && (p.y - t.center[1]).abs() < 0.5 * t.size[1]
+            && lowest > t.top_height - 0.01;
+        if !on_table {
+            return Ok(None);
+        }
+        objects.push(SceneObject {
+            id: i as u32 + 1,
+            mesh: c.spec,
+            pose: PoseSpec::from_isometry(&pose),
+            mass: masses[i],
+            friction: FRICTION,
+        });
+    }
+    let scene = Scene {
+        version: SCENE_VERSION,
+        table: t.clone(),
+        objects,
+        base: std::path::PathBuf::from("."),
+    };
+    Ok(Some(scene))
+}

@@ -1,0 +1,100 @@
+//! Scene generation, files and validation.
+
+use std::path::{Path, PathBuf};
+
+use sim::scene::generate::{GenerateConfig, generate};
+use sim::{Scene, SimError};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clutch-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn generated_scenes_are_valid_reproducible_and_round_trip() {
+    for (seed, packed) in [(1, false), (2, false), (3, true), (4, true)] {
+        let config = GenerateConfig {
+            packed,
+            ..GenerateConfig::new(seed, 8)
+        };
+        let t = std::time::Instant::now();
+        let scene = generate(&config).unwrap();
+        eprintln!("seed {seed} packed {packed}: {:?}", t.elapsed());
+        assert_eq!(scene.objects.len(), 8);
+        scene.validate("<generated>").unwrap();
+        assert_eq!(generate(&config).unwrap(), scene, "same seed, same scene");
+        let path = tmp(&format!("scene-{seed}.json"));
+        scene.save(&path).unwrap();
+        let mut back = Scene::load(&path).unwrap();
+        back.base = scene.base.clone();
+        assert_eq!(back, scene);
+        // Objects rest on the table and do not overlap each other much.
+        for i in 0..scene.objects.len() {
+            let m = scene.world_mesh(i).unwrap();
+            let low = m.vertices.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+            assert!(low.abs() < 0.003, "object {i} lowest point at {low}");
+        }
+    }
+    assert_ne!(
+        generate(&GenerateConfig::new(1, 8)).unwrap(),
+        generate(&GenerateConfig::new(2, 8)).unwrap()
+    );
+}
+
+/// Loads `text` as a scene file and returns the field its error names.
+fn error_field(text: &str, base: &Path) -> String {
+    match Scene::from_json(text, base, "test.json") {
+        Err(SimError::Scene { field, .. }) => field,
+        other => panic!("expected a scene error, got {other:?}"),
+    }
+}
+
+#[test]
+fn malformed_files_name_the_field() {
+    let scene = generate(&GenerateConfig::new(5, 3)).unwrap();
+    let good = scene.to_json();
+    let base = Path::new(".");
+    Scene::from_json(&good, base, "test.json").unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut w = v.clone();
+        f(&mut w);
+        serde_json::to_string(&w).unwrap()
+    };
+    // Missing field.
+    let text = edit(&|w| {
+        w["objects"][1].as_object_mut().unwrap().remove("pose");
+    });
+    assert_eq!(error_field(&text, base), "objects[1]");
+    // Non-unit quaternion.
+    let text =
+        edit(&|w| w["objects"][2]["pose"]["quaternion"] = serde_json::json!([0.0, 0.0, 0.0, 2.0]));
+    assert_eq!(error_field(&text, base), "objects[2].pose.quaternion");
+    // Unknown mesh path.
+    let text = edit(&|w| {
+        w["objects"][0]["mesh"] = serde_json::json!({"obj": {"path": "nope.obj", "scale": 1.0}})
+    });
+    assert_eq!(error_field(&text, base), "objects[0].mesh.obj.path");
+    // NaN is not JSON: the parser stops at the field.
+    let text = good.replacen("\"position\": [", "\"position\": [NaN, ", 1);
+    assert!(error_field(&text, base).starts_with("objects[0].pose.position"));
+    // An object below the table.
+    let text = edit(&|w| w["objects"][1]["pose"]["position"][2] = serde_json::json!(-0.2));
+    assert_eq!(error_field(&text, base), "objects[1].pose.position");
+    // A wrong type and an unknown field.
+    let text = edit(&|w| w["table"]["top_height"] = serde_json::json!("high"));
+    assert_eq!(error_field(&text, base), "table.top_height");
+    let text = edit(&|w| w["objects"][0]["colour"] = serde_json::json!("red"));
+    assert!(error_field(&text, base).starts_with("objects[0]"));
+    v["version"] = serde_json::json!(7);
+    assert_eq!(
+        error_field(&serde_json::to_string(&v).unwrap(), base),
+        "version"
+    );
+    // Not a file at all.
+    assert!(matches!(
+        Scene::load(Path::new("/nonexistent/scene.json")),
+        Err(SimError::Io { .. })
+    ));
+}
