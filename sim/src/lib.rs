@@ -1,6 +1,7 @@
 //! The simulated world the controller sees: the object library, clutter scenes and their
 //! files, and the wrist camera's rendering.
 
+pub mod camera;
 pub mod error;
 pub mod objects;
 pub mod scene;
