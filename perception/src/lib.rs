@@ -1,3 +1,17 @@
-//! Depth images to point clouds: table plane, instance masks, target crop, farthest-point sampling, the scene without object j, mask-free segmentation.
-//!
-//! This crate's contents arrive with its issue; see docs/ARCHITECTURE.md for its place.
+//! From one observation to the point clouds the planner needs: depth + intrinsics + camera
+//! pose → a labelled cloud in the base frame, the table plane by RANSAC, the target's cloud
+//! and the scene crop around it, farthest-point sampling, the scene without object j (X̂_j),
+//! and Euclidean clustering for cameras without a segmentation model.
+
+pub mod cloud;
+pub mod cluster;
+pub mod crop;
+pub mod error;
+pub mod fps;
+pub mod observation;
+pub mod plane;
+pub mod removal;
+
+pub use cloud::LabeledCloud;
+pub use error::{PerceptionError, Result};
+pub use plane::Plane;

@@ -3,6 +3,7 @@
 mod kin;
 mod motion;
 mod output;
+mod scene;
 
 use std::path::PathBuf;
 
@@ -38,6 +39,13 @@ enum Command {
         #[command(subcommand)]
         command: motion::MotionCommand,
     },
+    /// Clutter scenes: generate and check scene files.
+    Scene {
+        #[command(subcommand)]
+        command: scene::SceneCommand,
+    },
+    /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
+    Render(scene::RenderArgs),
 }
 
 impl Cli {
@@ -46,6 +54,7 @@ impl Cli {
         match &self.command {
             Command::Kin { command } => command.json(),
             Command::Motion { command } => command.json(),
+            Command::Scene { .. } | Command::Render(_) => false,
         }
     }
 }
@@ -55,5 +64,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Kin { command } => kin::run(cli.urdf.as_deref(), command),
         Command::Motion { command } => motion::run(cli.urdf.as_deref(), command),
+        Command::Scene { command } => scene::run_scene(command),
+        Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
     }
 }

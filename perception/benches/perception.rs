@@ -1,0 +1,50 @@
+//! Criterion benchmarks: rendering one 640×480 depth frame of a 10-object scene, and one
+//! observation to the planner's clouds (depth → cloud → table → crop → FPS 4096 / 1024).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
+use perception::cloud::depth_to_cloud;
+use perception::observation::{TargetConfig, perceive_target};
+use sim::camera::noise::DepthNoise;
+use sim::camera::observation::observation_configuration;
+use sim::camera::render::RenderScene;
+use sim::scene::generate::{GenerateConfig, generate};
+
+fn benches(c: &mut Criterion) {
+    let scene = generate(&GenerateConfig::new(11, 10)).unwrap();
+    let model = PandaModel::load_default().unwrap();
+    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default()).unwrap();
+    let k = Intrinsics::d415();
+    let mount = CameraMount::default();
+    let q = observation_configuration(&ik, &mount, &k, &scene.table).unwrap();
+    let camera = mount.camera_pose(&model.hand_pose(&q));
+    let render = RenderScene::new(&scene).unwrap();
+    c.bench_function("render/depth_640x480_10_objects", |b| {
+        b.iter(|| black_box(render.render(&k, black_box(&camera))))
+    });
+    let mut frame = render.render(&k, &camera);
+    DepthNoise::default().apply(&mut frame.depth, 1);
+    let config = TargetConfig::default();
+    let target = LabelImage::object_label(0);
+    c.bench_function("perception/observation_to_clouds", |b| {
+        b.iter(|| {
+            let cloud = depth_to_cloud(&frame.depth, Some(&frame.labels), &k, &camera).unwrap();
+            black_box(perceive_target(&cloud, target, &config).unwrap())
+        })
+    });
+    c.bench_function("perception/depth_to_cloud", |b| {
+        b.iter(|| {
+            black_box(depth_to_cloud(&frame.depth, Some(&frame.labels), &k, &camera).unwrap())
+        })
+    });
+}
+
+criterion_group! {
+    name = group;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    targets = benches
+}
+criterion_main!(group);

@@ -1,0 +1,109 @@
+//! Back-projection of a depth image into a labelled point cloud in the base frame.
+
+use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use nalgebra::{Isometry3, Point3};
+
+use crate::error::{PerceptionError, Result};
+
+/// Points in the base frame (f32) with the instance label each came from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LabeledCloud {
+    /// Points (m, base frame).
+    pub points: Vec<Point3<f32>>,
+    /// Label per point ([`LabelImage::NONE`] when no mask was given).
+    pub labels: Vec<u16>,
+}
+
+impl LabeledCloud {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True when there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The points carrying `label`.
+    pub fn with_label(&self, label: u16) -> Vec<Point3<f32>> {
+        self.points
+            .iter()
+            .zip(&self.labels)
+            .filter(|(_, l)| **l == label)
+            .map(|(p, _)| *p)
+            .collect()
+    }
+
+    /// The subset at `indices`.
+    pub fn select(&self, indices: &[usize]) -> LabeledCloud {
+        LabeledCloud {
+            points: indices.iter().map(|&i| self.points[i]).collect(),
+            labels: indices.iter().map(|&i| self.labels[i]).collect(),
+        }
+    }
+}
+
+/// Turns every valid depth pixel (inside the camera's range) into a base-frame point,
+/// labelled from `labels` if given. `camera` is world ← optical frame.
+pub fn depth_to_cloud(
+    depth: &DepthImage,
+    labels: Option<&LabelImage>,
+    intrinsics: &Intrinsics,
+    camera: &Isometry3<f64>,
+) -> Result<LabeledCloud> {
+    intrinsics
+        .validate()
+        .map_err(|e| PerceptionError::Observation {
+            reason: e.to_string(),
+        })?;
+    if depth.width != intrinsics.width
+        || depth.height != intrinsics.height
+        || depth.data.len() != intrinsics.pixel_count()
+    {
+        return Err(PerceptionError::Observation {
+            reason: format!(
+                "depth image {}×{} does not match the intrinsics' {}×{}",
+                depth.width, depth.height, intrinsics.width, intrinsics.height
+            ),
+        });
+    }
+    if let Some(l) = labels
+        && (l.width != depth.width || l.height != depth.height || l.data.len() != depth.data.len())
+    {
+        return Err(PerceptionError::Observation {
+            reason: format!(
+                "mask {}×{} does not match the depth image",
+                l.width, l.height
+            ),
+        });
+    }
+    let m = camera.to_homogeneous().cast::<f32>();
+    let (fx, fy, cx, cy) = (
+        intrinsics.fx as f32,
+        intrinsics.fy as f32,
+        intrinsics.cx as f32,
+        intrinsics.cy as f32,
+    );
+    let (lo, hi) = (intrinsics.min_depth as f32, intrinsics.max_depth as f32);
+    let mut cloud = LabeledCloud::default();
+    cloud.points.reserve(depth.data.len());
+    cloud.labels.reserve(depth.data.len());
+    let w = depth.width as usize;
+    for (i, &z) in depth.data.iter().enumerate() {
+        if !(z.is_finite() && z >= lo && z <= hi) {
+            continue;
+        }
+        let (u, v) = ((i % w) as f32, (i / w) as f32);
+        let (x, y) = ((u - cx) / fx * z, (v - cy) / fy * z);
+        cloud.points.push(Point3::new(
+            m[(0, 0)] * x + m[(0, 1)] * y + m[(0, 2)] * z + m[(0, 3)],
+            m[(1, 0)] * x + m[(1, 1)] * y + m[(1, 2)] * z + m[(1, 3)],
+            m[(2, 0)] * x + m[(2, 1)] * y + m[(2, 2)] * z + m[(2, 3)],
+        ));
+        cloud
+            .labels
+            .push(labels.map_or(LabelImage::NONE, |l| l.data[i]));
+    }
+    Ok(cloud)
+}
