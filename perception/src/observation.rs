@@ -35,7 +35,7 @@ impl Default for TargetConfig {
             crop_half_extents: Vector3::new(0.2, 0.2, 0.2),
             scene_points: 4096,
             object_points: 1024,
-            voxel: 0.003,
+            voxel: 0.005,
             below_table: 0.01,
             ransac: RansacConfig::default(),
             seed: 0,
