@@ -197,8 +197,9 @@ impl MeshSpec {
                 }
             }
             MeshSpec::Obj { path, scale } => {
-                positive("obj.scale", *scale)
-                    .map_err(|(f, _)| (f, format!("{scale} must be positive")))?;
+                if !(scale.is_finite() && *scale > 0.0 && *scale <= 1000.0) {
+                    return Err(("obj.scale".into(), format!("{scale} must lie in (0, 1000]")));
+                }
                 let full = base.join(path);
                 if !full.is_file() {
                     return Err((
