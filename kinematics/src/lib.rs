@@ -8,6 +8,7 @@ pub mod error;
 pub mod fk;
 pub mod frames;
 pub mod franka_rules;
+pub mod gripper;
 pub mod ik;
 pub mod limits;
 pub mod model;

@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod error;
+pub mod grasps;
 pub mod objects;
 pub mod scene;
 

@@ -1,0 +1,269 @@
+//! Ground truth per object: antipodal candidates, the open-hand collision filter, physics
+//! trials, hard negatives from perturbed positives; cached per mesh.
+
+use std::path::{Path, PathBuf};
+
+use kinematics::gripper::{Grasp, Gripper};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::physics::{PhysicalObject, TrialConfig, TrialOutcome, run_trial};
+use super::sampler::{SamplerConfig, antipodal_candidates};
+use crate::error::{Result, SimError};
+use crate::objects::MeshSpec;
+use crate::scene::{PoseSpec, write_atomically};
+
+/// How an object's grasps are labelled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabelConfig {
+    /// The candidate sampler.
+    pub sampler: SamplerConfig,
+    /// The physics trial.
+    pub trial: TrialConfig,
+    /// Perturbations tried per positive to find hard negatives.
+    pub hard_negative_tries: usize,
+    /// Largest translation of a perturbation, per axis (m).
+    pub perturb_translation: f64,
+    /// Largest rotation of a perturbation about the grasp's x, y, z (rad).
+    pub perturb_rotation: [f64; 3],
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for LabelConfig {
+    fn default() -> Self {
+        Self {
+            sampler: SamplerConfig::default(),
+            trial: TrialConfig::default(),
+            hard_negative_tries: 2,
+            perturb_translation: 0.03,
+            perturb_rotation: [0.6, 0.2, 0.6],
+            seed: 0,
+        }
+    }
+}
+
+/// The label of one grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Lifted and held through the shake.
+    Success,
+    /// The open hand intersects the object.
+    Colliding,
+    /// The fingers closed on nothing.
+    Missed,
+    /// The object slipped out.
+    Dropped,
+}
+
+impl From<TrialOutcome> for Outcome {
+    fn from(t: TrialOutcome) -> Self {
+        match t {
+            TrialOutcome::Success => Outcome::Success,
+            TrialOutcome::Colliding => Outcome::Colliding,
+            TrialOutcome::Missed => Outcome::Missed,
+            TrialOutcome::Dropped => Outcome::Dropped,
+        }
+    }
+}
+
+/// One labelled grasp in the object's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LabeledGrasp {
+    /// Grasp-frame pose in the object frame.
+    pub pose: PoseSpec,
+    /// Opening (m).
+    pub width: f64,
+    /// What the trial gave.
+    pub outcome: Outcome,
+    /// A perturbed positive that failed.
+    pub hard_negative: bool,
+}
+
+impl LabeledGrasp {
+    /// The grasp placed with the object at `object_pose`.
+    pub fn in_world(&self, object_pose: &Isometry3<f64>) -> Grasp {
+        Grasp {
+            pose: object_pose * self.pose.isometry(),
+            width: self.width,
+        }
+    }
+}
+
+/// An object's ground truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectGrasps {
+    /// The object.
+    pub object: MeshSpec,
+    /// Mass and friction it was labelled with.
+    pub mass: f64,
+    /// Friction.
+    pub friction: f64,
+    /// Seed of the labelling.
+    pub seed: u64,
+    /// The grasps.
+    pub grasps: Vec<LabeledGrasp>,
+}
+
+impl ObjectGrasps {
+    /// The grasps with `outcome`.
+    pub fn count(&self, outcome: Outcome) -> usize {
+        self.grasps.iter().filter(|g| g.outcome == outcome).count()
+    }
+
+    /// The successful grasps.
+    pub fn positives(&self) -> impl Iterator<Item = &LabeledGrasp> {
+        self.grasps.iter().filter(|g| g.outcome == Outcome::Success)
+    }
+
+    /// Writes the labels as JSON, atomically.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        write_atomically(
+            path,
+            serde_json::to_string(self)
+                .expect("labels serialise")
+                .as_bytes(),
+        )
+    }
+
+    /// Reads labels written by [`ObjectGrasps::save`].
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            file: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        serde_json::from_str(&text).map_err(|e| SimError::Io {
+            file: path.to_path_buf(),
+            reason: format!("not a grasp label file: {e}"),
+        })
+    }
+}
+
+/// A perturbation of `grasp` by up to `t` per axis and `r` about the grasp's own axes.
+pub fn perturb(grasp: &Grasp, t: f64, r: [f64; 3], rng: &mut impl Rng) -> Grasp {
+    let mut u = |a: f64| {
+        if a > 0.0 {
+            rng.random_range(-a..a)
+        } else {
+            0.0
+        }
+    };
+    let shift = Translation3::new(u(t), u(t), u(t));
+    let turn = UnitQuaternion::from_euler_angles(u(r[0]), u(r[1]), u(r[2]));
+    Grasp {
+        pose: grasp.pose * shift * turn,
+        width: grasp.width,
+    }
+}
+
+/// Labels the grasps of `spec` (resolved against `base`), calling `progress(done, total)`
+/// after every trial.
+pub fn label_object(
+    spec: &MeshSpec,
+    base: &Path,
+    mass: f64,
+    friction: f64,
+    gripper: &Gripper,
+    config: &LabelConfig,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<ObjectGrasps> {
+    let mesh = spec.mesh(base)?;
+    let object = PhysicalObject::from_mesh(&mesh, mass, friction);
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let candidates = antipodal_candidates(&mesh, &config.sampler, &mut rng)?;
+    let at = Isometry3::identity();
+    let total = candidates.len();
+    let mut grasps = Vec::with_capacity(total * 2);
+    for (k, c) in candidates.iter().enumerate() {
+        let outcome: Outcome = run_trial(&object, &at, gripper, &c.grasp, &config.trial).into();
+        grasps.push(LabeledGrasp {
+            pose: PoseSpec::from_isometry(&c.grasp.pose),
+            width: c.grasp.width,
+            outcome,
+            hard_negative: false,
+        });
+        progress(k + 1, total);
+    }
+    let positives: Vec<Grasp> = grasps
+        .iter()
+        .filter(|g| g.outcome == Outcome::Success)
+        .map(|g| g.in_world(&at))
+        .collect();
+    for p in positives {
+        for _ in 0..config.hard_negative_tries {
+            let g = perturb(
+                &p,
+                config.perturb_translation,
+                config.perturb_rotation,
+                &mut rng,
+            );
+            let outcome: Outcome = run_trial(&object, &at, gripper, &g, &config.trial).into();
+            if outcome != Outcome::Success {
+                grasps.push(LabeledGrasp {
+                    pose: PoseSpec::from_isometry(&g.pose),
+                    width: g.width,
+                    outcome,
+                    hard_negative: true,
+                });
+            }
+        }
+    }
+    Ok(ObjectGrasps {
+        object: spec.clone(),
+        mass,
+        friction,
+        seed: config.seed,
+        grasps,
+    })
+}
+
+/// FNV-1a of `bytes`: a hash that stays the same across builds, for cache file names.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Where the labels of `spec` under `config` are cached: `$CLUTCH_CACHE` or
+/// `target/clutch-cache`, then `grasps/<hash>.json`.
+pub fn cache_path(spec: &MeshSpec, config: &LabelConfig, mass: f64, friction: f64) -> PathBuf {
+    let root = std::env::var_os("CLUTCH_CACHE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/clutch-cache"));
+    let key = format!(
+        "{}|{config:?}|{mass}|{friction}",
+        serde_json::to_string(spec).expect("specs serialise")
+    );
+    root.join("grasps")
+        .join(format!("{:016x}.json", fnv1a(key.as_bytes())))
+}
+
+/// [`label_object`] through the cache: labels are computed once per mesh and configuration.
+pub fn label_object_cached(
+    spec: &MeshSpec,
+    base: &Path,
+    mass: f64,
+    friction: f64,
+    gripper: &Gripper,
+    config: &LabelConfig,
+    progress: impl FnMut(usize, usize),
+) -> Result<ObjectGrasps> {
+    let path = cache_path(spec, config, mass, friction);
+    if let Ok(hit) = ObjectGrasps::load(&path)
+        && hit.object == *spec
+    {
+        return Ok(hit);
+    }
+    let labels = label_object(spec, base, mass, friction, gripper, config, progress)?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| SimError::Io {
+            file: dir.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+    }
+    labels.save(&path)?;
+    Ok(labels)
+}

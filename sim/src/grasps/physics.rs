@@ -1,0 +1,274 @@
+//! Grasp trials in rapier3d: the hand placed at a grasp around a free object, the fingers
+//! closed by force-limited prismatic motors, then a lift and a shake under gravity. What
+//! comes out is whether the object stayed in the hand.
+
+use kinematics::Link;
+use kinematics::gripper::{Grasp, Gripper};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use parry3d::bounding_volume::BoundingVolume;
+use parry3d::query;
+use parry3d::shape::{ConvexPolyhedron, Shape};
+use rapier3d::prelude::*;
+
+/// How a trial is run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialConfig {
+    /// Simulation step (s).
+    pub dt: f64,
+    /// Time the fingers get to close (s).
+    pub close_time: f64,
+    /// Gripping force of each finger (N); Franka grasps with 5–20 N.
+    pub force: f64,
+    /// Friction of the finger pads.
+    pub finger_friction: f64,
+    /// Lift along world +z (m) and its duration (s).
+    pub lift_height: f64,
+    /// Duration of the lift (s).
+    pub lift_time: f64,
+    /// Duration of the shake (s).
+    pub shake_time: f64,
+    /// Shake amplitude: rotation about the approach axis (rad).
+    pub shake_angle: f64,
+    /// Shake amplitude: vertical translation (m).
+    pub shake_height: f64,
+    /// How far the object's point that was between the fingertips may slip from them and
+    /// the object still count as held (m).
+    pub hold_tolerance: f64,
+}
+
+impl Default for TrialConfig {
+    fn default() -> Self {
+        Self {
+            dt: 1.0 / 240.0,
+            close_time: 0.5,
+            force: 20.0,
+            finger_friction: 1.0,
+            lift_height: 0.1,
+            lift_time: 0.6,
+            shake_time: 0.8,
+            shake_angle: 0.3,
+            shake_height: 0.02,
+            hold_tolerance: 0.02,
+        }
+    }
+}
+
+/// The outcome of a grasp trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrialOutcome {
+    /// The object stayed in the hand through the lift and the shake.
+    Success,
+    /// The open hand already intersects the object: the grasp cannot be reached.
+    Colliding,
+    /// The fingers closed on nothing.
+    Missed,
+    /// The object slipped out during the lift or the shake.
+    Dropped,
+}
+
+/// An object as the physics sees it: convex pieces in its own frame, mass and friction.
+#[derive(Debug, Clone)]
+pub struct PhysicalObject {
+    /// Convex pieces enclosing the mesh, object frame.
+    pub pieces: Vec<ConvexPolyhedron>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Friction coefficient.
+    pub friction: f64,
+}
+
+impl PhysicalObject {
+    /// True when the open hand at `grasp` intersects the object at `pose`.
+    pub fn collides_with_hand(
+        &self,
+        pose: &Isometry3<f64>,
+        gripper: &Gripper,
+        grasp: &Grasp,
+    ) -> bool {
+        let hand = gripper.posed(grasp);
+        self.pieces.iter().any(|piece| {
+            let aabb = piece.compute_aabb(pose);
+            hand.iter().any(|h| {
+                h.aabb.intersects(&aabb)
+                    && query::intersection_test(&h.pose, h.shape, pose, piece).unwrap_or(true)
+            })
+        })
+    }
+}
+
+/// Runs one trial of `grasp` on `object` floating at `pose` (gravity comes on once the
+/// fingers have closed).
+pub fn run_trial(
+    object: &PhysicalObject,
+    pose: &Isometry3<f64>,
+    gripper: &Gripper,
+    grasp: &Grasp,
+    config: &TrialConfig,
+) -> TrialOutcome {
+    if object.collides_with_hand(pose, gripper, grasp) {
+        return TrialOutcome::Colliding;
+    }
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut joints = ImpulseJointSet::new();
+
+    let volume: f64 = object
+        .pieces
+        .iter()
+        .map(|p| p.mass_properties(1.0).mass())
+        .sum();
+    let density = object.mass / volume.max(1e-9);
+    let obj = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(*pose)
+            .ccd_enabled(true)
+            .build(),
+    );
+    for piece in &object.pieces {
+        let c = ColliderBuilder::convex_hull(piece.points())
+            .expect("pieces are convex hulls")
+            .density(density)
+            .friction(object.friction)
+            .build();
+        colliders.insert_with_parent(c, obj, &mut bodies);
+    }
+
+    let poses = gripper.link_poses(grasp);
+    let hand_pose = poses[0].1;
+    let hand = bodies.insert(
+        RigidBodyBuilder::kinematic_position_based()
+            .pose(hand_pose)
+            .build(),
+    );
+    let mut fingers = Vec::with_capacity(2);
+    for (link, finger_pose) in &poses[1..] {
+        let body = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(*finger_pose)
+                .ccd_enabled(true)
+                .additional_mass(0.05)
+                .build(),
+        );
+        for (l, piece) in gripper.pieces() {
+            let c = ColliderBuilder::convex_hull(piece.points())
+                .expect("pieces are convex hulls")
+                .density(0.0)
+                .friction(config.finger_friction);
+            if l == link {
+                colliders.insert_with_parent(c.build(), body, &mut bodies);
+            }
+        }
+        // The finger slides along its opening axis, driven closed with a limited force.
+        let (origin, axis) = gripper.finger_axis(*link);
+        let joint = PrismaticJointBuilder::new(axis)
+            .local_anchor1(Point3::from(origin.translation.vector))
+            .local_anchor2(Point3::origin())
+            .limits([0.0, 0.5 * gripper.max_width])
+            .motor_position(0.0, 2000.0, 50.0)
+            .motor_max_force(config.force)
+            .contacts_enabled(false);
+        joints.insert(hand, body, joint, true);
+        fingers.push(body);
+    }
+    for (l, piece) in gripper.pieces() {
+        if *l == Link::Hand {
+            let c = ColliderBuilder::convex_hull(piece.points())
+                .expect("pieces are convex hulls")
+                .build();
+            colliders.insert_with_parent(c, hand, &mut bodies);
+        }
+    }
+
+    let params = IntegrationParameters {
+        dt: config.dt,
+        ..Default::default()
+    };
+    let mut world = World::default();
+    let mut step = |bodies: &mut RigidBodySet,
+                    colliders: &mut ColliderSet,
+                    joints: &mut ImpulseJointSet,
+                    gravity: f64| {
+        world.pipeline.step(
+            &vector![0.0, 0.0, gravity],
+            &params,
+            &mut world.islands,
+            &mut world.broad,
+            &mut world.narrow,
+            bodies,
+            colliders,
+            joints,
+            &mut world.multibody,
+            &mut world.ccd,
+            &(),
+            &(),
+        );
+    };
+    let opening = |bodies: &RigidBodySet| {
+        (bodies[fingers[0]].translation() - bodies[fingers[1]].translation()).norm()
+    };
+
+    // Close.
+    for _ in 0..(config.close_time / config.dt) as usize {
+        step(&mut bodies, &mut colliders, &mut joints, 0.0);
+    }
+    // The object's point between the fingertips, in the object's frame: after the shake it
+    // must still be there (rotating about the contact axis is fine, slipping out is not).
+    let tcp =
+        |bodies: &RigidBodySet| bodies[hand].position() * Point3::new(0.0, 0.0, gripper.tcp_depth);
+    let held_point = bodies[obj].position().inverse() * tcp(&bodies);
+    // Closed on nothing: the fingers met (their pads touch at the closed stop).
+    if opening(&bodies) <= finger_gap_closed(gripper) + 0.001 {
+        return TrialOutcome::Missed;
+    }
+    // Lift, then shake about the approach axis while bobbing up and down.
+    let lift_steps = (config.lift_time / config.dt) as usize;
+    let shake_steps = (config.shake_time / config.dt) as usize;
+    for k in 1..=lift_steps + shake_steps {
+        let pose = if k <= lift_steps {
+            let s = k as f64 / lift_steps as f64;
+            let s = s * s * (3.0 - 2.0 * s);
+            Translation3::new(0.0, 0.0, config.lift_height * s) * hand_pose
+        } else {
+            let t = (k - lift_steps) as f64 * config.dt;
+            let phase = std::f64::consts::TAU * 2.0 * t / config.shake_time;
+            let lifted = Translation3::new(
+                0.0,
+                0.0,
+                config.lift_height + config.shake_height * phase.sin(),
+            ) * hand_pose;
+            lifted
+                * UnitQuaternion::from_axis_angle(
+                    &Vector3::z_axis(),
+                    config.shake_angle * phase.sin(),
+                )
+        };
+        bodies[hand].set_next_kinematic_position(pose);
+        step(&mut bodies, &mut colliders, &mut joints, -9.81);
+    }
+    let moved = (bodies[obj].position() * held_point - tcp(&bodies)).norm();
+    if moved <= config.hold_tolerance && opening(&bodies) > finger_gap_closed(gripper) + 0.001 {
+        TrialOutcome::Success
+    } else {
+        TrialOutcome::Dropped
+    }
+}
+
+/// Distance between the finger bodies' origins when the hand is fully closed.
+fn finger_gap_closed(gripper: &Gripper) -> f64 {
+    let closed = gripper.link_poses(&Grasp {
+        pose: Isometry3::identity(),
+        width: 0.0,
+    });
+    (closed[1].1.translation.vector - closed[2].1.translation.vector).norm()
+}
+
+/// The rapier pipeline state of one trial.
+#[derive(Default)]
+struct World {
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad: DefaultBroadPhase,
+    narrow: NarrowPhase,
+    multibody: MultibodyJointSet,
+    ccd: CCDSolver,
+}

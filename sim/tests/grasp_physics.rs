@@ -1,0 +1,69 @@
+//! Grasp trials in physics: what must succeed and what must fail.
+
+use std::sync::OnceLock;
+
+use kinematics::collision::mesh::DecompositionParams;
+use kinematics::gripper::{Grasp, Gripper};
+use kinematics::{ArmCollision, PandaModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use sim::grasps::physics::{PhysicalObject, TrialConfig, TrialOutcome, run_trial};
+use sim::objects::procedural::box_mesh;
+
+fn gripper() -> &'static Gripper {
+    static G: OnceLock<Gripper> = OnceLock::new();
+    G.get_or_init(|| {
+        let model = PandaModel::load_default().unwrap();
+        let arm = ArmCollision::load(&model, &DecompositionParams::default()).unwrap();
+        Gripper::new(&model, &arm)
+    })
+}
+
+/// A box of `size` whose centre floats at (0, 0, 0.3), and its pose.
+fn floating_box(size: [f64; 3]) -> (PhysicalObject, Isometry3<f64>) {
+    let mesh = box_mesh(size[0], size[1], size[2]);
+    let pose = Isometry3::translation(0.0, 0.0, 0.3 - 0.5 * size[2]);
+    (PhysicalObject::from_mesh(&mesh, 0.15, 0.8), pose)
+}
+
+/// A top-down grasp closing along world x with its TCP at `tcp`.
+fn top_down(tcp: Vector3<f64>, width: f64) -> Grasp {
+    let rotation = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    let pose = Isometry3::from_parts(Translation3::from(tcp), rotation)
+        * Translation3::new(0.0, 0.0, -0.105);
+    Grasp { pose, width }
+}
+
+#[test]
+fn a_centred_grasp_across_a_five_centimetre_box_succeeds() {
+    let (object, pose) = floating_box([0.05, 0.05, 0.05]);
+    let grasp = top_down(Vector3::new(0.0, 0.0, 0.3), 0.08);
+    let t = std::time::Instant::now();
+    let outcome = run_trial(&object, &pose, gripper(), &grasp, &TrialConfig::default());
+    eprintln!("trial took {:?}", t.elapsed());
+    assert_eq!(outcome, TrialOutcome::Success);
+}
+
+#[test]
+fn off_centre_wide_and_penetrating_grasps_fail() {
+    let config = TrialConfig::default();
+    let (object, pose) = floating_box([0.05, 0.05, 0.05]);
+    // 4 cm off along the pads' width: the fingers close beside the box.
+    let off = top_down(Vector3::new(0.0, 0.04, 0.3), 0.08);
+    assert_eq!(
+        run_trial(&object, &pose, gripper(), &off, &config),
+        TrialOutcome::Missed
+    );
+    // Across a 10 cm side: the open hand cannot straddle it.
+    let (wide, wide_pose) = floating_box([0.10, 0.05, 0.05]);
+    let across = top_down(Vector3::new(0.0, 0.0, 0.3), 0.08);
+    assert_ne!(
+        run_trial(&wide, &wide_pose, gripper(), &across, &config),
+        TrialOutcome::Success
+    );
+    // Opened only 3 cm around a 5 cm box: the fingers start inside it.
+    let inside = top_down(Vector3::new(0.0, 0.0, 0.3), 0.03);
+    assert_eq!(
+        run_trial(&object, &pose, gripper(), &inside, &config),
+        TrialOutcome::Colliding
+    );
+}
