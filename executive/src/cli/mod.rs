@@ -1,8 +1,10 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
+mod grasps;
 mod kin;
 mod motion;
 mod output;
+mod progress;
 mod scene;
 
 use std::path::PathBuf;
@@ -44,6 +46,11 @@ enum Command {
         #[command(subcommand)]
         command: scene::SceneCommand,
     },
+    /// Ground-truth grasps: sample and label them in physics.
+    Grasps {
+        #[command(subcommand)]
+        command: grasps::GraspsCommand,
+    },
     /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
     Render(scene::RenderArgs),
 }
@@ -54,7 +61,7 @@ impl Cli {
         match &self.command {
             Command::Kin { command } => command.json(),
             Command::Motion { command } => command.json(),
-            Command::Scene { .. } | Command::Render(_) => false,
+            Command::Scene { .. } | Command::Render(_) | Command::Grasps { .. } => false,
         }
     }
 }
@@ -66,5 +73,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Motion { command } => motion::run(cli.urdf.as_deref(), command),
         Command::Scene { command } => scene::run_scene(command),
         Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
+        Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
     }
 }
