@@ -4,6 +4,7 @@
 //! arrives with its issues.
 
 pub mod error;
+pub mod grasp;
 pub mod motion;
 
 pub use error::{PlannerError, Result};

@@ -10,7 +10,7 @@ use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::grasps::label::{LabelConfig, Outcome, label_object, perturb};
-use sim::grasps::physics::{PhysicalObject, TrialConfig, TrialOutcome, run_trial};
+use sim::grasps::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
 use sim::grasps::sampler::SamplerConfig;
 use sim::objects::MeshSpec;
 
@@ -99,8 +99,14 @@ fn labelled_positives_survive_perturbed_physics() {
                 &mut rng,
             );
             checked += 1;
-            if run_trial(&object, &Isometry3::identity(), gripper(), &grasp, &config)
-                == TrialOutcome::Success
+            if run_trial(
+                &object,
+                &Isometry3::identity(),
+                gripper(),
+                &grasp,
+                &config,
+                &Support::Floating,
+            ) == TrialOutcome::Success
             {
                 agree += 1;
             }

@@ -6,7 +6,7 @@ use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, PandaModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use sim::grasps::physics::{PhysicalObject, TrialConfig, TrialOutcome, run_trial};
+use sim::grasps::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
 use sim::objects::procedural::box_mesh;
 
 fn gripper() -> &'static Gripper {
@@ -38,7 +38,14 @@ fn a_centred_grasp_across_a_five_centimetre_box_succeeds() {
     let (object, pose) = floating_box([0.05, 0.05, 0.05]);
     let grasp = top_down(Vector3::new(0.0, 0.0, 0.3), 0.08);
     let t = std::time::Instant::now();
-    let outcome = run_trial(&object, &pose, gripper(), &grasp, &TrialConfig::default());
+    let outcome = run_trial(
+        &object,
+        &pose,
+        gripper(),
+        &grasp,
+        &TrialConfig::default(),
+        &Support::Floating,
+    );
     eprintln!("trial took {:?}", t.elapsed());
     assert_eq!(outcome, TrialOutcome::Success);
 }
@@ -50,20 +57,34 @@ fn off_centre_wide_and_penetrating_grasps_fail() {
     // 4 cm off along the pads' width: the fingers close beside the box.
     let off = top_down(Vector3::new(0.0, 0.04, 0.3), 0.08);
     assert_eq!(
-        run_trial(&object, &pose, gripper(), &off, &config),
+        run_trial(&object, &pose, gripper(), &off, &config, &Support::Floating),
         TrialOutcome::Missed
     );
     // Across a 10 cm side: the open hand cannot straddle it.
     let (wide, wide_pose) = floating_box([0.10, 0.05, 0.05]);
     let across = top_down(Vector3::new(0.0, 0.0, 0.3), 0.08);
     assert_ne!(
-        run_trial(&wide, &wide_pose, gripper(), &across, &config),
+        run_trial(
+            &wide,
+            &wide_pose,
+            gripper(),
+            &across,
+            &config,
+            &Support::Floating
+        ),
         TrialOutcome::Success
     );
     // Opened only 3 cm around a 5 cm box: the fingers start inside it.
     let inside = top_down(Vector3::new(0.0, 0.0, 0.3), 0.03);
     assert_eq!(
-        run_trial(&object, &pose, gripper(), &inside, &config),
+        run_trial(
+            &object,
+            &pose,
+            gripper(),
+            &inside,
+            &config,
+            &Support::Floating
+        ),
         TrialOutcome::Colliding
     );
 }

@@ -4,6 +4,7 @@ mod grasps;
 mod kin;
 mod motion;
 mod output;
+mod plan;
 mod progress;
 mod scene;
 
@@ -51,6 +52,8 @@ enum Command {
         #[command(subcommand)]
         command: grasps::GraspsCommand,
     },
+    /// Observe a scene, perceive and plan grasps for one target.
+    Plan(plan::PlanArgs),
     /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
     Render(scene::RenderArgs),
 }
@@ -61,6 +64,7 @@ impl Cli {
         match &self.command {
             Command::Kin { command } => command.json(),
             Command::Motion { command } => command.json(),
+            Command::Plan(args) => args.json(),
             Command::Scene { .. } | Command::Render(_) | Command::Grasps { .. } => false,
         }
     }
@@ -74,5 +78,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Scene { command } => scene::run_scene(command),
         Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
         Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
+        Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
     }
 }

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::physics::{PhysicalObject, TrialConfig, TrialOutcome, run_trial};
+use super::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
 use super::sampler::{SamplerConfig, antipodal_candidates};
 use crate::error::{Result, SimError};
 use crate::objects::MeshSpec;
@@ -178,7 +178,15 @@ pub fn label_object(
     let total = candidates.len();
     let mut grasps = Vec::with_capacity(total * 2);
     for (k, c) in candidates.iter().enumerate() {
-        let outcome: Outcome = run_trial(&object, &at, gripper, &c.grasp, &config.trial).into();
+        let outcome: Outcome = run_trial(
+            &object,
+            &at,
+            gripper,
+            &c.grasp,
+            &config.trial,
+            &Support::Floating,
+        )
+        .into();
         grasps.push(LabeledGrasp {
             pose: PoseSpec::from_isometry(&c.grasp.pose),
             width: c.grasp.width,
@@ -200,7 +208,8 @@ pub fn label_object(
                 config.perturb_rotation,
                 &mut rng,
             );
-            let outcome: Outcome = run_trial(&object, &at, gripper, &g, &config.trial).into();
+            let outcome: Outcome =
+                run_trial(&object, &at, gripper, &g, &config.trial, &Support::Floating).into();
             if outcome != Outcome::Success {
                 grasps.push(LabeledGrasp {
                     pose: PoseSpec::from_isometry(&g.pose),

@@ -4,6 +4,7 @@
 pub mod label;
 pub mod physics;
 pub mod sampler;
+pub mod scene_labels;
 
 use kinematics::collision::mesh::{DecompositionParams, TriangleMesh, convex_decomposition};
 

@@ -96,14 +96,32 @@ impl PhysicalObject {
     }
 }
 
-/// Runs one trial of `grasp` on `object` floating at `pose` (gravity comes on once the
-/// fingers have closed).
+/// What holds the object while the fingers close.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Support {
+    /// Nothing: the object floats without gravity, its motion damped as if resting, until
+    /// the fingers have closed (labels of isolated objects).
+    Floating,
+    /// A table top at `top_height` spanning `center ± size/2`, gravity on throughout.
+    Table {
+        /// Centre of the top face (x, y).
+        center: [f64; 2],
+        /// Extent (x, y).
+        size: [f64; 2],
+        /// Height of the top face.
+        top_height: f64,
+    },
+}
+
+/// Runs one trial of `grasp` on `object` at `pose`, held by `support` while the fingers
+/// close; then gravity pulls during the lift and the shake.
 pub fn run_trial(
     object: &PhysicalObject,
     pose: &Isometry3<f64>,
     gripper: &Gripper,
     grasp: &Grasp,
     config: &TrialConfig,
+    support: &Support,
 ) -> TrialOutcome {
     if object.collides_with_hand(pose, gripper, grasp) {
         return TrialOutcome::Colliding;
@@ -118,12 +136,29 @@ pub fn run_trial(
         .map(|p| p.mass_properties(1.0).mass())
         .sum();
     let density = object.mass / volume.max(1e-9);
+    let floating = matches!(support, Support::Floating);
+    let damping = if floating { 20.0 } else { 0.0 };
     let obj = bodies.insert(
         RigidBodyBuilder::dynamic()
             .pose(*pose)
             .ccd_enabled(true)
+            .linear_damping(damping)
+            .angular_damping(damping)
             .build(),
     );
+    if let Support::Table {
+        center,
+        size,
+        top_height,
+    } = support
+    {
+        let table = ColliderBuilder::cuboid(0.5 * size[0], 0.5 * size[1], 0.025)
+            .translation(vector![center[0], center[1], top_height - 0.025])
+            .friction(object.friction)
+            .build();
+        colliders.insert(table);
+    }
+    let closing_gravity = if floating { 0.0 } else { -9.81 };
     for piece in &object.pieces {
         let c = ColliderBuilder::convex_hull(piece.points())
             .expect("pieces are convex hulls")
@@ -209,8 +244,10 @@ pub fn run_trial(
 
     // Close.
     for _ in 0..(config.close_time / config.dt) as usize {
-        step(&mut bodies, &mut colliders, &mut joints, 0.0);
+        step(&mut bodies, &mut colliders, &mut joints, closing_gravity);
     }
+    bodies[obj].set_linear_damping(0.0);
+    bodies[obj].set_angular_damping(0.0);
     // The object's point between the fingertips, in the object's frame: after the shake it
     // must still be there (rotating about the contact axis is fine, slipping out is not).
     let tcp =

@@ -1,0 +1,204 @@
+//! `clutch plan`: observe a scene from the observation pose, perceive, and plan grasps for
+//! one target; print the ranked grasps and the chosen one.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::collision::mesh::DecompositionParams;
+use kinematics::gripper::{Grasp, Gripper};
+use kinematics::{ArmCollision, CameraMount, IkConfig, IkSolver};
+use nalgebra::Translation3;
+use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use serde::Serialize;
+use sim::Scene;
+use sim::camera::noise::DepthNoise;
+use sim::camera::observation::observation_configuration;
+use sim::camera::render::RenderScene;
+use sim::grasps::physics::{TrialConfig, TrialOutcome};
+use sim::grasps::scene_labels::trial_in_scene;
+
+use super::CliError;
+use super::output::PoseOut;
+
+/// `clutch plan` arguments.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct PlanArgs {
+    /// The scene file.
+    #[arg(long)]
+    scene: PathBuf,
+    /// Id of the object to grasp.
+    #[arg(long)]
+    target: u32,
+    /// Planning method: surface-normal, voxel, voxel-target.
+    #[arg(long, default_value = "voxel")]
+    method: String,
+    /// Arm configuration to observe from (default: the observation pose).
+    #[arg(long, num_args = 1.., value_name = "Q")]
+    q: Option<Vec<f64>>,
+    /// Grasps to print (all are scored).
+    #[arg(long, default_value_t = 10)]
+    top: usize,
+    /// Seed of the depth noise and the sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Try the chosen grasp in physics and report the outcome.
+    #[arg(long)]
+    verify: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+impl PlanArgs {
+    /// True when JSON output was asked for.
+    pub fn json(&self) -> bool {
+        self.json
+    }
+}
+
+#[derive(Serialize)]
+struct GraspOut {
+    rank: usize,
+    pose: PoseOut,
+    width: f64,
+    quality: f64,
+    collision: f64,
+    score: f64,
+}
+
+#[derive(Serialize)]
+struct PlanOut {
+    target: u32,
+    method: &'static str,
+    observed_points: usize,
+    proposals: usize,
+    grasps: Vec<GraspOut>,
+    chosen: Option<GraspOut>,
+    verified: Option<&'static str>,
+}
+
+fn grasp_out(rank: usize, g: &Grasp, quality: f64, collision: f64, score: f64) -> GraspOut {
+    GraspOut {
+        rank,
+        pose: (&g.pose).into(),
+        width: g.width,
+        quality,
+        collision,
+        score,
+    }
+}
+
+/// Runs `clutch plan`.
+pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
+    let method = Method::from_name(&args.method)?;
+    let scene = Scene::load(&args.scene)?;
+    let index = scene.index_of(args.target).ok_or_else(|| {
+        format!(
+            "--target {}: no object with that id in {} (ids: {:?})",
+            args.target,
+            args.scene.display(),
+            scene.objects.iter().map(|o| o.id).collect::<Vec<_>>()
+        )
+    })?;
+    let model = super::kin::load(urdf)?;
+    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+    let intrinsics = Intrinsics::d415();
+    let mount = CameraMount::default();
+    let q = match &args.q {
+        Some(q) => model.limits.check_configuration(q)?,
+        None => observation_configuration(&ik, &mount, &intrinsics, &scene.table)?,
+    };
+    let camera = mount.camera_pose(&model.hand_pose(&q));
+    let render = RenderScene::new(&scene)?;
+    let mut frame = render.render(&intrinsics, &camera);
+    DepthNoise::default().apply(&mut frame.depth, args.seed);
+    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
+    let gripper = Gripper::new(&model, &arm);
+    let mut config = GraspPlanConfig::default();
+    config.sampler.seed = args.seed;
+    let observation = Observation {
+        depth: &frame.depth,
+        labels: &frame.labels,
+        intrinsics: &intrinsics,
+        camera,
+    };
+    let plan = plan_grasps(
+        &observation,
+        LabelImage::object_label(index),
+        method,
+        &gripper,
+        &config,
+    )?;
+    // The chosen grasp: the best-scoring one the arm reaches, with its pre-grasp 10 cm back.
+    let chosen = plan.ranked.iter().enumerate().find(|(_, s)| {
+        s.score > 0.0
+            && ik.solve_nearest(&s.grasp.pose, &q).is_ok()
+            && ik
+                .solve_nearest(&(s.grasp.pose * Translation3::new(0.0, 0.0, -0.1)), &q)
+                .is_ok()
+    });
+    let verified = match (args.verify, chosen) {
+        (true, Some((_, s))) => Some(
+            match trial_in_scene(&scene, index, &s.grasp, &gripper, &TrialConfig::default())? {
+                TrialOutcome::Success => "success",
+                TrialOutcome::Colliding => "colliding",
+                TrialOutcome::Missed => "missed",
+                TrialOutcome::Dropped => "dropped",
+            },
+        ),
+        _ => None,
+    };
+    let out = PlanOut {
+        target: args.target,
+        method: method.name(),
+        observed_points: plan
+            .clouds
+            .cloud
+            .labels
+            .iter()
+            .filter(|l| **l == LabelImage::object_label(index))
+            .count(),
+        proposals: plan.ranked.len(),
+        grasps: plan
+            .ranked
+            .iter()
+            .take(args.top)
+            .enumerate()
+            .map(|(i, s)| grasp_out(i, &s.grasp, s.quality, s.collision, s.score))
+            .collect(),
+        chosen: chosen.map(|(i, s)| grasp_out(i, &s.grasp, s.quality, s.collision, s.score)),
+        verified,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "target {} ({} points seen), method {}, {} proposals",
+        out.target, out.observed_points, out.method, out.proposals
+    );
+    println!("rank  quality collision  score | grasp x y z | qx qy qz qw");
+    for g in &out.grasps {
+        println!(
+            "{:>4}  {:7.3} {:9.3} {:6.3} | {}",
+            g.rank,
+            g.quality,
+            g.collision,
+            g.score,
+            g.pose.line()
+        );
+    }
+    match &out.chosen {
+        Some(c) => println!(
+            "chosen: rank {} (score {:.3}, width {:.3} m)",
+            c.rank, c.score, c.width
+        ),
+        None => println!("chosen: none — no collision-free grasp the arm can reach"),
+    }
+    if let Some(v) = out.verified {
+        println!("physics: {v}");
+    }
+    Ok(())
+}

@@ -1,0 +1,12 @@
+//! Grasp planning for the target: samplers that propose grasps on the target's cloud,
+//! scorers of grasp quality and of collision with the clutter, and the ranking that combines
+//! them. Each stage has the Ruckig shape: a plain input, one main call, a plain output.
+
+pub mod collision;
+pub mod normals;
+pub mod pipeline;
+pub mod quality;
+pub mod ranking;
+pub mod sampler;
+
+pub use kinematics::gripper::{CONTROL_POINTS, Grasp, Gripper};

@@ -1,0 +1,40 @@
+//! The final ranking: each grasp's quality and collision score combined, best first.
+
+use kinematics::gripper::Grasp;
+
+/// A grasp with its scores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScoredGrasp {
+    /// The grasp (world frame).
+    pub grasp: Grasp,
+    /// Probability-like quality of the grasp on the target, in [0, 1].
+    pub quality: f64,
+    /// Probability-like collision with the clutter, in [0, 1].
+    pub collision: f64,
+    /// The ranking score: quality × (1 − collision).
+    pub score: f64,
+}
+
+/// Scores `grasps` with `quality` and `collision` and sorts them, best first (ties keep the
+/// sampling order).
+pub fn rank(
+    grasps: &[Grasp],
+    mut quality: impl FnMut(&Grasp) -> f64,
+    mut collision: impl FnMut(&Grasp) -> f64,
+) -> Vec<ScoredGrasp> {
+    let mut out: Vec<ScoredGrasp> = grasps
+        .iter()
+        .map(|g| {
+            let q = quality(g);
+            let c = collision(g);
+            ScoredGrasp {
+                grasp: *g,
+                quality: q,
+                collision: c,
+                score: q * (1.0 - c),
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| b.score.total_cmp(&a.score));
+    out
+}
