@@ -76,9 +76,9 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
     let base = Path::new(".");
     spec.validate(base)
         .map_err(|(field, reason)| format!("--object: {field}: {reason}"))?;
-    if !(mass.is_finite() && *mass > 0.0 && *mass <= 20.0)
-        || !(friction.is_finite() && (0.0..=5.0).contains(friction))
-    {
+    let mass_ok = mass.is_finite() && *mass > 0.0 && *mass <= 20.0;
+    let friction_ok = friction.is_finite() && (0.0..=5.0).contains(friction);
+    if !(mass_ok && friction_ok) {
         return Err(format!(
             "--mass {mass} must lie in (0, 20] kg and --friction {friction} in [0, 5]"
         )
