@@ -1,6 +1,7 @@
 //! `clutch`: the operator's and integrator's command line.
 
 mod cli;
+mod eval;
 
 use std::process::ExitCode;
 

@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
+mod eval;
 mod grasps;
 mod kin;
 mod motion;
@@ -52,6 +53,8 @@ enum Command {
         #[command(subcommand)]
         command: grasps::GraspsCommand,
     },
+    /// Compare grasp planners on held-out scenes: success, coverage, AUC, a chart.
+    Eval(eval::EvalArgs),
     /// Observe a scene, perceive and plan grasps for one target.
     Plan(plan::PlanArgs),
     /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
@@ -65,7 +68,10 @@ impl Cli {
             Command::Kin { command } => command.json(),
             Command::Motion { command } => command.json(),
             Command::Plan(args) => args.json(),
-            Command::Scene { .. } | Command::Render(_) | Command::Grasps { .. } => false,
+            Command::Scene { .. }
+            | Command::Render(_)
+            | Command::Grasps { .. }
+            | Command::Eval(_) => false,
         }
     }
 }
@@ -79,5 +85,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
         Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
+        Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
     }
 }

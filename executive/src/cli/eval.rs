@@ -1,0 +1,153 @@
+//! `clutch eval`: compare grasp planners on held-out scenes; JSON, CSV and a chart.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use kinematics::ArmCollision;
+use kinematics::collision::mesh::DecompositionParams;
+use kinematics::gripper::Gripper;
+use planner::grasp::pipeline::Method;
+use serde::Serialize;
+use sim::scene::write_atomically;
+
+use super::CliError;
+use super::progress::Progress;
+use crate::eval::metrics::{CurvePoint, auc, curve};
+use crate::eval::{EvalConfig, chart, evaluate};
+
+/// `clutch eval` arguments.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Number of held-out scenes.
+    #[arg(long, default_value_t = 100)]
+    scenes: usize,
+    /// Objects per scene.
+    #[arg(long, default_value_t = 6)]
+    objects: usize,
+    /// Comma-separated methods: surface-normal, voxel, voxel-target.
+    #[arg(long, default_value = "surface-normal,voxel")]
+    methods: String,
+    /// Offset of the scene seeds within the held-out range.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Antipodal contact pairs per object for the ground truth.
+    #[arg(long, default_value_t = 12)]
+    truth_pairs: usize,
+    /// Output folder for results.json, curves.csv and chart.png.
+    #[arg(long, default_value = "eval")]
+    out: PathBuf,
+}
+
+#[derive(Serialize)]
+struct MethodOut {
+    method: &'static str,
+    targets: usize,
+    ground_truth_positives: usize,
+    proposals_scored: usize,
+    success: f64,
+    coverage: f64,
+    auc: f64,
+    curve: Vec<CurvePoint>,
+}
+
+#[derive(Serialize)]
+struct EvalOut {
+    scenes: usize,
+    objects_per_scene: usize,
+    seed: u64,
+    methods: Vec<MethodOut>,
+}
+
+/// Runs `clutch eval`.
+pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
+    let methods = args
+        .methods
+        .split(',')
+        .map(|m| Method::from_name(m.trim()))
+        .collect::<Result<Vec<_>, _>>()?;
+    if args.scenes == 0 || args.objects == 0 || args.objects > 20 {
+        return Err(format!(
+            "--scenes {} must be ≥ 1 and --objects {} in 1–20",
+            args.scenes, args.objects
+        )
+        .into());
+    }
+    let model = super::kin::load(urdf)?;
+    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
+    let gripper = Gripper::new(&model, &arm);
+    let config = EvalConfig {
+        scenes: args.scenes,
+        objects: args.objects,
+        methods,
+        seed: args.seed,
+        truth_pairs: args.truth_pairs,
+    };
+    let mut bar = Progress::new("scenes");
+    let results = evaluate(&config, &model, &gripper, |d, t| bar.update(d, t))?;
+    let steps = 20;
+    let methods: Vec<MethodOut> = results
+        .iter()
+        .map(|(m, targets)| {
+            let c = curve(targets, steps);
+            MethodOut {
+                method: m.name(),
+                targets: targets.len(),
+                ground_truth_positives: targets.iter().map(|t| t.ground_truth.len()).sum(),
+                proposals_scored: targets.iter().map(|t| t.proposals.len()).sum(),
+                success: c[0].success,
+                coverage: c[0].coverage,
+                auc: auc(&c),
+                curve: c,
+            }
+        })
+        .collect();
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let out = EvalOut {
+        scenes: args.scenes,
+        objects_per_scene: args.objects,
+        seed: args.seed,
+        methods,
+    };
+    write_atomically(
+        &args.out.join("results.json"),
+        serde_json::to_string_pretty(&out)?.as_bytes(),
+    )?;
+    let mut csv = String::from("method,threshold,success,coverage,selected\n");
+    for m in &out.methods {
+        for p in &m.curve {
+            csv.push_str(&format!(
+                "{},{:.4},{:.6},{:.6},{}\n",
+                m.method, p.threshold, p.success, p.coverage, p.selected
+            ));
+        }
+    }
+    write_atomically(&args.out.join("curves.csv"), csv.as_bytes())?;
+    let curves: Vec<(String, f64, Vec<CurvePoint>)> = out
+        .methods
+        .iter()
+        .map(|m| (m.method.to_string(), m.auc, m.curve.clone()))
+        .collect();
+    let (w, h, px) = chart::draw(
+        &format!("SUCCESS VS COVERAGE, {} SCENES", args.scenes),
+        &curves,
+    );
+    write_atomically(
+        &args.out.join("chart.png"),
+        &sim::camera::files::png_rgb8(w, h, &px),
+    )?;
+    println!(
+        "{:<16} {:>8} {:>9} {:>9} {:>8} {:>7}",
+        "method", "targets", "success", "coverage", "AUC", "GT+"
+    );
+    for m in &out.methods {
+        println!(
+            "{:<16} {:>8} {:>9.3} {:>9.3} {:>8.3} {:>7}",
+            m.method, m.targets, m.success, m.coverage, m.auc, m.ground_truth_positives
+        );
+    }
+    println!(
+        "wrote {}/results.json, curves.csv, chart.png",
+        args.out.display()
+    );
+    Ok(())
+}

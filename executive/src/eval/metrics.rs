@@ -1,0 +1,178 @@
+//! Success–coverage curves and their area, as the paper measures grasp planners.
+//!
+//! For a score threshold t, the selected grasps are those scoring ≥ t. Success is the share
+//! of them that lift the target in physics without touching anything else; coverage is the
+//! share of the target's ground-truth collision-free positives that have a selected grasp
+//! within 2 cm (translation). Sweeping t traces the curve; its area is the AUC.
+
+use nalgebra::Point3;
+use serde::Serialize;
+
+/// One evaluated proposal: its score, its outcome, and where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluated {
+    /// The planner's score.
+    pub score: f64,
+    /// It lifted the target without touching anything else.
+    pub success: bool,
+    /// Grasp-frame origin (world).
+    pub position: Point3<f64>,
+}
+
+/// One target's proposals and ground truth.
+#[derive(Debug, Clone, Default)]
+pub struct TargetResult {
+    /// Every proposal with a positive score.
+    pub proposals: Vec<Evaluated>,
+    /// Origins of the ground-truth collision-free positives.
+    pub ground_truth: Vec<Point3<f64>>,
+}
+
+/// A point of the curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CurvePoint {
+    /// Score threshold.
+    pub threshold: f64,
+    /// Success rate of the grasps at or above it.
+    pub success: f64,
+    /// Coverage of the ground truth by them.
+    pub coverage: f64,
+    /// Grasps selected.
+    pub selected: usize,
+}
+
+/// Coverage radius (m).
+pub const COVERAGE_RADIUS: f64 = 0.02;
+
+/// The pooled curve over `targets` at `steps` thresholds evenly in (0, 1].
+pub fn curve(targets: &[TargetResult], steps: usize) -> Vec<CurvePoint> {
+    let total_truth: usize = targets.iter().map(|t| t.ground_truth.len()).sum();
+    (0..steps)
+        .map(|k| {
+            let threshold = (k as f64 + 1.0) / steps as f64 - 1e-9;
+            let (mut selected, mut successes, mut covered) = (0usize, 0usize, 0usize);
+            for t in targets {
+                let chosen: Vec<&Evaluated> = t
+                    .proposals
+                    .iter()
+                    .filter(|p| p.score >= threshold)
+                    .collect();
+                selected += chosen.len();
+                successes += chosen.iter().filter(|p| p.success).count();
+                covered += t
+                    .ground_truth
+                    .iter()
+                    .filter(|g| {
+                        chosen
+                            .iter()
+                            .any(|p| (p.position - *g).norm() <= COVERAGE_RADIUS)
+                    })
+                    .count();
+            }
+            CurvePoint {
+                threshold: threshold.max(0.0),
+                success: if selected > 0 {
+                    successes as f64 / selected as f64
+                } else {
+                    0.0
+                },
+                coverage: if total_truth > 0 {
+                    covered as f64 / total_truth as f64
+                } else {
+                    0.0
+                },
+                selected,
+            }
+        })
+        .collect()
+}
+
+/// Area under success over coverage (trapezoids, points sorted by coverage, the curve held
+/// flat to zero coverage).
+pub fn auc(points: &[CurvePoint]) -> f64 {
+    let mut pts: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.selected > 0)
+        .map(|p| (p.coverage, p.success))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut area = 0.0;
+    let mut prev = match pts.first() {
+        Some(&(c, s)) => {
+            area += c * s;
+            (c, s)
+        }
+        None => return 0.0,
+    };
+    for &(c, s) in &pts[1..] {
+        area += (c - prev.0) * 0.5 * (s + prev.1);
+        prev = (c, s);
+    }
+    area
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(x: f64) -> Point3<f64> {
+        Point3::new(x, 0.0, 0.0)
+    }
+
+    #[test]
+    fn a_perfect_planner_has_area_one_and_a_useless_one_zero() {
+        let perfect = TargetResult {
+            proposals: (0..4)
+                .map(|i| Evaluated {
+                    score: 0.9,
+                    success: true,
+                    position: at(i as f64 * 0.1),
+                })
+                .collect(),
+            ground_truth: (0..4).map(|i| at(i as f64 * 0.1 + 0.005)).collect(),
+        };
+        let c = curve(&[perfect], 10);
+        assert!((c[0].success - 1.0).abs() < 1e-12 && (c[0].coverage - 1.0).abs() < 1e-12);
+        assert!((auc(&c) - 1.0).abs() < 1e-12);
+        let useless = TargetResult {
+            proposals: vec![Evaluated {
+                score: 0.5,
+                success: false,
+                position: at(5.0),
+            }],
+            ground_truth: vec![at(0.0)],
+        };
+        assert_eq!(auc(&curve(&[useless], 10)), 0.0);
+    }
+
+    #[test]
+    fn raising_the_threshold_trades_coverage_for_success() {
+        let t = TargetResult {
+            proposals: vec![
+                Evaluated {
+                    score: 0.95,
+                    success: true,
+                    position: at(0.0),
+                },
+                Evaluated {
+                    score: 0.3,
+                    success: false,
+                    position: at(0.1),
+                },
+                Evaluated {
+                    score: 0.3,
+                    success: true,
+                    position: at(0.2),
+                },
+            ],
+            ground_truth: vec![at(0.0), at(0.2)],
+        };
+        let c = curve(&[t], 10);
+        assert_eq!(c[0].selected, 3);
+        assert!((c[0].success - 2.0 / 3.0).abs() < 1e-12 && (c[0].coverage - 1.0).abs() < 1e-12);
+        let high = c.last().unwrap();
+        assert_eq!(high.selected, 0);
+        let mid = &c[5];
+        assert_eq!((mid.selected, mid.success, mid.coverage), (1, 1.0, 0.5));
+    }
+}
