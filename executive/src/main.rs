@@ -1,7 +1,9 @@
 //! `clutch`: the operator's and integrator's command line.
 
 mod cli;
+mod dataset;
 mod eval;
+mod parallel;
 
 use std::process::ExitCode;
 

@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod error;
 pub mod grasps;
+pub mod npy;
 pub mod objects;
 pub mod scene;
 

@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
+mod dataset;
 mod eval;
 mod grasps;
 mod kin;
@@ -53,6 +54,8 @@ enum Command {
         #[command(subcommand)]
         command: grasps::GraspsCommand,
     },
+    /// Export training data for the networks (numpy-readable arrays).
+    Dataset(dataset::DatasetArgs),
     /// Compare grasp planners on held-out scenes: success, coverage, AUC, a chart.
     Eval(eval::EvalArgs),
     /// Observe a scene, perceive and plan grasps for one target.
@@ -71,7 +74,8 @@ impl Cli {
             Command::Scene { .. }
             | Command::Render(_)
             | Command::Grasps { .. }
-            | Command::Eval(_) => false,
+            | Command::Eval(_)
+            | Command::Dataset(_) => false,
         }
     }
 }
@@ -86,5 +90,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
         Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
+        Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
     }
 }

@@ -16,7 +16,7 @@ use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::observation_configuration;
 use sim::camera::render::RenderScene;
-use sim::grasps::label::{LabelConfig, label_object_cached};
+use sim::grasps::label::{LabelConfig, label_scene_object};
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
 use sim::grasps::sampler::SamplerConfig;
 use sim::grasps::scene_labels::{label_in_scene, trial_in_scene};
@@ -55,9 +55,6 @@ fn truth_config(pairs: usize) -> LabelConfig {
     }
 }
 
-/// One scene's results: its index, then per method its targets' results.
-type SceneResults = (usize, Vec<Vec<TargetResult>>);
-
 /// Per method, the results of every target of every scene, in order.
 pub type EvalResults = Vec<(Method, Vec<TargetResult>)>;
 
@@ -91,16 +88,7 @@ fn eval_scene(
         if !frame.labels.data.contains(&label) {
             continue;
         }
-        let o = &scene.objects[i];
-        let truth = label_object_cached(
-            &o.mesh,
-            &scene.base,
-            o.mass,
-            o.friction,
-            gripper,
-            &truth_cfg,
-            |_, _| {},
-        )?;
+        let truth = label_scene_object(&scene, i, gripper, &truth_cfg)?;
         let ground_truth: Vec<Point3<f64>> = label_in_scene(&scene, i, &truth, gripper)?
             .iter()
             .filter(|g| g.is_free_positive())
@@ -142,53 +130,17 @@ pub fn evaluate(
     config: &EvalConfig,
     model: &PandaModel,
     gripper: &Gripper,
-    mut progress: impl FnMut(usize, usize) + Send,
+    progress: impl FnMut(usize, usize) + Send,
 ) -> Result<EvalResults, CliError> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(config.scenes.max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let done = std::sync::Mutex::new((0usize, &mut progress));
-    let results: Vec<Result<Vec<SceneResults>, String>> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= config.scenes {
-                            return Ok(mine);
-                        }
-                        let r = eval_scene(i, config, model, gripper)
-                            .map_err(|e| format!("scene {i}: {e}"))?;
-                        mine.push((i, r));
-                        let mut d = done.lock().unwrap_or_else(|e| e.into_inner());
-                        d.0 += 1;
-                        let n = d.0;
-                        (d.1)(n, config.scenes);
-                    }
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().unwrap_or_else(|_| Err("a worker panicked".into())))
-            .collect()
-    });
-    let mut scenes: Vec<SceneResults> = Vec::new();
-    for r in results {
-        scenes.extend(r?);
-    }
-    scenes.sort_by_key(|(i, _)| *i);
+    let scenes = crate::parallel::map_indexed(
+        config.scenes,
+        |i| eval_scene(i, config, model, gripper),
+        progress,
+    )?;
     Ok(config
         .methods
         .iter()
         .enumerate()
-        .map(|(m, method)| {
-            (
-                *method,
-                scenes.iter().flat_map(|(_, r)| r[m].clone()).collect(),
-            )
-        })
+        .map(|(m, method)| (*method, scenes.iter().flat_map(|r| r[m].clone()).collect()))
         .collect())
 }

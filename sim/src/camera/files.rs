@@ -55,29 +55,6 @@ pub fn png_rgb8(width: u32, height: u32, rgb: &[[u8; 3]]) -> Vec<u8> {
     )
 }
 
-/// A NumPy .npy file of little-endian f32 with the given shape (row-major).
-pub fn npy_f32(shape: &[usize], data: &[f32]) -> Vec<u8> {
-    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let shape_text = if dims.len() == 1 {
-        format!("({},)", dims[0])
-    } else {
-        format!("({})", dims.join(", "))
-    };
-    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape_text}, }}");
-    // Magic (6) + version (2) + length (2) + header + '\n', padded to a multiple of 64.
-    let unpadded = 10 + header.len() + 1;
-    header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
-    header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + 4 * data.len());
-    out.extend_from_slice(b"\x93NUMPY\x01\x00");
-    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
-    out.extend_from_slice(header.as_bytes());
-    for v in data {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out
-}
-
 /// A colour ramp from dark blue through green to yellow-red for t ∈ [0, 1].
 fn ramp(t: f64) -> [u8; 3] {
     let t = t.clamp(0.0, 1.0);
@@ -244,7 +221,7 @@ pub fn write_frame(
         ),
         (
             "depth.npy",
-            npy_f32(&[h as usize, w as usize], &frame.depth.data),
+            crate::npy::f32_array(&[h as usize, w as usize], &frame.depth.data),
         ),
         (
             "mask.png",

@@ -276,3 +276,22 @@ pub fn label_object_cached(
     labels.save(&path)?;
     Ok(labels)
 }
+
+/// The cached ground truth of object `index` of `scene`, with its mass and friction.
+pub fn label_scene_object(
+    scene: &crate::scene::Scene,
+    index: usize,
+    gripper: &Gripper,
+    config: &LabelConfig,
+) -> Result<ObjectGrasps> {
+    let o = &scene.objects[index];
+    label_object_cached(
+        &o.mesh,
+        &scene.base,
+        o.mass,
+        o.friction,
+        gripper,
+        config,
+        |_, _| {},
+    )
+}

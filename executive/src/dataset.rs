@@ -1,0 +1,290 @@
+//! `clutch dataset`: training data for the networks, written as .npy arrays that Python
+//! reads with numpy alone (format in docs/dataset-format.md).
+//!
+//! Training scenes use seeds below [`crate::eval::EVAL_SEED_BASE`], so the evaluation's
+//! objects are never trained on.
+
+use std::path::{Path, PathBuf};
+
+use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::gripper::{Grasp, Gripper};
+use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use perception::cloud::depth_to_cloud;
+use perception::observation::{TargetConfig, perceive_target};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use sim::camera::masks::MaskCorruption;
+use sim::camera::noise::DepthNoise;
+use sim::camera::observation::observation_configuration;
+use sim::camera::render::RenderScene;
+use sim::grasps::label::{LabelConfig, Outcome, label_scene_object};
+use sim::grasps::scene_labels::{label_in_scene, scene_obstacles};
+use sim::npy;
+use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::write_atomically;
+
+use crate::cli::CliError;
+
+/// The dataset format version written into the manifest.
+pub const DATASET_FORMAT: u32 = 1;
+
+/// What to export.
+#[derive(Debug, Clone)]
+pub struct DatasetConfig {
+    /// Number of scenes.
+    pub scenes: usize,
+    /// Objects per scene.
+    pub objects: usize,
+    /// Seed: scene i uses seed `seed · 100000 + i`.
+    pub seed: u64,
+    /// Free-space grasps per target for CollisionNet.
+    pub free_space: usize,
+    /// Ground-truth labelling.
+    pub labels: LabelConfig,
+    /// Output folder.
+    pub out: PathBuf,
+}
+
+/// Grasp categories of the CollisionNet set.
+#[derive(Debug, Clone, Copy)]
+#[repr(u8)]
+enum Category {
+    Positive = 0,
+    Negative = 1,
+    HardNegative = 2,
+    FreeSpace = 3,
+}
+
+/// One exported target, as listed in the manifest.
+#[derive(Debug, Clone, Serialize)]
+pub struct Entry {
+    /// Folder of the target's arrays, relative to the dataset.
+    pub dir: String,
+    /// Seed of the scene.
+    pub scene_seed: u64,
+    /// The target's object id.
+    pub object_id: u32,
+    /// The target's label in `scene_labels.npy`.
+    pub target_label: u16,
+    /// Grasps in the arrays.
+    pub grasps: usize,
+    /// Of which successful on the isolated object.
+    pub positives: usize,
+    /// Of which colliding with the scene.
+    pub colliding: usize,
+}
+
+#[derive(Serialize)]
+struct Manifest<'a> {
+    format: u32,
+    seed: u64,
+    scenes: usize,
+    objects_per_scene: usize,
+    seconds: f64,
+    files: [&'static str; 9],
+    entries: &'a [Entry],
+}
+
+fn matrices(grasps: &[Grasp]) -> Vec<f32> {
+    grasps
+        .iter()
+        .flat_map(|g| {
+            let m = g.pose.to_homogeneous();
+            (0..16).map(move |k| m[(k / 4, k % 4)] as f32)
+        })
+        .collect()
+}
+
+fn save(dir: &Path, name: &str, bytes: Vec<u8>) -> Result<(), CliError> {
+    write_atomically(&dir.join(name), &bytes)?;
+    Ok(())
+}
+
+/// A random grasp in the box `centre ± half`.
+fn free_space_grasp(rng: &mut ChaCha8Rng, centre: &Vector3<f64>, half: f64) -> Grasp {
+    let mut u = || rng.random_range(-1.0..1.0);
+    let p = centre + Vector3::new(u() * half, u() * half, u() * half);
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(u(), u(), u(), u()));
+    Grasp {
+        pose: Isometry3::from_parts(Translation3::from(p), q),
+        width: 0.08,
+    }
+}
+
+/// Exports one scene; returns its manifest entries.
+fn export_scene(
+    i: usize,
+    config: &DatasetConfig,
+    model: &PandaModel,
+    gripper: &Gripper,
+) -> Result<Vec<Entry>, CliError> {
+    let seed = config.seed * 100_000 + i as u64;
+    if seed >= crate::eval::EVAL_SEED_BASE {
+        return Err(
+            format!("scene seed {seed} would fall in the held-out evaluation range").into(),
+        );
+    }
+    let scene = generate(&GenerateConfig::new(seed, config.objects))?;
+    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+    let intrinsics = Intrinsics::d415();
+    let mount = CameraMount::default();
+    let q = observation_configuration(&ik, &mount, &intrinsics, &scene.table)?;
+    let camera = mount.camera_pose(&model.hand_pose(&q));
+    let render = RenderScene::new(&scene)?;
+    let mut frame = render.render(&intrinsics, &camera);
+    DepthNoise::default().apply(&mut frame.depth, seed);
+    MaskCorruption::default().apply(&mut frame.labels, &render, &intrinsics, &camera, seed);
+    let cloud = depth_to_cloud(&frame.depth, Some(&frame.labels), &intrinsics, &camera)?;
+    let target_cfg = TargetConfig {
+        seed,
+        ..TargetConfig::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut entries = Vec::new();
+    for k in 0..scene.objects.len() {
+        let label = LabelImage::object_label(k);
+        let Ok(clouds) = perceive_target(&cloud, label, &target_cfg) else {
+            continue; // Not visible (or merged away by the mask corruption).
+        };
+        let o = &scene.objects[k];
+        let truth = label_scene_object(&scene, k, gripper, &config.labels)?;
+        let placed = label_in_scene(&scene, k, &truth, gripper)?;
+        let mut grasps: Vec<Grasp> = placed.iter().map(|g| g.grasp).collect();
+        let mut success: Vec<u8> = placed
+            .iter()
+            .map(|g| (g.outcome == Outcome::Success) as u8)
+            .collect();
+        let mut collides: Vec<u8> = placed.iter().map(|g| g.collides as u8).collect();
+        let mut category: Vec<u8> = placed
+            .iter()
+            .map(|g| match (g.outcome, g.hard_negative) {
+                (Outcome::Success, _) => Category::Positive as u8,
+                (_, true) => Category::HardNegative as u8,
+                _ => Category::Negative as u8,
+            })
+            .collect();
+        let others = scene_obstacles(&scene, Some(k))?;
+        let centre = clouds.centroid.coords.cast::<f64>();
+        let half = f64::from(target_cfg.crop_half_extents.x);
+        for _ in 0..config.free_space {
+            let g = free_space_grasp(&mut rng, &centre, half);
+            collides.push(gripper.collides(&g, &others) as u8);
+            grasps.push(g);
+            success.push(0);
+            category.push(Category::FreeSpace as u8);
+        }
+        // Balanced CollisionNet subset: per category as many colliding as free grasps.
+        let mut balanced: Vec<i32> = Vec::new();
+        for c in 0..4u8 {
+            let of = |hit: u8| -> Vec<i32> {
+                (0..grasps.len())
+                    .filter(|&j| category[j] == c && collides[j] == hit)
+                    .map(|j| j as i32)
+                    .collect()
+            };
+            let (mut hit, mut free) = (of(1), of(0));
+            let n = hit.len().min(free.len());
+            for v in [&mut hit, &mut free] {
+                for j in (1..v.len()).rev() {
+                    v.swap(j, rng.random_range(0..=j));
+                }
+                balanced.extend_from_slice(&v[..n]);
+            }
+        }
+        balanced.sort_unstable();
+        let dir_name = format!("scene_{i:05}/object_{:03}", o.id);
+        let dir = config.out.join(&dir_name);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let pts = |p: &[nalgebra::Point3<f32>]| {
+            p.iter().flat_map(|v| [v.x, v.y, v.z]).collect::<Vec<f32>>()
+        };
+        let m = grasps.len();
+        save(
+            &dir,
+            "object_points.npy",
+            npy::f32_array(&[clouds.object.len(), 3], &pts(&clouds.object)),
+        )?;
+        save(
+            &dir,
+            "scene_points.npy",
+            npy::f32_array(&[clouds.scene.len(), 3], &pts(&clouds.scene.points)),
+        )?;
+        let labels: Vec<i32> = clouds.scene.labels.iter().map(|l| i32::from(*l)).collect();
+        save(
+            &dir,
+            "scene_labels.npy",
+            npy::i32_array(&[labels.len()], &labels),
+        )?;
+        save(
+            &dir,
+            "grasps.npy",
+            npy::f32_array(&[m, 4, 4], &matrices(&grasps)),
+        )?;
+        let widths: Vec<f32> = grasps.iter().map(|g| g.width as f32).collect();
+        save(&dir, "widths.npy", npy::f32_array(&[m], &widths))?;
+        save(&dir, "success.npy", npy::u8_array(&[m], &success))?;
+        save(&dir, "collides.npy", npy::u8_array(&[m], &collides))?;
+        save(&dir, "category.npy", npy::u8_array(&[m], &category))?;
+        save(
+            &dir,
+            "balanced_collision.npy",
+            npy::i32_array(&[balanced.len()], &balanced),
+        )?;
+        entries.push(Entry {
+            dir: dir_name,
+            scene_seed: seed,
+            object_id: o.id,
+            target_label: label,
+            grasps: m,
+            positives: success.iter().filter(|s| **s == 1).count(),
+            colliding: collides.iter().filter(|c| **c == 1).count(),
+        });
+    }
+    Ok(entries)
+}
+
+/// Exports the dataset on every core, calling `progress(done, total)` per scene; the
+/// manifest is written last.
+pub fn export(
+    config: &DatasetConfig,
+    model: &PandaModel,
+    gripper: &Gripper,
+    progress: impl FnMut(usize, usize) + Send,
+) -> Result<Vec<Entry>, CliError> {
+    let started = std::time::Instant::now();
+    std::fs::create_dir_all(&config.out).map_err(|e| format!("{}: {e}", config.out.display()))?;
+    let entries: Vec<Entry> = crate::parallel::map_indexed(
+        config.scenes,
+        |i| export_scene(i, config, model, gripper),
+        progress,
+    )?
+    .into_iter()
+    .flatten()
+    .collect();
+    let manifest = Manifest {
+        format: DATASET_FORMAT,
+        seed: config.seed,
+        scenes: config.scenes,
+        objects_per_scene: config.objects,
+        seconds: started.elapsed().as_secs_f64(),
+        files: [
+            "object_points.npy",
+            "scene_points.npy",
+            "scene_labels.npy",
+            "grasps.npy",
+            "widths.npy",
+            "success.npy",
+            "collides.npy",
+            "category.npy",
+            "balanced_collision.npy",
+        ],
+        entries: &entries,
+    };
+    write_atomically(
+        &config.out.join("manifest.json"),
+        serde_json::to_string_pretty(&manifest)?.as_bytes(),
+    )?;
+    Ok(entries)
+}
