@@ -6,9 +6,9 @@
 
 use std::path::{Path, PathBuf};
 
+use kinematics::PandaModel;
 use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetConfig, perceive_target};
@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::observation_configuration;
+use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
 use sim::grasps::label::{LabelConfig, Outcome, label_scene_object};
 use sim::grasps::scene_labels::{label_in_scene, scene_obstacles};
@@ -127,11 +127,8 @@ fn export_scene(
         );
     }
     let scene = generate(&GenerateConfig::new(seed, config.objects))?;
-    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
     let intrinsics = Intrinsics::d415();
-    let mount = CameraMount::default();
-    let q = observation_configuration(&ik, &mount, &intrinsics, &scene.table)?;
-    let camera = mount.camera_pose(&model.hand_pose(&q));
+    let (_, camera) = default_observation(model, &scene.table)?;
     let render = RenderScene::new(&scene)?;
     let mut frame = render.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, seed);

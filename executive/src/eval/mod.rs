@@ -7,14 +7,14 @@
 pub mod chart;
 pub mod metrics;
 
+use kinematics::PandaModel;
 use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::gripper::Gripper;
-use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
 use metrics::{Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::observation_configuration;
+use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
 use sim::grasps::label::{LabelConfig, label_scene_object};
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
@@ -67,11 +67,8 @@ fn eval_scene(
 ) -> Result<Vec<Vec<TargetResult>>, CliError> {
     let seed = EVAL_SEED_BASE + config.seed * 100_000 + index as u64;
     let scene = generate(&GenerateConfig::new(seed, config.objects))?;
-    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
     let intrinsics = Intrinsics::d415();
-    let mount = CameraMount::default();
-    let q = observation_configuration(&ik, &mount, &intrinsics, &scene.table)?;
-    let camera = mount.camera_pose(&model.hand_pose(&q));
+    let (_, camera) = default_observation(model, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, seed);
     let observation = Observation {

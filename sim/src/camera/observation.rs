@@ -89,3 +89,15 @@ pub fn observation_configuration(
         reason: "no reachable camera placement sees the whole table".into(),
     })
 }
+
+/// The observation configuration and the camera pose there, for the D415-like intrinsics and
+/// the default mount.
+pub fn default_observation(
+    model: &kinematics::PandaModel,
+    table: &Table,
+) -> Result<(JointVector, Isometry3<f64>)> {
+    let ik = IkSolver::new(model.clone(), model.limits, kinematics::IkConfig::default())?;
+    let mount = CameraMount::default();
+    let q = observation_configuration(&ik, &mount, &Intrinsics::d415(), table)?;
+    Ok((q, mount.camera_pose(&model.hand_pose(&q))))
+}
