@@ -1,3 +1,4 @@
-//! The iceoryx2 hardware contract, the clutch-hw adapter, the driver trait, and the sim and mock drivers.
-//!
-//! This crate's contents arrive with its issue; see docs/ARCHITECTURE.md for its place.
+//! The hardware side of clutch: the iceoryx2 message contract (`messages`), and — arriving
+//! with issue 6 — the `clutch-hw` adapter, the driver trait, and the sim and mock drivers.
+
+pub mod messages;

@@ -1,0 +1,392 @@
+//! The hardware contract: every message between the executive and the adapter, as
+//! self-contained `#[repr(C)]` types that travel through iceoryx2 shared memory without
+//! copies or serialisation. The wire layout of each type is its field order with C
+//! alignment; docs/messages.md lists them with their services.
+//!
+//! Service names carry the contract's version ([`CONTRACT_VERSION`]): an executive and an
+//! adapter of different versions never open each other's services.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Version of this contract, part of every service name.
+pub const CONTRACT_VERSION: u32 = 1;
+
+/// Number of arm joints in the messages.
+pub const JOINTS: usize = 7;
+
+/// Camera frames are this wide (pixels).
+pub const FRAME_WIDTH: usize = 640;
+/// Camera frames are this tall (pixels).
+pub const FRAME_HEIGHT: usize = 480;
+
+/// The service names of the contract.
+pub mod services {
+    /// Joint setpoints, executive → adapter, 1 kHz.
+    pub const JOINT_COMMAND: &str = "clutch/v1/arm/joint_command";
+    /// Robot state, adapter → executive, 1 kHz.
+    pub const ROBOT_STATE: &str = "clutch/v1/arm/robot_state";
+    /// Camera frames, adapter → executive, on request.
+    pub const CAMERA_FRAME: &str = "clutch/v1/camera/frame";
+    /// Gripper commands, request–response.
+    pub const GRIPPER: &str = "clutch/v1/gripper";
+    /// Adapter control, request–response.
+    pub const ADAPTER: &str = "clutch/v1/adapter";
+}
+
+/// A joint-position setpoint for one 1 kHz cycle.
+///
+/// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, ddq: [f64; 7]` — 184 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct JointCommand {
+    /// Increases by one per command of a motion; 0 starts a new motion.
+    pub sequence: u64,
+    /// Sender's monotonic clock (ns).
+    pub timestamp_ns: u64,
+    /// Joint positions (rad).
+    pub q: [f64; JOINTS],
+    /// Joint velocities (rad/s).
+    pub dq: [f64; JOINTS],
+    /// Joint accelerations (rad/s²).
+    pub ddq: [f64; JOINTS],
+}
+
+/// What the arm is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum RobotMode {
+    /// Holding still, ready for a motion.
+    Idle = 0,
+    /// Following setpoints.
+    Moving = 1,
+    /// Stopped by a fault: see the error flags; needs a recover request.
+    Reflex = 2,
+    /// Stopped by a stop request or the emergency stop.
+    Stopped = 3,
+}
+
+/// Franka's errors as bits of [`RobotState::errors`].
+pub mod errors {
+    /// `joint_position_motion_generator_start_pose_invalid`
+    pub const START_POSE_INVALID: u64 = 1 << 0;
+    /// `joint_motion_generator_position_limits_violation`
+    pub const POSITION_LIMITS: u64 = 1 << 1;
+    /// `joint_motion_generator_velocity_limits_violation`
+    pub const VELOCITY_LIMITS: u64 = 1 << 2;
+    /// `joint_motion_generator_velocity_discontinuity`
+    pub const VELOCITY_DISCONTINUITY: u64 = 1 << 3;
+    /// `joint_motion_generator_acceleration_discontinuity`
+    pub const ACCELERATION_DISCONTINUITY: u64 = 1 << 4;
+    /// `communication_constraints_violation`: 20 lost packets in a row.
+    pub const COMMUNICATION_CONSTRAINTS: u64 = 1 << 5;
+    /// clutch's watchdog: setpoints stopped arriving while moving.
+    pub const WATCHDOG: u64 = 1 << 6;
+    /// A command that was malformed (NaN, out of range).
+    pub const INVALID_COMMAND: u64 = 1 << 7;
+    /// The emergency stop was pressed.
+    pub const EMERGENCY_STOP: u64 = 1 << 8;
+    /// The driver stopped answering.
+    pub const DRIVER_FROZEN: u64 = 1 << 9;
+
+    /// Every flag with its name.
+    pub const NAMES: [(u64, &str); 10] = [
+        (
+            START_POSE_INVALID,
+            "joint_position_motion_generator_start_pose_invalid",
+        ),
+        (
+            POSITION_LIMITS,
+            "joint_motion_generator_position_limits_violation",
+        ),
+        (
+            VELOCITY_LIMITS,
+            "joint_motion_generator_velocity_limits_violation",
+        ),
+        (
+            VELOCITY_DISCONTINUITY,
+            "joint_motion_generator_velocity_discontinuity",
+        ),
+        (
+            ACCELERATION_DISCONTINUITY,
+            "joint_motion_generator_acceleration_discontinuity",
+        ),
+        (
+            COMMUNICATION_CONSTRAINTS,
+            "communication_constraints_violation",
+        ),
+        (WATCHDOG, "watchdog_setpoints_stopped"),
+        (INVALID_COMMAND, "invalid_command"),
+        (EMERGENCY_STOP, "emergency_stop"),
+        (DRIVER_FROZEN, "driver_frozen"),
+    ];
+
+    /// The names of the flags set in `bits`.
+    pub fn names(bits: u64) -> Vec<&'static str> {
+        NAMES
+            .iter()
+            .filter(|(b, _)| bits & b != 0)
+            .map(|(_, n)| *n)
+            .collect()
+    }
+}
+
+/// The robot's state, published every cycle.
+///
+/// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, tau: [f64; 7]`, `errors: u64`,
+/// `last_command: u64`, `mode: u32`, 4 bytes padding — 208 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct RobotState {
+    /// Increases by one per published state.
+    pub sequence: u64,
+    /// Adapter's monotonic clock (ns).
+    pub timestamp_ns: u64,
+    /// Measured joint positions (rad).
+    pub q: [f64; JOINTS],
+    /// Measured joint velocities (rad/s).
+    pub dq: [f64; JOINTS],
+    /// Measured joint torques (Nm).
+    pub tau: [f64; JOINTS],
+    /// Franka error flags ([`errors`]).
+    pub errors: u64,
+    /// Sequence number of the last command applied.
+    pub last_command: u64,
+    /// What the arm is doing: a [`RobotMode`] as u32.
+    pub mode: u32,
+}
+
+/// What a gripper request asks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum GripperAction {
+    /// Move the fingers to `width` at `speed`.
+    Move = 0,
+    /// Close to `width` with `force`, succeeding within `epsilon` of it.
+    Grasp = 1,
+    /// Stop the fingers.
+    Stop = 2,
+}
+
+/// A gripper command (Franka's `move`, `grasp`, `stop`).
+///
+/// Layout: `action: u32`, 4 bytes padding, `width, speed, force, epsilon_inner,
+/// epsilon_outer: f64` — 48 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct GripperRequest {
+    /// What to do: a [`GripperAction`] as u32.
+    pub action: u32,
+    /// Target opening (m), 0–0.08.
+    pub width: f64,
+    /// Finger speed (m/s), up to 0.1.
+    pub speed: f64,
+    /// Grasp force (N), 5–70.
+    pub force: f64,
+    /// Tolerance below the width that still counts as grasped (m).
+    pub epsilon_inner: f64,
+    /// Tolerance above the width that still counts as grasped (m).
+    pub epsilon_outer: f64,
+}
+
+/// The gripper's answer.
+///
+/// Layout: `accepted: u32`, `grasped: u32`, `width: f64` — 16 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct GripperResponse {
+    /// 1 when the request was valid and carried out.
+    pub accepted: u32,
+    /// 1 when an object is held.
+    pub grasped: u32,
+    /// Opening after the command (m).
+    pub width: f64,
+}
+
+/// What an adapter request asks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum AdapterAction {
+    /// Report the state.
+    Status = 0,
+    /// Stop any motion in a controlled way.
+    Stop = 1,
+    /// Clear a reflex or stop and go back to idle.
+    Recover = 2,
+    /// Render and publish one camera frame from the current pose.
+    CaptureFrame = 3,
+}
+
+/// An adapter control request. Layout: `action: u32` — 4 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+pub struct AdapterRequest {
+    /// What to do: an [`AdapterAction`] as u32.
+    pub action: u32,
+}
+
+/// The adapter's answer. Layout: `mode: u32`, 4 bytes padding, `errors: u64`,
+/// `frame_sequence: u64` — 24 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+pub struct AdapterResponse {
+    /// The arm's mode after the request: a [`RobotMode`] as u32.
+    pub mode: u32,
+    /// Error flags after the request.
+    pub errors: u64,
+    /// Sequence number of the last frame published (for `CaptureFrame`).
+    pub frame_sequence: u64,
+}
+
+/// One wrist-camera frame: depth and instance labels, with the camera's intrinsics and pose.
+///
+/// Layout: `sequence, timestamp_ns: u64`, `fx, fy, cx, cy: f64`, `pose: [f64; 7]` (x y z qx
+/// qy qz qw), `depth: [f32; 640·480]` (m, 0 invalid), `labels: [u16; 640·480]` — about 1.8 MB,
+/// sent zero-copy.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+pub struct CameraFrame {
+    /// Increases by one per frame.
+    pub sequence: u64,
+    /// Adapter's monotonic clock at capture (ns).
+    pub timestamp_ns: u64,
+    /// Focal length x (pixels).
+    pub fx: f64,
+    /// Focal length y (pixels).
+    pub fy: f64,
+    /// Principal point x (pixels).
+    pub cx: f64,
+    /// Principal point y (pixels).
+    pub cy: f64,
+    /// World ← optical frame: x y z qx qy qz qw.
+    pub pose: [f64; 7],
+    /// Depth per pixel, row-major (m, 0 = no return).
+    pub depth: [f32; FRAME_WIDTH * FRAME_HEIGHT],
+    /// Instance label per pixel, row-major (0 none, 1 table, 2 + i object i).
+    pub labels: [u16; FRAME_WIDTH * FRAME_HEIGHT],
+}
+
+impl JointCommand {
+    /// Checks that every number is finite; the name of the first bad field otherwise.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let fields: [(&'static str, &[f64; JOINTS]); 3] =
+            [("q", &self.q), ("dq", &self.dq), ("ddq", &self.ddq)];
+        for (name, v) in fields {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(name);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl GripperRequest {
+    /// Checks the numbers against the Franka Hand's range; the reason otherwise.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = [
+            self.width,
+            self.speed,
+            self.force,
+            self.epsilon_inner,
+            self.epsilon_outer,
+        ];
+        if !finite.iter().all(|v| v.is_finite()) {
+            return Err("non-finite value".into());
+        }
+        let action = GripperAction::from_wire(self.action)
+            .ok_or_else(|| format!("unknown action {}", self.action))?;
+        if action != GripperAction::Stop {
+            if !(0.0..=0.08).contains(&self.width) {
+                return Err(format!("width {} m outside [0, 0.08]", self.width));
+            }
+            if !(self.speed > 0.0 && self.speed <= 0.1) {
+                return Err(format!("speed {} m/s outside (0, 0.1]", self.speed));
+            }
+        }
+        if action == GripperAction::Grasp && !(5.0..=70.0).contains(&self.force) {
+            return Err(format!("force {} N outside [5, 70]", self.force));
+        }
+        Ok(())
+    }
+}
+
+/// Enums that travel as u32.
+macro_rules! wire_enum {
+    ($name:ident { $($variant:ident),* }) => {
+        impl $name {
+            /// The variant with wire value `v`, if any.
+            pub fn from_wire(v: u32) -> Option<Self> {
+                [$($name::$variant),*].into_iter().find(|x| *x as u32 == v)
+            }
+        }
+    };
+}
+
+wire_enum!(RobotMode {
+    Idle,
+    Moving,
+    Reflex,
+    Stopped
+});
+wire_enum!(GripperAction { Move, Grasp, Stop });
+wire_enum!(AdapterAction {
+    Status,
+    Stop,
+    Recover,
+    CaptureFrame
+});
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_are_as_documented() {
+        assert_eq!(std::mem::size_of::<JointCommand>(), 184);
+        assert_eq!(std::mem::size_of::<RobotState>(), 208);
+        assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
+        assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
+        assert_eq!(std::mem::size_of::<AdapterRequest>(), 4);
+        assert_eq!(std::mem::size_of::<AdapterResponse>(), 24);
+        assert!(std::mem::size_of::<CameraFrame>() > 1_800_000);
+        assert!(services::JOINT_COMMAND.contains(&format!("v{CONTRACT_VERSION}")));
+    }
+
+    #[test]
+    fn bad_messages_are_named() {
+        let mut c = JointCommand {
+            sequence: 0,
+            timestamp_ns: 0,
+            q: [0.0; 7],
+            dq: [0.0; 7],
+            ddq: [0.0; 7],
+        };
+        assert!(c.validate().is_ok());
+        c.dq[2] = f64::NAN;
+        assert_eq!(c.validate(), Err("dq"));
+        let g = GripperRequest {
+            action: GripperAction::Grasp as u32,
+            width: 0.2,
+            speed: 0.1,
+            force: 20.0,
+            epsilon_inner: 0.005,
+            epsilon_outer: 0.005,
+        };
+        assert!(g.validate().unwrap_err().contains("width"));
+        let g = GripperRequest {
+            width: 0.03,
+            force: 100.0,
+            ..g
+        };
+        assert!(g.validate().unwrap_err().contains("force"));
+        let bad = GripperRequest { action: 9, ..g };
+        assert!(bad.validate().unwrap_err().contains("unknown action"));
+        assert_eq!(RobotMode::from_wire(2), Some(RobotMode::Reflex));
+        assert_eq!(
+            errors::names(errors::WATCHDOG | errors::VELOCITY_DISCONTINUITY),
+            [
+                "joint_motion_generator_velocity_discontinuity",
+                "watchdog_setpoints_stopped"
+            ]
+        );
+    }
+}
