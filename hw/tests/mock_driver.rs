@@ -1,0 +1,160 @@
+//! The mock Franka driver: it follows good streams and reacts to bad ones as a Panda does.
+
+use hw::driver::Driver;
+use hw::driver::mock::{Fault, MockConfig, MockDriver};
+use hw::messages::{GripperAction, GripperRequest, JointCommand, RobotMode, errors};
+
+const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+/// A smooth 2 s move of joint 1 by 0.3 rad (quintic), as 1 kHz commands.
+fn smooth_stream() -> Vec<JointCommand> {
+    let (t_end, a) = (2.0, 0.3);
+    (0..=2000)
+        .map(|k| {
+            let s = k as f64 / 2000.0;
+            let p = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+            let v = (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / t_end;
+            let acc = (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / (t_end * t_end);
+            let mut q = READY;
+            q[0] += a * p;
+            let mut dq = [0.0; 7];
+            dq[0] = a * v;
+            let mut ddq = [0.0; 7];
+            ddq[0] = a * acc;
+            JointCommand {
+                sequence: k as u64,
+                timestamp_ns: k as u64 * 1_000_000,
+                q,
+                dq,
+                ddq,
+            }
+        })
+        .collect()
+}
+
+fn mode(d: &MockDriver) -> RobotMode {
+    RobotMode::from_wire(d.state().mode).unwrap()
+}
+
+#[test]
+fn a_smooth_stream_is_followed_and_ends_idle() {
+    let mut d = MockDriver::new(MockConfig::default());
+    for c in smooth_stream() {
+        let s = d.cycle(Some(&c));
+        assert_eq!(s.q, c.q, "the state follows within the cycle");
+        assert_eq!(s.last_command, c.sequence);
+        assert_eq!(s.errors, 0);
+    }
+    assert_eq!(mode(&d), RobotMode::Moving);
+    d.cycle(None);
+    assert_eq!(
+        mode(&d),
+        RobotMode::Idle,
+        "a motion that ended at rest leaves the arm idle"
+    );
+}
+
+#[test]
+fn a_discontinuous_stream_raises_the_named_reflex_and_the_arm_stops() {
+    let mut d = MockDriver::new(MockConfig::default());
+    let mut stream = smooth_stream();
+    stream[1000].q[2] += 0.01;
+    for c in &stream[..=1000] {
+        d.cycle(Some(c));
+    }
+    let s = d.state();
+    assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
+    assert_eq!(
+        errors::names(s.errors),
+        ["joint_motion_generator_velocity_limits_violation"]
+    );
+    // It brakes to a stop and ignores further commands.
+    for c in &stream[1001..1400] {
+        d.cycle(Some(c));
+    }
+    let s = d.state();
+    assert!(s.dq.iter().all(|v| *v == 0.0), "still moving: {:?}", s.dq);
+    assert!(s.last_command < 1001);
+    assert!(d.recover());
+    assert_eq!(mode(&d), RobotMode::Idle);
+}
+
+#[test]
+fn twenty_five_lost_cycles_violate_the_communication_constraints() {
+    let mut d = MockDriver::new(MockConfig::default());
+    let stream = smooth_stream();
+    for c in &stream[..1000] {
+        d.cycle(Some(c));
+    }
+    for _ in 0..19 {
+        d.cycle(None);
+    }
+    assert_eq!(
+        mode(&d),
+        RobotMode::Moving,
+        "19 lost packets are extrapolated"
+    );
+    for _ in 19..25 {
+        d.cycle(None);
+    }
+    let s = d.state();
+    assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
+    assert!(errors::names(s.errors).contains(&"communication_constraints_violation"));
+}
+
+#[test]
+fn bad_commands_and_scheduled_faults() {
+    let mut d = MockDriver::new(MockConfig::default());
+    let mut c = smooth_stream()[0];
+    c.dq[4] = f64::NAN;
+    d.cycle(Some(&c));
+    assert!(errors::names(d.state().errors).contains(&"invalid_command"));
+
+    let config = MockConfig {
+        faults: vec![(50, Fault::EmergencyStop)],
+        ..MockConfig::default()
+    };
+    let mut d = MockDriver::new(config);
+    let stream = smooth_stream();
+    for c in &stream[..200] {
+        d.cycle(Some(c));
+    }
+    assert_eq!(mode(&d), RobotMode::Stopped);
+    assert!(errors::names(d.state().errors).contains(&"emergency_stop"));
+    // A first command far from the measured pose after recovery is refused too.
+    for _ in 0..200 {
+        d.cycle(None);
+    }
+    assert!(d.recover());
+    let far = stream[1500];
+    d.cycle(Some(&far));
+    assert!(
+        errors::names(d.state().errors)
+            .contains(&"joint_position_motion_generator_start_pose_invalid")
+    );
+
+    let mut frozen = MockDriver::new(MockConfig {
+        faults: vec![(3, Fault::Frozen)],
+        ..MockConfig::default()
+    });
+    for c in &stream[..10] {
+        frozen.cycle(Some(c));
+    }
+    assert_eq!(
+        frozen.state().sequence,
+        2,
+        "a frozen driver publishes no new state"
+    );
+
+    let bad = GripperRequest {
+        action: GripperAction::Move as u32,
+        width: 0.12,
+        speed: 0.05,
+        force: 0.0,
+        epsilon_inner: 0.0,
+        epsilon_outer: 0.0,
+    };
+    assert_eq!(d.gripper(&bad).accepted, 0);
+    let good = GripperRequest { width: 0.04, ..bad };
+    assert_eq!(d.gripper(&good).accepted, 1);
+}
