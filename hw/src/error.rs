@@ -1,0 +1,25 @@
+//! The hardware crate's error type.
+
+/// Everything that can go wrong in the adapter or a client.
+#[derive(Debug, thiserror::Error)]
+pub enum HwError {
+    /// An iceoryx2 call failed.
+    #[error("iceoryx2: {what}: {reason}")]
+    Ipc {
+        /// What was being done.
+        what: String,
+        /// What iceoryx2 said.
+        reason: String,
+    },
+    /// A bad argument or configuration.
+    #[error("{0}")]
+    Config(String),
+}
+
+/// Wraps an iceoryx2 error with what was being done.
+pub fn ipc<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> HwError + '_ {
+    move |e| HwError::Ipc {
+        what: what.to_string(),
+        reason: format!("{e:?}"),
+    }
+}

@@ -1,0 +1,215 @@
+//! The adapter as a real separate process: a client (this test) streams a trajectory to
+//! `clutch-hw --driver mock` over iceoryx2 and watches the robot state come back.
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use clutch_tests::bin;
+use hw::messages::{JointCommand, RobotMode, RobotState, errors, services};
+use iceoryx2::prelude::*;
+
+const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+/// Joint 1 moves 0.5 rad and back over `seconds` (quintic each way), 1 kHz commands.
+fn stream(seconds: f64) -> Vec<JointCommand> {
+    let n = (seconds * 1000.0) as usize;
+    let half = n / 2;
+    let t_half = half as f64 / 1000.0;
+    (0..=n)
+        .map(|k| {
+            let (s, dir) = if k <= half {
+                (k as f64 / half as f64, 1.0)
+            } else {
+                ((k - half) as f64 / half as f64, -1.0)
+            };
+            let p = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+            let v = (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / t_half;
+            let a = (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / (t_half * t_half);
+            let mut q = READY;
+            q[0] += if dir > 0.0 { 0.5 * p } else { 0.5 * (1.0 - p) };
+            let mut dq = [0.0; 7];
+            dq[0] = dir * 0.5 * v;
+            let mut ddq = [0.0; 7];
+            ddq[0] = dir * 0.5 * a;
+            JointCommand {
+                sequence: k as u64,
+                timestamp_ns: 0,
+                q,
+                dq,
+                ddq,
+            }
+        })
+        .collect()
+}
+
+struct Adapter(Child);
+
+impl Drop for Adapter {
+    fn drop(&mut self) {
+        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
+        let _ = self.0.wait();
+    }
+}
+
+fn start_adapter(args: &[&str]) -> Adapter {
+    let child = Command::new(bin("hw", "clutch-hw"))
+        .args(["--driver", "mock"])
+        .args(args)
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("clutch-hw starts");
+    Adapter(child)
+}
+
+/// The client side of the contract.
+struct Client {
+    _node: Node<ipc::Service>,
+    commands: iceoryx2::port::publisher::Publisher<ipc::Service, JointCommand, ()>,
+    states: iceoryx2::port::subscriber::Subscriber<ipc::Service, RobotState, ()>,
+}
+
+fn client() -> Client {
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let commands = node
+        .service_builder(&ServiceName::new(services::JOINT_COMMAND).unwrap())
+        .publish_subscribe::<JointCommand>()
+        .subscriber_max_buffer_size(64)
+        .open_or_create()
+        .unwrap()
+        .publisher_builder()
+        .create()
+        .unwrap();
+    let states = node
+        .service_builder(&ServiceName::new(services::ROBOT_STATE).unwrap())
+        .publish_subscribe::<RobotState>()
+        .open_or_create()
+        .unwrap()
+        .subscriber_builder()
+        .create()
+        .unwrap();
+    Client {
+        _node: node,
+        commands,
+        states,
+    }
+}
+
+/// Waits until the adapter publishes states; returns the latest.
+fn wait_for_state(c: &Client) -> RobotState {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        let mut last = None;
+        while let Some(s) = c.states.receive().unwrap() {
+            last = Some(*s);
+        }
+        if let Some(s) = last {
+            return s;
+        }
+        assert!(Instant::now() < deadline, "clutch-hw published no state");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Both scenarios share the contract's service names, so they run one after the other.
+#[test]
+fn the_adapter_process_follows_streams_and_stops_on_silence() {
+    ten_second_stream_is_followed_without_a_lost_message();
+    commands_stopping_mid_motion_stop_the_arm_with_a_named_fault();
+}
+
+fn ten_second_stream_is_followed_without_a_lost_message() {
+    let _adapter = start_adapter(&[]);
+    let c = client();
+    wait_for_state(&c);
+    let commands = stream(10.0);
+    let start = Instant::now();
+    let mut states: Vec<(usize, RobotState)> = Vec::with_capacity(12_000);
+    for (k, cmd) in commands.iter().enumerate() {
+        let deadline = start + Duration::from_micros(1000 * k as u64);
+        let now = Instant::now();
+        if deadline > now {
+            std::thread::sleep(deadline - now);
+        }
+        c.commands.send_copy(*cmd).unwrap();
+        while let Some(s) = c.states.receive().unwrap() {
+            states.push((k + 1, *s));
+        }
+    }
+    for _ in 0..100 {
+        std::thread::sleep(Duration::from_millis(1));
+        while let Some(s) = c.states.receive().unwrap() {
+            states.push((commands.len(), *s));
+        }
+    }
+    let moving: Vec<&(usize, RobotState)> = states
+        .iter()
+        .filter(|(_, s)| s.errors == 0 && RobotMode::from_wire(s.mode) == Some(RobotMode::Moving))
+        .collect();
+    assert!(
+        states.iter().all(|(_, s)| s.errors == 0),
+        "errors: {:?}",
+        states
+            .iter()
+            .map(|(_, s)| errors::names(s.errors))
+            .find(|e| !e.is_empty())
+    );
+    // Every command was applied, in order: the applied sequence numbers have no gap.
+    let mut applied: Vec<u64> = moving.iter().map(|(_, s)| s.last_command).collect();
+    applied.dedup();
+    assert_eq!(applied.first(), Some(&0));
+    assert_eq!(applied.last(), Some(&(commands.len() as u64 - 1)));
+    assert!(
+        applied.windows(2).all(|w| w[1] == w[0] + 1),
+        "a command was skipped"
+    );
+    // Each state carries exactly the command it reports.
+    for (_, s) in &moving {
+        assert_eq!(s.q, commands[s.last_command as usize].q);
+    }
+    // Lag: commands sent when the state arrived minus commands applied.
+    let mut lags: Vec<i64> = moving
+        .iter()
+        .map(|(sent, s)| *sent as i64 - (s.last_command as i64 + 1))
+        .collect();
+    lags.sort_unstable();
+    let median = lags[lags.len() / 2];
+    eprintln!(
+        "lag in cycles: median {median}, p99 {}, max {}",
+        lags[lags.len() * 99 / 100],
+        lags.last().unwrap()
+    );
+    assert!(
+        median <= 1,
+        "the state trails the commands by {median} cycles"
+    );
+}
+
+fn commands_stopping_mid_motion_stop_the_arm_with_a_named_fault() {
+    let _adapter = start_adapter(&[]);
+    let c = client();
+    wait_for_state(&c);
+    let commands = stream(2.0);
+    let start = Instant::now();
+    for (k, cmd) in commands[..700].iter().enumerate() {
+        let deadline = start + Duration::from_micros(1000 * k as u64);
+        let now = Instant::now();
+        if deadline > now {
+            std::thread::sleep(deadline - now);
+        }
+        c.commands.send_copy(*cmd).unwrap();
+    }
+    // The client goes silent while the arm moves.
+    std::thread::sleep(Duration::from_millis(300));
+    let s = wait_for_state(&c);
+    assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
+    assert!(
+        errors::names(s.errors).contains(&"communication_constraints_violation"),
+        "{:?}",
+        errors::names(s.errors)
+    );
+    assert!(
+        s.dq.iter().all(|v| *v == 0.0),
+        "the arm did not stop: {:?}",
+        s.dq
+    );
+}
