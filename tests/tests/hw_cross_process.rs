@@ -110,11 +110,97 @@ fn wait_for_state(c: &Client) -> RobotState {
     }
 }
 
-/// Both scenarios share the contract's service names, so they run one after the other.
+/// The scenarios share the contract's service names, so they run one after the other.
 #[test]
 fn the_adapter_process_follows_streams_and_stops_on_silence() {
     ten_second_stream_is_followed_without_a_lost_message();
     commands_stopping_mid_motion_stop_the_arm_with_a_named_fault();
+    a_killed_client_stops_the_arm();
+    a_new_adapter_starts_after_the_old_one_is_killed();
+}
+
+/// Not a test on its own: run by `a_killed_client_stops_the_arm` as the client process,
+/// which streams a long motion until it is killed.
+#[test]
+#[ignore = "a helper process for the cross-process test"]
+fn client_process_streams_until_killed() {
+    if std::env::var_os("CLUTCH_CLIENT_PROCESS").is_none() {
+        return;
+    }
+    let c = client();
+    wait_for_state(&c);
+    let commands = stream(20.0);
+    let start = Instant::now();
+    for (k, cmd) in commands.iter().enumerate() {
+        let deadline = start + Duration::from_micros(1000 * k as u64);
+        let now = Instant::now();
+        if deadline > now {
+            std::thread::sleep(deadline - now);
+        }
+        c.commands.send_copy(*cmd).unwrap();
+    }
+}
+
+fn a_killed_client_stops_the_arm() {
+    let _adapter = start_adapter(&[]);
+    let observer = client();
+    wait_for_state(&observer);
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "client_process_streams_until_killed",
+            "--exact",
+            "--ignored",
+            "--nocapture",
+        ])
+        .env("CLUTCH_CLIENT_PROCESS", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the arm moves, then kill the client mid-motion.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while RobotMode::from_wire(wait_for_state(&observer).mode) != Some(RobotMode::Moving) {
+        assert!(
+            Instant::now() < deadline,
+            "the client never started the arm"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
+    let _ = child.wait();
+    std::thread::sleep(Duration::from_millis(300));
+    let s = wait_for_state(&observer);
+    assert_eq!(
+        RobotMode::from_wire(s.mode),
+        Some(RobotMode::Reflex),
+        "{:?}",
+        errors::names(s.errors)
+    );
+    assert!(
+        s.errors != 0 && s.dq.iter().all(|v| *v == 0.0),
+        "{:?} {:?}",
+        errors::names(s.errors),
+        s.dq
+    );
+}
+
+fn a_new_adapter_starts_after_the_old_one_is_killed() {
+    let old = start_adapter(&[]);
+    let c = client();
+    wait_for_state(&c);
+    unsafe { libc::kill(old.0.id() as i32, libc::SIGKILL) };
+    std::thread::sleep(Duration::from_millis(100));
+    drop(old);
+    let _new = start_adapter(&[]);
+    // Fresh states flow again from the new process.
+    let first = wait_for_state(&c);
+    std::thread::sleep(Duration::from_millis(50));
+    let later = wait_for_state(&c);
+    assert!(
+        later.sequence > first.sequence,
+        "the new adapter publishes no new state"
+    );
 }
 
 fn ten_second_stream_is_followed_without_a_lost_message() {
