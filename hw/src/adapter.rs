@@ -99,12 +99,14 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
     let mut extra_errors: u64 = 0;
     let mut expected: u64 = 0;
     let mut waited: u32 = 0;
+    let mut received: u64 = 0;
     let start = Instant::now();
     loop {
         if node.wait(Duration::ZERO).is_err() {
             break; // Termination requested.
         }
         while let Some(sample) = commands.receive().map_err(ipc("receive command"))? {
+            received += 1;
             if queue.len() == queue.capacity() {
                 queue.pop_front();
             }
@@ -141,6 +143,7 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
         }
         let mut state = driver.cycle(command.as_ref());
         state.errors |= extra_errors;
+        state.received = received;
         states.send_copy(state).map_err(ipc("publish state"))?;
 
         while let Some(request) = adapter.receive().map_err(ipc("adapter request"))? {

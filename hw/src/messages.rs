@@ -133,7 +133,7 @@ pub mod errors {
 /// The robot's state, published every cycle.
 ///
 /// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, tau: [f64; 7]`, `errors: u64`,
-/// `last_command: u64`, `mode: u32`, 4 bytes padding — 208 bytes.
+/// `last_command: u64`, `received: u64`, `mode: u32`, 4 bytes padding — 216 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct RobotState {
@@ -151,6 +151,9 @@ pub struct RobotState {
     pub errors: u64,
     /// Sequence number of the last command applied.
     pub last_command: u64,
+    /// Commands received since the adapter started (transport losses show as a gap to the
+    /// number sent; late commands whose cycle was extrapolated are received but not applied).
+    pub received: u64,
     /// What the arm is doing: a [`RobotMode`] as u32.
     pub mode: u32,
 }
@@ -342,7 +345,7 @@ mod tests {
     #[test]
     fn layouts_are_as_documented() {
         assert_eq!(std::mem::size_of::<JointCommand>(), 184);
-        assert_eq!(std::mem::size_of::<RobotState>(), 208);
+        assert_eq!(std::mem::size_of::<RobotState>(), 216);
         assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
         assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
         assert_eq!(std::mem::size_of::<AdapterRequest>(), 4);

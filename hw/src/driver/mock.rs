@@ -280,6 +280,7 @@ impl Driver for MockDriver {
             tau: [0.0; DOF],
             errors: self.errors,
             last_command: self.last_command,
+            received: 0,
             mode: self.mode as u32,
         }
     }
