@@ -57,6 +57,15 @@ pub struct Gripper {
 }
 
 impl Gripper {
+    /// The hand of `model`, its collision pieces decomposed with the default parameters.
+    pub fn load(model: &PandaModel) -> crate::error::Result<Self> {
+        let arm = ArmCollision::load(
+            model,
+            &crate::collision::mesh::DecompositionParams::default(),
+        )?;
+        Ok(Self::new(model, &arm))
+    }
+
     /// The hand and finger pieces of the arm's collision model.
     pub fn new(model: &PandaModel, arm: &ArmCollision) -> Self {
         let pieces = arm

@@ -3,9 +3,8 @@
 
 use std::sync::OnceLock;
 
-use kinematics::collision::mesh::DecompositionParams;
+use kinematics::PandaModel;
 use kinematics::gripper::Gripper;
-use kinematics::{ArmCollision, PandaModel};
 use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -16,11 +15,7 @@ use sim::objects::MeshSpec;
 
 fn gripper() -> &'static Gripper {
     static G: OnceLock<Gripper> = OnceLock::new();
-    G.get_or_init(|| {
-        let model = PandaModel::load_default().unwrap();
-        let arm = ArmCollision::load(&model, &DecompositionParams::default()).unwrap();
-        Gripper::new(&model, &arm)
-    })
+    G.get_or_init(|| Gripper::load(&PandaModel::load_default().unwrap()).unwrap())
 }
 
 fn small_config(seed: u64) -> LabelConfig {

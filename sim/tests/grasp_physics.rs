@@ -2,20 +2,15 @@
 
 use std::sync::OnceLock;
 
-use kinematics::collision::mesh::DecompositionParams;
+use kinematics::PandaModel;
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{ArmCollision, PandaModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::grasps::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
 use sim::objects::procedural::box_mesh;
 
 fn gripper() -> &'static Gripper {
     static G: OnceLock<Gripper> = OnceLock::new();
-    G.get_or_init(|| {
-        let model = PandaModel::load_default().unwrap();
-        let arm = ArmCollision::load(&model, &DecompositionParams::default()).unwrap();
-        Gripper::new(&model, &arm)
-    })
+    G.get_or_init(|| Gripper::load(&PandaModel::load_default().unwrap()).unwrap())
 }
 
 /// A box of `size` whose centre floats at (0, 0, 0.3), and its pose.

@@ -1,9 +1,8 @@
 //! Ground-truth positives of an object still succeed where it stands in a scene, unless the
 //! scene is in the way.
 
-use kinematics::collision::mesh::DecompositionParams;
+use kinematics::PandaModel;
 use kinematics::gripper::Gripper;
-use kinematics::{ArmCollision, PandaModel};
 use sim::grasps::label::{LabelConfig, label_object};
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
 use sim::grasps::sampler::SamplerConfig;
@@ -12,9 +11,7 @@ use sim::scene::generate::{GenerateConfig, generate};
 
 #[test]
 fn isolated_positives_hold_up_in_the_scene() {
-    let model = PandaModel::load_default().unwrap();
-    let arm = ArmCollision::load(&model, &DecompositionParams::default()).unwrap();
-    let gripper = Gripper::new(&model, &arm);
+    let gripper = Gripper::load(&PandaModel::load_default().unwrap()).unwrap();
     let scene = generate(&GenerateConfig::new(7, 6)).unwrap();
     let config = LabelConfig {
         sampler: SamplerConfig {

@@ -94,6 +94,20 @@ fn client() -> Client {
     }
 }
 
+/// Publishes `commands` at 1 kHz to absolute deadlines, calling `after(sent)` after each.
+fn send_paced(c: &Client, commands: &[JointCommand], mut after: impl FnMut(usize)) {
+    let start = Instant::now();
+    for (k, cmd) in commands.iter().enumerate() {
+        let deadline = start + Duration::from_micros(1000 * k as u64);
+        let now = Instant::now();
+        if deadline > now {
+            std::thread::sleep(deadline - now);
+        }
+        c.commands.send_copy(*cmd).unwrap();
+        after(k + 1);
+    }
+}
+
 /// Waits until the adapter publishes states; returns the latest.
 fn wait_for_state(c: &Client) -> RobotState {
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -130,15 +144,7 @@ fn client_process_streams_until_killed() {
     let c = client();
     wait_for_state(&c);
     let commands = stream(20.0);
-    let start = Instant::now();
-    for (k, cmd) in commands.iter().enumerate() {
-        let deadline = start + Duration::from_micros(1000 * k as u64);
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        c.commands.send_copy(*cmd).unwrap();
-    }
+    send_paced(&c, &commands, |_| {});
 }
 
 fn a_killed_client_stops_the_arm() {
@@ -208,19 +214,12 @@ fn ten_second_stream_is_followed_without_a_lost_message() {
     let c = client();
     wait_for_state(&c);
     let commands = stream(10.0);
-    let start = Instant::now();
     let mut states: Vec<(usize, RobotState)> = Vec::with_capacity(12_000);
-    for (k, cmd) in commands.iter().enumerate() {
-        let deadline = start + Duration::from_micros(1000 * k as u64);
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        c.commands.send_copy(*cmd).unwrap();
+    send_paced(&c, &commands, |sent| {
         while let Some(s) = c.states.receive().unwrap() {
-            states.push((k + 1, *s));
+            states.push((sent, *s));
         }
-    }
+    });
     for _ in 0..100 {
         std::thread::sleep(Duration::from_millis(1));
         while let Some(s) = c.states.receive().unwrap() {
@@ -291,15 +290,7 @@ fn commands_stopping_mid_motion_stop_the_arm_with_a_named_fault() {
     let c = client();
     wait_for_state(&c);
     let commands = stream(2.0);
-    let start = Instant::now();
-    for (k, cmd) in commands[..700].iter().enumerate() {
-        let deadline = start + Duration::from_micros(1000 * k as u64);
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        c.commands.send_copy(*cmd).unwrap();
-    }
+    send_paced(&c, &commands[..700], |_| {});
     // The client goes silent while the arm moves.
     std::thread::sleep(Duration::from_millis(300));
     let s = wait_for_state(&c);

@@ -3,8 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use kinematics::ArmCollision;
-use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::Gripper;
 use sim::grasps::label::LabelConfig;
 use sim::grasps::sampler::SamplerConfig;
@@ -46,8 +44,7 @@ pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
         .into());
     }
     let model = super::kin::load(urdf)?;
-    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-    let gripper = Gripper::new(&model, &arm);
+    let gripper = Gripper::load(&model)?;
     let config = DatasetConfig {
         scenes: args.scenes,
         objects: args.objects,

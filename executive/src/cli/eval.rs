@@ -3,8 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use kinematics::ArmCollision;
-use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::Gripper;
 use planner::grasp::pipeline::Method;
 use serde::Serialize;
@@ -73,8 +71,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         .into());
     }
     let model = super::kin::load(urdf)?;
-    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-    let gripper = Gripper::new(&model, &arm);
+    let gripper = Gripper::load(&model)?;
     let config = EvalConfig {
         scenes: args.scenes,
         objects: args.objects,

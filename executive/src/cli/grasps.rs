@@ -3,8 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use clap::Subcommand;
-use kinematics::ArmCollision;
-use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::Gripper;
 use sim::grasps::label::{LabelConfig, Outcome, label_object, label_object_cached};
 use sim::grasps::sampler::SamplerConfig;
@@ -85,8 +83,7 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
         .into());
     }
     let model = super::kin::load(urdf)?;
-    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-    let gripper = Gripper::new(&model, &arm);
+    let gripper = Gripper::load(&model)?;
     let config = LabelConfig {
         sampler: SamplerConfig {
             contact_pairs: *pairs,

@@ -5,9 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{ArmCollision, CameraMount, IkConfig, IkSolver};
+use kinematics::{CameraMount, IkConfig, IkSolver};
 use nalgebra::Translation3;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use serde::Serialize;
@@ -114,8 +113,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
     let render = RenderScene::new(&scene)?;
     let mut frame = render.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, args.seed);
-    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-    let gripper = Gripper::new(&model, &arm);
+    let gripper = Gripper::load(&model)?;
     let mut config = GraspPlanConfig::default();
     config.sampler.seed = args.seed;
     let observation = Observation {

@@ -152,12 +152,7 @@ pub fn draw(title: &str, curves: &[(String, f64, Vec<CurvePoint>)]) -> (u32, u32
     c.text(10, ((PLOT.1 + PLOT.3) / 2) as i64, "SUCCESS", 1, black);
     for (i, (name, area, points)) in curves.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
-        let mut pts: Vec<(f64, f64)> = points
-            .iter()
-            .filter(|p| p.selected > 0)
-            .map(|p| (p.coverage, p.success))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let pts = super::metrics::traced(points);
         for w in pts.windows(2) {
             c.line(to_px(w[0].0, w[0].1), to_px(w[1].0, w[1].1), colour, 3);
         }

@@ -87,15 +87,22 @@ pub fn curve(targets: &[TargetResult], steps: usize) -> Vec<CurvePoint> {
         .collect()
 }
 
-/// Area under success over coverage (trapezoids, points sorted by coverage, the curve held
-/// flat to zero coverage).
-pub fn auc(points: &[CurvePoint]) -> f64 {
+/// The curve as (coverage, success) pairs sorted by coverage, thresholds that select
+/// nothing left out.
+pub fn traced(points: &[CurvePoint]) -> Vec<(f64, f64)> {
     let mut pts: Vec<(f64, f64)> = points
         .iter()
         .filter(|p| p.selected > 0)
         .map(|p| (p.coverage, p.success))
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts
+}
+
+/// Area under success over coverage (trapezoids along [`traced`], the curve held flat to
+/// zero coverage).
+pub fn auc(points: &[CurvePoint]) -> f64 {
+    let pts = traced(points);
     let mut area = 0.0;
     let mut prev = match pts.first() {
         Some(&(c, s)) => {

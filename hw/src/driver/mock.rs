@@ -189,14 +189,12 @@ impl Driver for MockDriver {
             return self.state();
         }
         self.cycle += 1;
-        let due: Vec<Fault> = self
-            .config
-            .faults
-            .iter()
-            .filter(|(c, _)| *c == self.cycle)
-            .map(|(_, f)| *f)
-            .collect();
-        for fault in due {
+        // Indexed, not collected: the 1 kHz cycle allocates nothing.
+        for k in 0..self.config.faults.len() {
+            let (at, fault) = self.config.faults[k];
+            if at != self.cycle {
+                continue;
+            }
             match fault {
                 Fault::EmergencyStop => {
                     self.errors |= errors::EMERGENCY_STOP;
