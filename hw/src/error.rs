@@ -14,6 +14,9 @@ pub enum HwError {
     /// A bad argument or configuration.
     #[error("{0}")]
     Config(String),
+    /// The other process did not answer in time.
+    #[error("timeout: {0}")]
+    Timeout(String),
 }
 
 /// Wraps an iceoryx2 error with what was being done.

@@ -1,8 +1,12 @@
-//! The hardware side of clutch: the iceoryx2 message contract (`messages`), the driver trait
-//! with the mock Franka driver (`driver`), and the adapter loop (`adapter`) that the
-//! `clutch-hw` process runs. The simulated robot driver arrives with the rest of issue 6.
+//! The hardware side of clutch: the iceoryx2 message contract (`messages`), the client the
+//! executive talks through (`client`), the driver trait with the mock Franka driver and the
+//! simulated robot (`driver`), and the adapter loop (`adapter`) that the `clutch-hw` process
+//! runs.
 
 pub mod adapter;
+pub mod client;
+pub mod clock;
+pub mod config;
 pub mod driver;
 pub mod error;
 pub mod messages;

@@ -31,6 +31,11 @@ pub mod services {
     pub const GRIPPER: &str = "clutch/v1/gripper";
     /// Adapter control, request–response.
     pub const ADAPTER: &str = "clutch/v1/adapter";
+    /// Event, adapter → executive: a new robot state was published (same name as the state's
+    /// publish–subscribe service; iceoryx2 keeps the two patterns apart).
+    pub const ROBOT_STATE_EVENT: &str = ROBOT_STATE;
+    /// Event, executive → adapter: a new joint command was published.
+    pub const JOINT_COMMAND_EVENT: &str = JOINT_COMMAND;
 }
 
 /// A joint-position setpoint for one 1 kHz cycle.
@@ -133,13 +138,14 @@ pub mod errors {
 /// The robot's state, published every cycle.
 ///
 /// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, tau: [f64; 7]`, `errors: u64`,
-/// `last_command: u64`, `received: u64`, `mode: u32`, 4 bytes padding — 216 bytes.
+/// `last_command: u64`, `received: u64`, `round_trip_ns: u64`, `extrapolated: u64`,
+/// `overruns: u64`, `mode: u32`, 4 bytes padding — 240 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct RobotState {
     /// Increases by one per published state.
     pub sequence: u64,
-    /// Adapter's monotonic clock (ns).
+    /// Adapter's monotonic clock (`CLOCK_MONOTONIC`, ns) when the state was published.
     pub timestamp_ns: u64,
     /// Measured joint positions (rad).
     pub q: [f64; JOINTS],
@@ -154,8 +160,37 @@ pub struct RobotState {
     /// Commands received since the adapter started (transport losses show as a gap to the
     /// number sent; late commands whose cycle was extrapolated are received but not applied).
     pub received: u64,
+    /// Time from publishing the previous state to receiving the command applied since (ns):
+    /// the control loop's round trip; 0 when no command was applied or it had arrived earlier.
+    pub round_trip_ns: u64,
+    /// Cycles since the adapter started in which the arm moved without a command in time
+    /// (extrapolated, as Franka extrapolates a late packet).
+    pub extrapolated: u64,
+    /// Cycles since the adapter started that began a whole period or more after their
+    /// deadline (missed 1 ms deadlines of the loop).
+    pub overruns: u64,
     /// What the arm is doing: a [`RobotMode`] as u32.
     pub mode: u32,
+}
+
+impl RobotState {
+    /// A state with every field zero (mode idle).
+    pub fn zeroed() -> Self {
+        Self {
+            sequence: 0,
+            timestamp_ns: 0,
+            q: [0.0; JOINTS],
+            dq: [0.0; JOINTS],
+            tau: [0.0; JOINTS],
+            errors: 0,
+            last_command: 0,
+            received: 0,
+            round_trip_ns: 0,
+            extrapolated: 0,
+            overruns: 0,
+            mode: RobotMode::Idle as u32,
+        }
+    }
 }
 
 /// What a gripper request asks.
@@ -345,7 +380,7 @@ mod tests {
     #[test]
     fn layouts_are_as_documented() {
         assert_eq!(std::mem::size_of::<JointCommand>(), 184);
-        assert_eq!(std::mem::size_of::<RobotState>(), 216);
+        assert_eq!(std::mem::size_of::<RobotState>(), 240);
         assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
         assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
         assert_eq!(std::mem::size_of::<AdapterRequest>(), 4);

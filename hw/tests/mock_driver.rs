@@ -1,7 +1,7 @@
 //! The mock Franka driver: it follows good streams and reacts to bad ones as a Panda does.
 
 use hw::driver::Driver;
-use hw::driver::mock::{Fault, MockConfig, MockDriver};
+use hw::driver::mock::{Fault, LinkTiming, MockConfig, MockDriver};
 use hw::messages::{GripperAction, GripperRequest, JointCommand, RobotMode, errors};
 
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
@@ -40,7 +40,7 @@ fn mode(d: &MockDriver) -> RobotMode {
 fn a_smooth_stream_is_followed_and_ends_idle() {
     let mut d = MockDriver::new(MockConfig::default());
     for c in smooth_stream() {
-        let s = d.cycle(Some(&c));
+        let s = d.cycle(Some(&c)).expect("a state every cycle");
         assert_eq!(s.q, c.q, "the state follows within the cycle");
         assert_eq!(s.last_command, c.sequence);
         assert_eq!(s.errors, 0);
@@ -137,14 +137,13 @@ fn bad_commands_and_scheduled_faults() {
         faults: vec![(3, Fault::Frozen)],
         ..MockConfig::default()
     });
-    for c in &stream[..10] {
-        frozen.cycle(Some(c));
-    }
-    assert_eq!(
-        frozen.state().sequence,
-        2,
-        "a frozen driver publishes no new state"
+    let states: Vec<_> = stream[..10].iter().map(|c| frozen.cycle(Some(c))).collect();
+    assert!(states[..2].iter().all(Option::is_some));
+    assert!(
+        states[2..].iter().all(Option::is_none),
+        "a frozen driver sends no new state"
     );
+    assert!(errors::names(frozen.state().errors).contains(&"driver_frozen"));
 
     let bad = GripperRequest {
         action: GripperAction::Move as u32,
@@ -154,7 +153,64 @@ fn bad_commands_and_scheduled_faults() {
         epsilon_inner: 0.0,
         epsilon_outer: 0.0,
     };
-    assert_eq!(d.gripper(&bad).accepted, 0);
+    assert!(d.gripper_start(&bad).unwrap_err().contains("width"));
     let good = GripperRequest { width: 0.04, ..bad };
-    assert_eq!(d.gripper(&good).accepted, 1);
+    d.gripper_start(&good).unwrap();
+    // 4 cm at 5 cm/s: 800 cycles.
+    let done = (1..=2000)
+        .find_map(|k| {
+            d.cycle(None);
+            d.gripper_done().map(|r| (k, r))
+        })
+        .expect("the move ends");
+    assert!((799..=801).contains(&done.0), "{done:?}");
+    assert_eq!(
+        (done.1.accepted, done.1.grasped, done.1.width),
+        (1, 0, 0.04)
+    );
+}
+
+#[test]
+fn link_latency_delays_commands_and_losses_are_extrapolated() {
+    let stream = smooth_stream();
+    let mut late = MockDriver::new(MockConfig {
+        timing: LinkTiming {
+            latency_cycles: 3,
+            ..LinkTiming::default()
+        },
+        ..MockConfig::default()
+    });
+    for (k, c) in stream.iter().enumerate().take(1000) {
+        let s = late.cycle(Some(c)).unwrap();
+        if k >= 3 {
+            assert_eq!(s.last_command, k as u64 - 3, "three cycles late");
+        }
+    }
+    let mut lossy = MockDriver::new(MockConfig {
+        timing: LinkTiming {
+            packet_loss: 0.02,
+            jitter_cycles: 2,
+            jitter_probability: 0.03,
+            seed: 7,
+            ..LinkTiming::default()
+        },
+        ..MockConfig::default()
+    });
+    let mut applied = Vec::new();
+    for c in &stream {
+        applied.push(lossy.cycle(Some(c)).unwrap().last_command);
+    }
+    applied.dedup();
+    assert_eq!(
+        lossy.state().errors,
+        0,
+        "{:?}",
+        errors::names(lossy.state().errors)
+    );
+    assert_eq!(applied.last(), Some(&2000), "the motion is finished");
+    let skipped = 2001 - applied.len();
+    assert!(
+        (40..=150).contains(&skipped),
+        "{skipped} commands lost or late"
+    );
 }

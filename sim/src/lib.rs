@@ -4,9 +4,11 @@
 pub mod camera;
 pub mod error;
 pub mod grasps;
+pub mod hand;
 pub mod npy;
 pub mod objects;
 pub mod scene;
+pub mod world;
 
 pub use error::{Result, SimError};
 pub use scene::Scene;

@@ -1,77 +1,115 @@
-//! `clutch-hw`: the hardware adapter process. It drives a robot (the mock Franka driver, or
-//! the simulated robot) at 1 kHz and talks to the executive over iceoryx2.
+//! `clutch-hw`: the hardware adapter process. It drives a robot (the simulated robot or the
+//! mock Franka driver) at 1 kHz and talks to the executive over iceoryx2.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use hw::adapter::{AdapterConfig, run};
-use hw::driver::mock::{Fault, MockConfig, MockDriver};
+use hw::HwError;
+use hw::adapter::{AdapterReport, run};
+use hw::clock::make_realtime;
+use hw::config::{DriverKind, HwConfig, READY};
+use hw::driver::mock::MockDriver;
+use hw::driver::sim::{SimConfig, SimDriver};
+use sim::Scene;
 
-const USAGE: &str = "usage: clutch-hw --driver mock [--fault CYCLE:estop|reflex|frozen]... [--watchdog-ms N] [--cycles N]";
+const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] \
+[--fault CYCLE:estop|reflex|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
 
-fn parse() -> Result<(MockConfig, AdapterConfig), String> {
-    let mut args = std::env::args().skip(1);
-    let mut driver = None;
-    let mut mock = MockConfig::default();
-    let mut config = AdapterConfig::default();
+fn parse() -> Result<HwConfig, String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    // The file first, so that flags override it wherever they stand.
+    let mut config = match args.iter().position(|a| a == "--config") {
+        Some(i) => {
+            let path = args
+                .get(i + 1)
+                .ok_or_else(|| format!("--config needs a value\n{USAGE}"))?;
+            HwConfig::load(&PathBuf::from(path)).map_err(|e| e.to_string())?
+        }
+        None => HwConfig::default(),
+    };
+    let mut args = args.into_iter();
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
             args.next()
                 .ok_or_else(|| format!("{name} needs a value\n{USAGE}"))
         };
+        fn number<T: std::str::FromStr>(name: &str, v: &str) -> Result<T, String>
+        where
+            T::Err: std::fmt::Display,
+        {
+            v.parse().map_err(|e| format!("{name} {v}: {e}"))
+        }
         match a.as_str() {
-            "--driver" => driver = Some(value("--driver")?),
-            "--fault" => {
-                let v = value("--fault")?;
-                let (cycle, kind) = v
-                    .split_once(':')
-                    .ok_or_else(|| format!("--fault {v}: expected CYCLE:KIND"))?;
-                let cycle: u64 = cycle.parse().map_err(|e| format!("--fault {v}: {e}"))?;
-                let fault = match kind {
-                    "estop" => Fault::EmergencyStop,
-                    "reflex" => Fault::Reflex,
-                    "frozen" => Fault::Frozen,
-                    other => {
-                        return Err(format!(
-                            "--fault {v}: unknown fault {other}; estop, reflex or frozen"
-                        ));
-                    }
-                };
-                mock.faults.push((cycle, fault));
+            "--config" => {
+                value("--config")?;
             }
+            "--driver" => {
+                config.driver = Some(match value("--driver")?.as_str() {
+                    "sim" => DriverKind::Sim,
+                    "mock" => DriverKind::Mock,
+                    other => return Err(format!("unknown driver {other}; sim or mock")),
+                })
+            }
+            "--scene" => config.sim.scene = Some(PathBuf::from(value("--scene")?)),
+            "--fault" => config.add_fault(&value("--fault")?)?,
             "--watchdog-ms" => {
-                let v = value("--watchdog-ms")?;
-                config.watchdog_cycles =
-                    v.parse().map_err(|e| format!("--watchdog-ms {v}: {e}"))?;
+                config.watchdog_ms = number("--watchdog-ms", &value("--watchdog-ms")?)?
             }
-            "--cycles" => {
-                let v = value("--cycles")?;
-                config.max_cycles = Some(v.parse().map_err(|e| format!("--cycles {v}: {e}"))?);
+            "--realtime" => {
+                config.realtime_priority = Some(number("--realtime", &value("--realtime")?)?)
             }
+            "--cycles" => config.cycles = Some(number("--cycles", &value("--cycles")?)?),
             "-h" | "--help" => return Err(USAGE.to_string()),
             other => return Err(format!("unknown argument {other}\n{USAGE}")),
         }
     }
-    match driver.as_deref() {
-        Some("mock") => Ok((mock, config)),
-        Some("sim") => Err("--driver sim is not built yet; use --driver mock".into()),
-        Some(other) => Err(format!("unknown driver {other}; mock or sim")),
-        None => Err(format!("--driver is required\n{USAGE}")),
+    config.check()?;
+    if config.driver.is_none() {
+        return Err(format!("--driver is required\n{USAGE}"));
+    }
+    if config.driver == Some(DriverKind::Mock) && config.sim.scene.is_some() {
+        return Err("--scene is for --driver sim; the mock driver has no objects".into());
+    }
+    Ok(config)
+}
+
+fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
+    if let Some(priority) = config.realtime_priority {
+        make_realtime(priority)?;
+    }
+    match config.driver.expect("checked") {
+        DriverKind::Mock => run(MockDriver::new(config.mock_config()), &config.adapter()),
+        DriverKind::Sim => {
+            let scene = match &config.sim.scene {
+                Some(path) => Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?,
+                None => Scene::empty(),
+            };
+            let driver = SimDriver::new(SimConfig {
+                scene,
+                start: config.start.unwrap_or(READY),
+                physics_every: config.sim.physics_every,
+                camera_noise: config.sim.camera_noise,
+                mount: Default::default(),
+            })?;
+            eprintln!("clutch-hw: simulated robot ready");
+            run(driver, &config.adapter())
+        }
     }
 }
 
 fn main() -> ExitCode {
-    let (mock, config) = match parse() {
-        Ok(p) => p,
+    let config = match parse() {
+        Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    match run(MockDriver::new(mock), &config) {
+    match start(&config) {
         Ok(report) => {
             eprintln!(
-                "clutch-hw: {} cycles, {} missed deadlines, {} stale nodes removed at start",
-                report.cycles, report.missed_deadlines, report.stale_nodes_removed
+                "clutch-hw: {} cycles, {} overruns (cycles started ≥ 1 ms late), {} stale nodes removed at start",
+                report.cycles, report.overruns, report.stale_nodes_removed
             );
             ExitCode::SUCCESS
         }

@@ -1,18 +1,18 @@
 //! The mock Franka driver for hardware-in-the-loop tests without a robot: the arm follows the
-//! commands kinematically at 1 kHz, applies Franka's stream rules (reflexes with Franka's error
-//! names), extrapolates lost packets at constant acceleration and stops after 20 in a row, and
-//! plays a fault schedule (emergency stop, reflex, frozen driver) for the executive's tests.
+//! commands as a Panda does ([`FollowingArm`]), with Franka-like link timing (latency, jitter
+//! and packet loss, seeded), a gripper that takes the time its speed allows, and a fault
+//! schedule (emergency stop, reflex, frozen driver) for the executive's tests.
 
-use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
-use kinematics::{DOF, FRANKA_LIMITS, JointVector};
+use kinematics::JointVector;
+use kinematics::franka_rules::CONTROL_PERIOD;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use super::Driver;
+use super::arm::FollowingArm;
 use crate::messages::{
-    GripperAction, GripperRequest, GripperResponse, JointCommand, RobotMode, RobotState, errors,
+    GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState, errors,
 };
-
-/// Packets lost in a row before Franka stops with `communication_constraints_violation`.
-pub const MAX_LOST_PACKETS: u32 = 20;
 
 /// A fault the mock plays at a given cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -25,6 +25,33 @@ pub enum Fault {
     Frozen,
 }
 
+/// Franka-like timing of the link between the adapter and the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkTiming {
+    /// Cycles a command takes to reach the robot.
+    pub latency_cycles: u32,
+    /// A late command takes up to this many more cycles …
+    pub jitter_cycles: u32,
+    /// … and a command is late with this probability.
+    pub jitter_probability: f64,
+    /// Probability that a command is lost.
+    pub packet_loss: f64,
+    /// Seed of the draws.
+    pub seed: u64,
+}
+
+impl Default for LinkTiming {
+    fn default() -> Self {
+        Self {
+            latency_cycles: 0,
+            jitter_cycles: 0,
+            jitter_probability: 0.0,
+            packet_loss: 0.0,
+            seed: 1,
+        }
+    }
+}
+
 /// Settings of the mock driver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MockConfig {
@@ -32,6 +59,11 @@ pub struct MockConfig {
     pub start: JointVector,
     /// Faults and the cycle each happens at.
     pub faults: Vec<(u64, Fault)>,
+    /// Timing of the link to the robot.
+    pub timing: LinkTiming,
+    /// Width of a pretend object between the fingers (m): a grasp stops there; `None`: the
+    /// fingers close on nothing.
+    pub held_width: Option<f64>,
 }
 
 impl Default for MockConfig {
@@ -39,156 +71,83 @@ impl Default for MockConfig {
         Self {
             start: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
             faults: Vec::new(),
+            timing: LinkTiming::default(),
+            held_width: None,
         }
     }
+}
+
+/// Commands on their way to the robot, at most this many at once.
+const IN_FLIGHT: usize = 32;
+
+/// A gripper motion in progress.
+#[derive(Debug, Clone, Copy)]
+struct FingerMotion {
+    cycles_left: u64,
+    response: GripperResponse,
 }
 
 /// The mock driver's state.
 #[derive(Debug, Clone)]
 pub struct MockDriver {
     config: MockConfig,
+    arm: FollowingArm,
+    rng: ChaCha8Rng,
     cycle: u64,
-    q: JointVector,
-    dq: JointVector,
-    ddq: JointVector,
-    mode: RobotMode,
-    errors: u64,
-    checker: Option<StreamChecker>,
-    lost: u32,
-    last_command: u64,
-    braking: bool,
+    in_flight: [(u64, Option<JointCommand>); IN_FLIGHT],
     frozen: bool,
     width: f64,
-    state_sequence: u64,
-}
-
-fn flag_of(kind: ViolationKind) -> u64 {
-    match kind {
-        ViolationKind::StartPoseInvalid => errors::START_POSE_INVALID,
-        ViolationKind::PositionLimits => errors::POSITION_LIMITS,
-        ViolationKind::VelocityLimits => errors::VELOCITY_LIMITS,
-        ViolationKind::VelocityDiscontinuity => errors::VELOCITY_DISCONTINUITY,
-        ViolationKind::AccelerationDiscontinuity => errors::ACCELERATION_DISCONTINUITY,
-        ViolationKind::NotFinite => errors::INVALID_COMMAND,
-    }
+    finger: Option<FingerMotion>,
 }
 
 impl MockDriver {
     /// A mock arm at rest at `config.start`, hand open.
     pub fn new(config: MockConfig) -> Self {
-        let q = config.start;
         Self {
+            arm: FollowingArm::new(config.start),
+            rng: ChaCha8Rng::seed_from_u64(config.timing.seed),
             config,
             cycle: 0,
-            q,
-            dq: [0.0; DOF],
-            ddq: [0.0; DOF],
-            mode: RobotMode::Idle,
-            errors: 0,
-            checker: None,
-            lost: 0,
-            last_command: 0,
-            braking: false,
+            in_flight: [(0, None); IN_FLIGHT],
             frozen: false,
             width: 0.08,
-            state_sequence: 0,
+            finger: None,
         }
     }
 
-    fn reflex(&mut self, flag: u64) {
-        self.errors |= flag;
-        self.mode = RobotMode::Reflex;
-        self.checker = None;
-        self.braking = true;
-    }
-
-    /// One cycle of braking at the acceleration limits.
-    fn brake(&mut self) {
-        let dt = CONTROL_PERIOD;
-        let mut moving = false;
-        for j in 0..DOF {
-            let a = FRANKA_LIMITS.ddq_max[j] * 0.5;
-            let v = self.dq[j];
-            let nv = if v.abs() <= a * dt {
-                0.0
-            } else {
-                v - v.signum() * a * dt
-            };
-            self.q[j] += 0.5 * (v + nv) * dt;
-            self.dq[j] = nv;
-            self.ddq[j] = (nv - v) / dt;
-            moving |= nv != 0.0;
-        }
-        if !moving {
-            self.braking = false;
-            self.ddq = [0.0; DOF];
-        }
-    }
-
-    fn at_rest(&self) -> bool {
-        self.dq.iter().chain(&self.ddq).all(|v| v.abs() < 1e-9)
-    }
-
-    fn apply(&mut self, c: &JointCommand) {
-        if c.validate().is_err() {
-            self.reflex(errors::INVALID_COMMAND);
-            return;
-        }
-        if self.mode == RobotMode::Idle {
-            self.checker = Some(StreamChecker::new(FRANKA_LIMITS, self.q));
-            self.mode = RobotMode::Moving;
-        }
-        let checker = self.checker.as_mut().expect("moving has a checker");
-        match checker.push(&c.q) {
-            Ok(()) => {
-                self.ddq = c.ddq;
-                self.dq = c.dq;
-                self.q = c.q;
-                self.lost = 0;
-                self.last_command = c.sequence;
-            }
-            Err(v) => self.reflex(flag_of(v.kind)),
-        }
-    }
-
-    fn lose_packet(&mut self) {
-        if self.mode != RobotMode::Moving {
-            return;
-        }
-        if self.at_rest() {
-            // The motion ended at rest: back to idle, ready for the next.
-            self.mode = RobotMode::Idle;
-            self.checker = None;
-            return;
-        }
-        self.lost += 1;
-        if self.lost >= MAX_LOST_PACKETS {
-            self.reflex(errors::COMMUNICATION_CONSTRAINTS);
-            return;
-        }
-        // Franka extrapolates a lost packet at constant acceleration.
-        let dt = CONTROL_PERIOD;
-        let mut q = self.q;
-        for ((q, dq), ddq) in q.iter_mut().zip(self.dq.iter_mut()).zip(&self.ddq) {
-            *q += *dq * dt + 0.5 * ddq * dt * dt;
-            *dq += ddq * dt;
-        }
-        if let Some(checker) = self.checker.as_mut()
-            && let Err(v) = checker.push(&q)
+    /// Sends `command` over the simulated link; returns the command that reaches the robot
+    /// in this cycle (the newest of those due), if any.
+    fn link(&mut self, command: Option<&JointCommand>) -> Option<JointCommand> {
+        let timing = self.config.timing;
+        if let Some(c) = command
+            && !(timing.packet_loss > 0.0 && self.rng.random_bool(timing.packet_loss.min(1.0)))
         {
-            self.reflex(flag_of(v.kind));
-            return;
+            let late = timing.jitter_cycles > 0
+                && timing.jitter_probability > 0.0
+                && self.rng.random_bool(timing.jitter_probability.min(1.0));
+            let extra = if late {
+                self.rng.random_range(1..=timing.jitter_cycles)
+            } else {
+                0
+            };
+            let delay = u64::from(timing.latency_cycles + extra);
+            if let Some(slot) = self.in_flight.iter_mut().find(|s| s.1.is_none()) {
+                *slot = (self.cycle + delay, Some(*c));
+            }
         }
-        self.q = q;
+        let mut due: Option<JointCommand> = None;
+        for slot in &mut self.in_flight {
+            if slot.0 <= self.cycle
+                && let Some(c) = slot.1.take()
+                && due.is_none_or(|d| c.sequence > d.sequence)
+            {
+                due = Some(c);
+            }
+        }
+        due
     }
-}
 
-impl Driver for MockDriver {
-    fn cycle(&mut self, command: Option<&JointCommand>) -> RobotState {
-        if self.frozen {
-            return self.state();
-        }
-        self.cycle += 1;
+    fn play_faults(&mut self) {
         // Indexed, not collected: the 1 kHz cycle allocates nothing.
         for k in 0..self.config.faults.len() {
             let (at, fault) = self.config.faults[k];
@@ -196,90 +155,100 @@ impl Driver for MockDriver {
                 continue;
             }
             match fault {
-                Fault::EmergencyStop => {
-                    self.errors |= errors::EMERGENCY_STOP;
-                    self.mode = RobotMode::Stopped;
-                    self.checker = None;
-                    self.braking = true;
-                }
-                Fault::Reflex => self.reflex(errors::ACCELERATION_DISCONTINUITY),
-                Fault::Frozen => {
-                    self.frozen = true;
-                    return self.state();
-                }
+                Fault::EmergencyStop => self.arm.stop(errors::EMERGENCY_STOP),
+                Fault::Reflex => self.arm.reflex(errors::ACCELERATION_DISCONTINUITY),
+                Fault::Frozen => self.frozen = true,
             }
         }
-        match self.mode {
-            RobotMode::Reflex | RobotMode::Stopped => {
-                if self.braking {
-                    self.brake();
-                }
-            }
-            RobotMode::Idle | RobotMode::Moving => {
-                if self.braking {
-                    self.brake();
-                } else {
-                    match command {
-                        Some(c) => self.apply(c),
-                        None => self.lose_packet(),
-                    }
-                }
-            }
+    }
+}
+
+impl Driver for MockDriver {
+    fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
+        if self.frozen {
+            return None;
         }
-        self.state_sequence += 1;
-        self.state()
+        self.cycle += 1;
+        self.play_faults();
+        if self.frozen {
+            return None;
+        }
+        let arrived = self.link(command);
+        self.arm.cycle(arrived.as_ref());
+        if let Some(f) = self.finger.as_mut() {
+            f.cycles_left = f.cycles_left.saturating_sub(1);
+        }
+        Some(self.state())
     }
 
-    fn gripper(&mut self, request: &GripperRequest) -> GripperResponse {
-        if request.validate().is_err() {
-            return GripperResponse {
-                accepted: 0,
-                grasped: 0,
-                width: self.width,
-            };
+    fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String> {
+        request.validate()?;
+        if self.frozen {
+            return Err("the driver is frozen".into());
         }
-        match GripperAction::from_wire(request.action) {
-            Some(GripperAction::Move) => self.width = request.width,
-            Some(GripperAction::Grasp) => self.width = request.width,
-            _ => {}
+        let action = GripperAction::from_wire(request.action).expect("validated");
+        let (target, grasped) = match action {
+            GripperAction::Move => (request.width, false),
+            GripperAction::Grasp => {
+                let stop = self.config.held_width.unwrap_or(0.0);
+                let grasped = stop >= request.width - request.epsilon_inner
+                    && stop <= request.width + request.epsilon_outer
+                    && self.config.held_width.is_some();
+                (stop, grasped)
+            }
+            GripperAction::Stop => (self.width, false),
+        };
+        let seconds = (target - self.width).abs() / request.speed.max(1e-3);
+        self.width = target;
+        self.finger = Some(FingerMotion {
+            cycles_left: (seconds / CONTROL_PERIOD).ceil() as u64,
+            response: GripperResponse {
+                accepted: 1,
+                grasped: u32::from(grasped),
+                width: target,
+            },
+        });
+        Ok(())
+    }
+
+    fn gripper_done(&mut self) -> Option<GripperResponse> {
+        match self.finger {
+            Some(f) if f.cycles_left == 0 => {
+                self.finger = None;
+                Some(f.response)
+            }
+            _ => None,
         }
-        // The mock has no objects: a grasp holds nothing.
-        GripperResponse {
-            accepted: 1,
-            grasped: 0,
-            width: self.width,
-        }
+    }
+
+    fn gripper_width(&self) -> f64 {
+        self.width
+    }
+
+    fn capture_frame(&mut self) -> Result<u64, String> {
+        Err("the mock driver has no camera; use --driver sim".into())
     }
 
     fn stop(&mut self) {
-        if self.mode == RobotMode::Moving || !self.at_rest() {
-            self.braking = true;
-        }
-        self.mode = RobotMode::Stopped;
-        self.checker = None;
+        self.arm.stop(0);
     }
 
     fn recover(&mut self) -> bool {
-        if self.frozen || !self.at_rest() {
-            return false;
-        }
-        self.errors = 0;
-        self.mode = RobotMode::Idle;
-        self.lost = 0;
-        true
+        !self.frozen && self.arm.recover()
     }
 
     fn state(&self) -> RobotState {
+        let mut errors = self.arm.errors();
+        if self.frozen {
+            errors |= errors::DRIVER_FROZEN;
+        }
         RobotState {
-            sequence: self.state_sequence,
-            timestamp_ns: self.cycle * 1_000_000,
-            q: self.q,
-            dq: self.dq,
-            tau: [0.0; DOF],
-            errors: self.errors,
-            last_command: self.last_command,
-            received: 0,
-            mode: self.mode as u32,
+            q: *self.arm.q(),
+            dq: *self.arm.dq(),
+            errors,
+            last_command: self.arm.last_command(),
+            mode: self.arm.mode() as u32,
+            ..RobotState::zeroed()
         }
     }
 }

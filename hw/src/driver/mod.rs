@@ -2,18 +2,31 @@
 //! and mock drivers implement it; a real Franka driver (libfranka's joint-position interface)
 //! would too.
 
+pub mod arm;
 pub mod mock;
+pub mod sim;
 
 use crate::messages::{GripperRequest, GripperResponse, JointCommand, RobotState};
 
 /// A robot the adapter drives.
 pub trait Driver {
     /// Advances one control cycle with the command that arrived in it (`None`: none did),
-    /// and returns the state measured at its end.
-    fn cycle(&mut self, command: Option<&JointCommand>) -> RobotState;
+    /// and returns the state measured at its end; `None` when the robot sent no state (a
+    /// frozen driver).
+    fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState>;
 
-    /// Carries out a gripper request.
-    fn gripper(&mut self, request: &GripperRequest) -> GripperResponse;
+    /// Starts a gripper request; the reason when it is rejected (nothing moves then).
+    fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String>;
+
+    /// The answer to the gripper request being carried out, once it is done.
+    fn gripper_done(&mut self) -> Option<GripperResponse>;
+
+    /// The fingers' opening now (m).
+    fn gripper_width(&self) -> f64;
+
+    /// Starts capturing a camera frame from the current pose; the sequence number it will be
+    /// published with on the camera service, or why there is none.
+    fn capture_frame(&mut self) -> Result<u64, String>;
 
     /// Brakes any motion within the joint limits and holds.
     fn stop(&mut self);

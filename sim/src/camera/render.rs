@@ -1,5 +1,6 @@
 //! Depth and instance labels by ray casting the scene's meshes (parry BVHs) from a camera
-//! pose: what the wrist camera would see, before noise.
+//! pose: what the wrist camera would see, before noise. Objects keep their meshes in their
+//! own frames, so a simulation that moves them only updates their poses.
 
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -17,7 +18,8 @@ const TABLE_THICKNESS: f64 = 0.05;
 pub struct RenderScene {
     table: Cuboid,
     table_pose: Isometry3<f64>,
-    objects: Vec<(TriMesh, Aabb)>,
+    /// Each object's mesh (object frame), pose and world bounding box.
+    objects: Vec<(TriMesh, Isometry3<f64>, Aabb)>,
 }
 
 impl std::fmt::Debug for RenderScene {
@@ -54,13 +56,14 @@ impl RenderScene {
         );
         let mut objects = Vec::with_capacity(scene.objects.len());
         for i in 0..scene.objects.len() {
-            let mesh = scene.world_mesh(i)?;
+            let mesh = scene.object_mesh(i)?;
             let tri =
                 TriMesh::new(mesh.vertices, mesh.triangles).map_err(|e| SimError::Object {
                     reason: format!("object {}: {e}", scene.objects[i].id),
                 })?;
-            let aabb = tri.local_aabb();
-            objects.push((tri, aabb));
+            let pose = scene.objects[i].pose.isometry();
+            let aabb = tri.aabb(&pose);
+            objects.push((tri, pose, aabb));
         }
         Ok(Self {
             table,
@@ -75,12 +78,12 @@ impl RenderScene {
         if let Some(t) = self.table.cast_ray(&self.table_pose, ray, max, true) {
             best = Some((t, LabelImage::TABLE));
         }
-        for (i, (mesh, aabb)) in self.objects.iter().enumerate() {
+        for (i, (mesh, pose, aabb)) in self.objects.iter().enumerate() {
             let limit = best.map_or(max, |b| b.0);
             if aabb.cast_local_ray(ray, limit, true).is_none() {
                 continue;
             }
-            if let Some(t) = mesh.cast_local_ray(ray, limit, false)
+            if let Some(t) = mesh.cast_ray(pose, ray, limit, false)
                 && best.is_none_or(|b| t < b.0)
             {
                 best = Some((t, LabelImage::object_label(i)));
@@ -131,6 +134,13 @@ impl RenderScene {
         self.objects.len()
     }
 
+    /// Moves object `i` (scene order) to `pose`.
+    pub fn set_object_pose(&mut self, i: usize, pose: &Isometry3<f64>) {
+        let (mesh, p, aabb) = &mut self.objects[i];
+        *p = *pose;
+        *aabb = mesh.aabb(pose);
+    }
+
     /// Pixels object `i` would cover if nothing occluded it.
     pub fn unoccluded_pixels(
         &self,
@@ -138,7 +148,7 @@ impl RenderScene {
         intrinsics: &Intrinsics,
         camera: &Isometry3<f64>,
     ) -> usize {
-        let (mesh, aabb) = &self.objects[i];
+        let (mesh, pose, aabb) = &self.objects[i];
         // Project the box corners to bound the pixels worth casting.
         let inv = camera.inverse();
         let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
@@ -156,7 +166,7 @@ impl RenderScene {
             for u in clamp_u(u0.floor())..=clamp_u(u1.ceil()) {
                 let ray = Ray::new(origin, camera.rotation * intrinsics.ray(u as f64, v as f64));
                 if mesh
-                    .cast_local_ray(&ray, intrinsics.max_depth, false)
+                    .cast_ray(pose, &ray, intrinsics.max_depth, false)
                     .is_some()
                 {
                     count += 1;

@@ -2,13 +2,15 @@
 //! closed by force-limited prismatic motors, then a lift and a shake under gravity. What
 //! comes out is whether the object stayed in the hand.
 
-use kinematics::Link;
 use kinematics::gripper::{Grasp, Gripper};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::BoundingVolume;
 use parry3d::query;
 use parry3d::shape::{ConvexPolyhedron, Shape};
 use rapier3d::prelude::*;
+
+use crate::hand::{FingerSetup, PhysicalHand};
+use crate::world::Pipeline;
 
 /// How a trial is run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,78 +170,32 @@ pub fn run_trial(
         colliders.insert_with_parent(c, obj, &mut bodies);
     }
 
-    let poses = gripper.link_poses(grasp);
-    let hand_pose = poses[0].1;
-    let hand = bodies.insert(
-        RigidBodyBuilder::kinematic_position_based()
-            .pose(hand_pose)
-            .build(),
+    let hand_pose = gripper.link_poses(grasp)[0].1;
+    let physical = PhysicalHand::build(
+        &mut bodies,
+        &mut colliders,
+        &mut joints,
+        gripper,
+        &hand_pose,
+        FingerSetup {
+            width: grasp.width,
+            friction: config.finger_friction,
+            force: config.force,
+        },
     );
-    let mut fingers = Vec::with_capacity(2);
-    for (link, finger_pose) in &poses[1..] {
-        let body = bodies.insert(
-            RigidBodyBuilder::dynamic()
-                .pose(*finger_pose)
-                .ccd_enabled(true)
-                .additional_mass(0.05)
-                .build(),
-        );
-        for (l, piece) in gripper.pieces() {
-            let c = ColliderBuilder::convex_hull(piece.points())
-                .expect("pieces are convex hulls")
-                .density(0.0)
-                .friction(config.finger_friction);
-            if l == link {
-                colliders.insert_with_parent(c.build(), body, &mut bodies);
-            }
-        }
-        // The finger slides along its opening axis, driven closed with a limited force.
-        let (origin, axis) = gripper.finger_axis(*link);
-        let joint = PrismaticJointBuilder::new(axis)
-            .local_anchor1(Point3::from(origin.translation.vector))
-            .local_anchor2(Point3::origin())
-            .limits([0.0, 0.5 * gripper.max_width])
-            .motor_position(0.0, 2000.0, 50.0)
-            .motor_max_force(config.force)
-            .contacts_enabled(false);
-        joints.insert(hand, body, joint, true);
-        fingers.push(body);
-    }
-    for (l, piece) in gripper.pieces() {
-        if *l == Link::Hand {
-            let c = ColliderBuilder::convex_hull(piece.points())
-                .expect("pieces are convex hulls")
-                .build();
-            colliders.insert_with_parent(c, hand, &mut bodies);
-        }
-    }
+    physical.drive(&mut joints, 0.0, config.force);
+    let hand = physical.palm;
 
     let params = IntegrationParameters {
         dt: config.dt,
         ..Default::default()
     };
-    let mut world = World::default();
+    let mut world = Pipeline::default();
     let mut step = |bodies: &mut RigidBodySet,
                     colliders: &mut ColliderSet,
                     joints: &mut ImpulseJointSet,
                     gravity: f64| {
-        world.pipeline.step(
-            &vector![0.0, 0.0, gravity],
-            &params,
-            &mut world.islands,
-            &mut world.broad,
-            &mut world.narrow,
-            bodies,
-            colliders,
-            joints,
-            &mut world.multibody,
-            &mut world.ccd,
-            &(),
-            &(),
-        );
-    };
-    let opening = |bodies: &RigidBodySet| {
-        (bodies[fingers[0]].translation() - bodies[fingers[1]].translation()).norm()
+        world.step(&params, gravity, bodies, colliders, joints);
     };
 
     // Close.
@@ -254,7 +210,7 @@ pub fn run_trial(
         |bodies: &RigidBodySet| bodies[hand].position() * Point3::new(0.0, 0.0, gripper.tcp_depth);
     let held_point = bodies[obj].position().inverse() * tcp(&bodies);
     // Closed on nothing: the fingers met (their pads touch at the closed stop).
-    if opening(&bodies) <= finger_gap_closed(gripper) + 0.001 {
+    if physical.width(&bodies) <= 0.001 {
         return TrialOutcome::Missed;
     }
     // Lift, then shake about the approach axis while bobbing up and down.
@@ -283,29 +239,9 @@ pub fn run_trial(
         step(&mut bodies, &mut colliders, &mut joints, -9.81);
     }
     let moved = (bodies[obj].position() * held_point - tcp(&bodies)).norm();
-    if moved <= config.hold_tolerance && opening(&bodies) > finger_gap_closed(gripper) + 0.001 {
+    if moved <= config.hold_tolerance && physical.width(&bodies) > 0.001 {
         TrialOutcome::Success
     } else {
         TrialOutcome::Dropped
     }
-}
-
-/// Distance between the finger bodies' origins when the hand is fully closed.
-fn finger_gap_closed(gripper: &Gripper) -> f64 {
-    let closed = gripper.link_poses(&Grasp {
-        pose: Isometry3::identity(),
-        width: 0.0,
-    });
-    (closed[1].1.translation.vector - closed[2].1.translation.vector).norm()
-}
-
-/// The rapier pipeline state of one trial.
-#[derive(Default)]
-struct World {
-    pipeline: PhysicsPipeline,
-    islands: IslandManager,
-    broad: DefaultBroadPhase,
-    narrow: NarrowPhase,
-    multibody: MultibodyJointSet,
-    ccd: CCDSolver,
 }

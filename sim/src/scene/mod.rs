@@ -126,6 +126,16 @@ impl Scene {
         Ok(scene)
     }
 
+    /// An empty default table.
+    pub fn empty() -> Scene {
+        Scene {
+            version: SCENE_VERSION,
+            table: Table::default(),
+            objects: Vec::new(),
+            base: PathBuf::new(),
+        }
+    }
+
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {

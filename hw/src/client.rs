@@ -1,0 +1,269 @@
+//! The executive's side of the contract: one node with a port on every service, the
+//! state-synchronised command stream (each state answered by the command for its cycle), and
+//! blocking adapter, gripper and camera requests with timeouts.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::client::Client as RequestClient;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+
+use crate::adapter::{open_camera_service, service_name};
+use crate::clock::now_ns;
+use crate::error::{HwError, ipc};
+use crate::messages::{
+    AdapterAction, AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse,
+    JointCommand, RobotState, services,
+};
+
+/// A connection to a running `clutch-hw`.
+pub struct Client {
+    _node: Node<ipc::Service>,
+    commands: Publisher<ipc::Service, JointCommand, ()>,
+    command_events: Notifier<ipc::Service>,
+    states: Subscriber<ipc::Service, RobotState, ()>,
+    state_events: Listener<ipc::Service>,
+    adapter: RequestClient<ipc::Service, AdapterRequest, (), AdapterResponse, ()>,
+    gripper: RequestClient<ipc::Service, GripperRequest, (), GripperResponse, ()>,
+    frames: Subscriber<ipc::Service, CameraFrame, ()>,
+}
+
+/// What a streamed motion saw.
+#[derive(Debug, Clone, Default)]
+pub struct StreamReport {
+    /// Every state received while streaming, in order.
+    pub states: Vec<RobotState>,
+    /// Commands sent.
+    pub sent: u64,
+}
+
+impl Client {
+    /// Opens every service of the contract (creating those the adapter has not yet).
+    pub fn connect() -> Result<Self, HwError> {
+        let node = NodeBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(ipc("create node"))?;
+        let commands = node
+            .service_builder(&service_name(services::JOINT_COMMAND)?)
+            .publish_subscribe::<JointCommand>()
+            .subscriber_max_buffer_size(crate::adapter::COMMAND_BUFFER)
+            .open_or_create()
+            .map_err(ipc("joint command service"))?
+            .publisher_builder()
+            .create()
+            .map_err(ipc("joint command publisher"))?;
+        let command_events = node
+            .service_builder(&service_name(services::JOINT_COMMAND_EVENT)?)
+            .event()
+            .open_or_create()
+            .map_err(ipc("joint command event"))?
+            .notifier_builder()
+            .create()
+            .map_err(ipc("joint command notifier"))?;
+        let states = node
+            .service_builder(&service_name(services::ROBOT_STATE)?)
+            .publish_subscribe::<RobotState>()
+            .open_or_create()
+            .map_err(ipc("robot state service"))?
+            .subscriber_builder()
+            .create()
+            .map_err(ipc("robot state subscriber"))?;
+        let state_events = node
+            .service_builder(&service_name(services::ROBOT_STATE_EVENT)?)
+            .event()
+            .open_or_create()
+            .map_err(ipc("robot state event"))?
+            .listener_builder()
+            .create()
+            .map_err(ipc("robot state listener"))?;
+        let adapter = node
+            .service_builder(&service_name(services::ADAPTER)?)
+            .request_response::<AdapterRequest, AdapterResponse>()
+            .open_or_create()
+            .map_err(ipc("adapter service"))?
+            .client_builder()
+            .create()
+            .map_err(ipc("adapter client"))?;
+        let gripper = node
+            .service_builder(&service_name(services::GRIPPER)?)
+            .request_response::<GripperRequest, GripperResponse>()
+            .open_or_create()
+            .map_err(ipc("gripper service"))?
+            .client_builder()
+            .create()
+            .map_err(ipc("gripper client"))?;
+        let frames = open_camera_service(&node)?
+            .subscriber_builder()
+            .create()
+            .map_err(ipc("camera frame subscriber"))?;
+        Ok(Self {
+            _node: node,
+            commands,
+            command_events,
+            states,
+            state_events,
+            adapter,
+            gripper,
+            frames,
+        })
+    }
+
+    /// The newest state received since the last call, without waiting.
+    pub fn latest_state(&self) -> Result<Option<RobotState>, HwError> {
+        let mut last = None;
+        while let Some(s) = self.states.receive().map_err(ipc("receive state"))? {
+            last = Some(*s);
+        }
+        Ok(last)
+    }
+
+    /// Waits for a new state up to `timeout`; the newest one, or a timeout error (the
+    /// adapter is not running, or its driver froze).
+    pub fn wait_state(&self, timeout: Duration) -> Result<RobotState, HwError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(s) = self.latest_state()? {
+                return Ok(s);
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(HwError::Timeout(format!(
+                    "no robot state within {} ms: is clutch-hw running?",
+                    timeout.as_millis()
+                )));
+            }
+            self.state_events
+                .timed_wait(|_| {}, left)
+                .map_err(ipc("wait for a state"))?;
+        }
+    }
+
+    /// Publishes one command and wakes the adapter.
+    pub fn send(&self, command: &JointCommand) -> Result<(), HwError> {
+        self.commands
+            .send_copy(*command)
+            .map_err(ipc("publish command"))?;
+        self.command_events
+            .notify()
+            .map_err(ipc("notify command"))?;
+        Ok(())
+    }
+
+    /// Streams `commands` one per cycle, each sent in answer to a state: the command for
+    /// cycle k after the first state goes out when state k arrives (states missed while late
+    /// are skipped over, and so are their commands, as the robot extrapolated them).
+    /// Sequence numbers and timestamps are set here. `on_state` sees every state.
+    pub fn stream(
+        &self,
+        commands: &[JointCommand],
+        mut on_state: impl FnMut(&RobotState),
+    ) -> Result<StreamReport, HwError> {
+        let mut report = StreamReport {
+            states: Vec::with_capacity(commands.len() + 16),
+            sent: 0,
+        };
+        let mut first: Option<u64> = None;
+        let timeout = Duration::from_millis(100);
+        loop {
+            let state = self.wait_state(timeout)?;
+            on_state(&state);
+            report.states.push(state);
+            let first = *first.get_or_insert(state.sequence);
+            let k = (state.sequence - first) as usize;
+            let Some(command) = commands.get(k) else {
+                return Ok(report);
+            };
+            self.send(&JointCommand {
+                sequence: k as u64,
+                timestamp_ns: now_ns(),
+                ..*command
+            })?;
+            report.sent += 1;
+        }
+    }
+
+    /// Sends an adapter request and waits up to `timeout` for the answer.
+    pub fn request(
+        &self,
+        action: AdapterAction,
+        timeout: Duration,
+    ) -> Result<AdapterResponse, HwError> {
+        let pending = self
+            .adapter
+            .send_copy(AdapterRequest {
+                action: action as u32,
+            })
+            .map_err(ipc("adapter request"))?;
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(r) = pending.receive().map_err(ipc("adapter response"))? {
+                return Ok(*r);
+            }
+            if Instant::now() >= deadline {
+                return Err(HwError::Timeout(format!(
+                    "no answer to {action:?} within {} ms",
+                    timeout.as_millis()
+                )));
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+
+    /// Sends a gripper request and waits up to `timeout` for it to be done.
+    pub fn gripper(
+        &self,
+        request: &GripperRequest,
+        timeout: Duration,
+    ) -> Result<GripperResponse, HwError> {
+        let pending = self
+            .gripper
+            .send_copy(*request)
+            .map_err(ipc("gripper request"))?;
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(r) = pending.receive().map_err(ipc("gripper response"))? {
+                return Ok(*r);
+            }
+            if Instant::now() >= deadline {
+                return Err(HwError::Timeout(format!(
+                    "the gripper did not finish within {} ms",
+                    timeout.as_millis()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Asks for a camera frame and reads it in place (zero-copy) with `read` once it arrives.
+    pub fn capture<T>(
+        &self,
+        timeout: Duration,
+        read: impl FnOnce(&CameraFrame) -> T,
+    ) -> Result<T, HwError> {
+        let response = self.request(AdapterAction::CaptureFrame, timeout)?;
+        if response.errors & crate::messages::errors::INVALID_COMMAND != 0 {
+            return Err(HwError::Config(
+                "the adapter's driver has no camera (clutch-hw --driver sim has one)".into(),
+            ));
+        }
+        let deadline = Instant::now() + timeout;
+        loop {
+            while let Some(frame) = self.frames.receive().map_err(ipc("receive frame"))? {
+                if frame.sequence == response.frame_sequence {
+                    return Ok(read(&frame));
+                }
+            }
+            if Instant::now() >= deadline {
+                return Err(HwError::Timeout(format!(
+                    "frame {} did not arrive within {} ms",
+                    response.frame_sequence,
+                    timeout.as_millis()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! `clutch-hw`'s settings: a JSON file (`--config FILE`, every field optional; docs/hw.md)
+//! and command-line flags, which override it. Errors name the file, the field and why.
+
+use std::path::{Path, PathBuf};
+
+use kinematics::JointVector;
+use serde::Deserialize;
+
+use crate::adapter::AdapterConfig;
+use crate::driver::mock::{Fault, LinkTiming, MockConfig};
+use crate::error::HwError;
+
+/// The Panda's ready pose, where both drivers start unless told otherwise.
+pub const READY: JointVector = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+
+/// Which robot the adapter drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DriverKind {
+    /// The simulated robot (physics and camera).
+    Sim,
+    /// The mock Franka driver.
+    Mock,
+}
+
+/// A fault in the file: `{"cycle": 3000, "fault": "estop"}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultEntry {
+    /// The cycle it happens at.
+    pub cycle: u64,
+    /// `estop`, `reflex` or `frozen`.
+    pub fault: FaultName,
+}
+
+/// A fault's name in files and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaultName {
+    /// The emergency stop.
+    Estop,
+    /// A reflex.
+    Reflex,
+    /// The driver freezes.
+    Frozen,
+}
+
+impl FaultName {
+    /// Parses `estop`, `reflex` or `frozen`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "estop" => Ok(Self::Estop),
+            "reflex" => Ok(Self::Reflex),
+            "frozen" => Ok(Self::Frozen),
+            other => Err(format!("unknown fault {other}; estop, reflex or frozen")),
+        }
+    }
+
+    fn fault(self) -> Fault {
+        match self {
+            Self::Estop => Fault::EmergencyStop,
+            Self::Reflex => Fault::Reflex,
+            Self::Frozen => Fault::Frozen,
+        }
+    }
+}
+
+/// The mock driver's section.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MockSection {
+    /// Cycles a command takes to reach the robot.
+    pub latency_cycles: u32,
+    /// A late command takes up to this many more cycles …
+    pub jitter_cycles: u32,
+    /// … and a command is late with this probability.
+    pub jitter_probability: f64,
+    /// Probability that a command is lost.
+    pub packet_loss: f64,
+    /// Seed of the draws.
+    pub seed: Option<u64>,
+    /// Width of a pretend object between the fingers (m).
+    pub held_width: Option<f64>,
+    /// The fault schedule.
+    pub faults: Vec<FaultEntry>,
+}
+
+/// The sim driver's section.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSection {
+    /// Scene file on the table (relative to the config file); an empty table if absent.
+    pub scene: Option<PathBuf>,
+    /// One physics step every this many cycles.
+    pub physics_every: u32,
+    /// Add depth noise to camera frames.
+    pub camera_noise: bool,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self {
+            scene: None,
+            physics_every: 4,
+            camera_noise: true,
+        }
+    }
+}
+
+/// Everything `clutch-hw` is told, from the file and the flags.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HwConfig {
+    /// The driver.
+    pub driver: Option<DriverKind>,
+    /// Watchdog (ms without setpoints while moving).
+    pub watchdog_ms: u32,
+    /// How long the loop waits for the command answering a state (µs).
+    pub command_window_us: u32,
+    /// Run the loop under SCHED_FIFO at this priority.
+    pub realtime_priority: Option<i32>,
+    /// Stop after this many cycles.
+    pub cycles: Option<u64>,
+    /// Start configuration of the arm (rad).
+    pub start: Option<JointVector>,
+    /// Mock driver settings.
+    pub mock: MockSection,
+    /// Sim driver settings.
+    pub sim: SimSection,
+}
+
+impl Default for HwConfig {
+    fn default() -> Self {
+        let adapter = AdapterConfig::default();
+        Self {
+            driver: None,
+            watchdog_ms: adapter.watchdog_cycles,
+            command_window_us: adapter.command_window_us,
+            realtime_priority: None,
+            cycles: None,
+            start: None,
+            mock: MockSection::default(),
+            sim: SimSection::default(),
+        }
+    }
+}
+
+impl HwConfig {
+    /// Reads a config file; relative paths in it resolve against its folder.
+    pub fn load(path: &Path) -> Result<Self, HwError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| HwError::Config(format!("config {name}: {e}")))?;
+        let de = &mut serde_json::Deserializer::from_str(&text);
+        let mut config: HwConfig = serde_path_to_error::deserialize(de)
+            .map_err(|e| HwError::Config(format!("config {name}: {}: {}", e.path(), e.inner())))?;
+        if let Some(scene) = config.sim.scene.as_mut()
+            && scene.is_relative()
+        {
+            *scene = path.parent().unwrap_or(Path::new(".")).join(&*scene);
+        }
+        config
+            .check()
+            .map_err(|e| HwError::Config(format!("config {name}: {e}")))?;
+        Ok(config)
+    }
+
+    /// Checks the values' ranges; the field and why otherwise.
+    pub fn check(&self) -> Result<(), String> {
+        if self.watchdog_ms == 0 {
+            return Err("watchdog_ms: must be at least 1".into());
+        }
+        if !(50..=900).contains(&self.command_window_us) {
+            return Err(format!(
+                "command_window_us: {} outside 50–900",
+                self.command_window_us
+            ));
+        }
+        for (name, p) in [
+            ("mock.packet_loss", self.mock.packet_loss),
+            ("mock.jitter_probability", self.mock.jitter_probability),
+        ] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(format!("{name}: {p} outside 0–1"));
+            }
+        }
+        if self.sim.physics_every == 0 || self.sim.physics_every > 20 {
+            return Err(format!(
+                "sim.physics_every: {} outside 1–20",
+                self.sim.physics_every
+            ));
+        }
+        if let Some(q) = self.start
+            && !q.iter().all(|v| v.is_finite())
+        {
+            return Err("start: not finite".into());
+        }
+        Ok(())
+    }
+
+    /// Adds a fault from the command line (`CYCLE:KIND`).
+    pub fn add_fault(&mut self, spec: &str) -> Result<(), String> {
+        let (cycle, kind) = spec
+            .split_once(':')
+            .ok_or_else(|| format!("--fault {spec}: expected CYCLE:KIND"))?;
+        let cycle: u64 = cycle.parse().map_err(|e| format!("--fault {spec}: {e}"))?;
+        let fault = FaultName::parse(kind).map_err(|e| format!("--fault {spec}: {e}"))?;
+        self.mock.faults.push(FaultEntry { cycle, fault });
+        Ok(())
+    }
+
+    /// The adapter loop's settings.
+    pub fn adapter(&self) -> AdapterConfig {
+        AdapterConfig {
+            watchdog_cycles: self.watchdog_ms,
+            command_window_us: self.command_window_us,
+            max_cycles: self.cycles,
+        }
+    }
+
+    /// The mock driver's settings.
+    pub fn mock_config(&self) -> MockConfig {
+        let defaults = LinkTiming::default();
+        MockConfig {
+            start: self.start.unwrap_or(READY),
+            faults: self
+                .mock
+                .faults
+                .iter()
+                .map(|f| (f.cycle, f.fault.fault()))
+                .collect(),
+            timing: LinkTiming {
+                latency_cycles: self.mock.latency_cycles,
+                jitter_cycles: self.mock.jitter_cycles,
+                jitter_probability: self.mock.jitter_probability,
+                packet_loss: self.mock.packet_loss,
+                seed: self.mock.seed.unwrap_or(defaults.seed),
+            },
+            held_width: self.mock.held_width,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<HwConfig, String> {
+        let dir = std::env::temp_dir().join(format!("clutch-hw-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("hw.json");
+        std::fs::write(&path, text).unwrap();
+        HwConfig::load(&path).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn files_are_read_and_errors_name_the_field() {
+        let c = parse(
+            r#"{"driver": "mock", "watchdog_ms": 25,
+                "mock": {"latency_cycles": 2, "faults": [{"cycle": 3000, "fault": "estop"}]},
+                "sim": {"scene": "scene.json"}}"#,
+        )
+        .unwrap();
+        assert_eq!(c.driver, Some(DriverKind::Mock));
+        assert_eq!(c.adapter().watchdog_cycles, 25);
+        let mock = c.mock_config();
+        assert_eq!(mock.timing.latency_cycles, 2);
+        assert_eq!(mock.faults, [(3000, Fault::EmergencyStop)]);
+        assert!(c.sim.scene.unwrap().ends_with(
+            "clutch-hw-config-".to_string() + &std::process::id().to_string() + "/scene.json"
+        ));
+        let e = parse(r#"{"mock": {"faults": [{"cycle": 1, "fault": "boom"}]}}"#).unwrap_err();
+        assert!(e.contains("mock.faults[0].fault"), "{e}");
+        let e = parse(r#"{"watchdog": 3}"#).unwrap_err();
+        assert!(e.contains("unknown field"), "{e}");
+        let e = parse(r#"{"mock": {"packet_loss": 2.0}}"#).unwrap_err();
+        assert!(e.contains("mock.packet_loss"), "{e}");
+        let e = parse(r#"{"driver": "sim""#).unwrap_err();
+        assert!(e.contains("EOF"), "{e}");
+    }
+}

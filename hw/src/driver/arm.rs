@@ -1,0 +1,217 @@
+//! The arm as a position-controlled Panda behaves at 1 kHz, shared by the mock and the sim
+//! drivers: it follows each accepted command exactly, applies Franka's stream rules (a reflex
+//! with Franka's error name on a violation), extrapolates a lost packet at constant
+//! acceleration and stops after 20 in a row, and brakes to rest when stopped.
+
+use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
+use kinematics::{DOF, FRANKA_LIMITS, JointVector};
+
+use crate::messages::{JointCommand, RobotMode, errors};
+
+/// Packets lost in a row before Franka stops with `communication_constraints_violation`.
+pub const MAX_LOST_PACKETS: u32 = 20;
+
+/// A kinematic arm following joint-position commands.
+#[derive(Debug, Clone)]
+pub struct FollowingArm {
+    q: JointVector,
+    dq: JointVector,
+    ddq: JointVector,
+    mode: RobotMode,
+    errors: u64,
+    checker: Option<StreamChecker>,
+    lost: u32,
+    last_command: u64,
+    /// The sequence number this cycle's command should have (later ones are fine: the
+    /// sender skipped ahead; earlier ones are stale).
+    expected: u64,
+    braking: bool,
+}
+
+fn flag_of(kind: ViolationKind) -> u64 {
+    match kind {
+        ViolationKind::StartPoseInvalid => errors::START_POSE_INVALID,
+        ViolationKind::PositionLimits => errors::POSITION_LIMITS,
+        ViolationKind::VelocityLimits => errors::VELOCITY_LIMITS,
+        ViolationKind::VelocityDiscontinuity => errors::VELOCITY_DISCONTINUITY,
+        ViolationKind::AccelerationDiscontinuity => errors::ACCELERATION_DISCONTINUITY,
+        ViolationKind::NotFinite => errors::INVALID_COMMAND,
+    }
+}
+
+impl FollowingArm {
+    /// An idle arm at rest at `q`.
+    pub fn new(q: JointVector) -> Self {
+        Self {
+            q,
+            dq: [0.0; DOF],
+            ddq: [0.0; DOF],
+            mode: RobotMode::Idle,
+            errors: 0,
+            checker: None,
+            lost: 0,
+            last_command: 0,
+            expected: 0,
+            braking: false,
+        }
+    }
+
+    /// Measured joint positions.
+    pub fn q(&self) -> &JointVector {
+        &self.q
+    }
+
+    /// Measured joint velocities.
+    pub fn dq(&self) -> &JointVector {
+        &self.dq
+    }
+
+    /// What the arm is doing.
+    pub fn mode(&self) -> RobotMode {
+        self.mode
+    }
+
+    /// Error flags raised so far.
+    pub fn errors(&self) -> u64 {
+        self.errors
+    }
+
+    /// Sequence number of the last command applied.
+    pub fn last_command(&self) -> u64 {
+        self.last_command
+    }
+
+    /// Stops with a fault: `flag` is raised, the arm brakes and ignores commands until
+    /// recovered.
+    pub fn reflex(&mut self, flag: u64) {
+        self.errors |= flag;
+        self.mode = RobotMode::Reflex;
+        self.checker = None;
+        self.braking = true;
+    }
+
+    /// Stops without a fault (a stop request, or the emergency stop with its flag `flag`).
+    pub fn stop(&mut self, flag: u64) {
+        self.errors |= flag;
+        if self.mode == RobotMode::Moving || !self.at_rest() {
+            self.braking = true;
+        }
+        self.mode = RobotMode::Stopped;
+        self.checker = None;
+    }
+
+    /// Clears a reflex or stop once the arm is at rest; false while it still moves.
+    pub fn recover(&mut self) -> bool {
+        if !self.at_rest() {
+            return false;
+        }
+        self.errors = 0;
+        self.mode = RobotMode::Idle;
+        self.lost = 0;
+        true
+    }
+
+    /// One 1 kHz cycle with the command that reached the robot in it, if any.
+    pub fn cycle(&mut self, command: Option<&JointCommand>) {
+        if self.braking {
+            self.brake();
+            return;
+        }
+        if matches!(self.mode, RobotMode::Idle | RobotMode::Moving) {
+            match command {
+                // A command for a cycle already extrapolated comes too late: dropped.
+                Some(c) if self.mode == RobotMode::Moving && c.sequence < self.expected => {
+                    self.lose_packet()
+                }
+                Some(c) => self.apply(c),
+                None => self.lose_packet(),
+            }
+        }
+    }
+
+    /// True when no joint moves or accelerates.
+    pub fn at_rest(&self) -> bool {
+        self.dq.iter().chain(&self.ddq).all(|v| v.abs() < 1e-9)
+    }
+
+    /// One cycle of braking at half the acceleration limits.
+    fn brake(&mut self) {
+        let dt = CONTROL_PERIOD;
+        let mut moving = false;
+        for j in 0..DOF {
+            let a = FRANKA_LIMITS.ddq_max[j] * 0.5;
+            let v = self.dq[j];
+            let nv = if v.abs() <= a * dt {
+                0.0
+            } else {
+                v - v.signum() * a * dt
+            };
+            self.q[j] += 0.5 * (v + nv) * dt;
+            self.dq[j] = nv;
+            self.ddq[j] = (nv - v) / dt;
+            moving |= nv != 0.0;
+        }
+        if !moving {
+            self.braking = false;
+            self.ddq = [0.0; DOF];
+        }
+    }
+
+    fn apply(&mut self, c: &JointCommand) {
+        if c.validate().is_err() {
+            self.reflex(errors::INVALID_COMMAND);
+            return;
+        }
+        let checker = match (self.mode, self.checker.as_mut()) {
+            (RobotMode::Moving, Some(checker)) => checker,
+            _ => {
+                self.mode = RobotMode::Moving;
+                self.checker
+                    .insert(StreamChecker::new(FRANKA_LIMITS, self.q))
+            }
+        };
+        match checker.push(&c.q) {
+            Ok(()) => {
+                self.ddq = c.ddq;
+                self.dq = c.dq;
+                self.q = c.q;
+                self.lost = 0;
+                self.last_command = c.sequence;
+                self.expected = c.sequence + 1;
+            }
+            Err(v) => self.reflex(flag_of(v.kind)),
+        }
+    }
+
+    fn lose_packet(&mut self) {
+        if self.mode != RobotMode::Moving {
+            return;
+        }
+        if self.at_rest() {
+            // The motion ended at rest: back to idle, ready for the next.
+            self.mode = RobotMode::Idle;
+            self.checker = None;
+            return;
+        }
+        self.lost += 1;
+        self.expected += 1;
+        if self.lost >= MAX_LOST_PACKETS {
+            self.reflex(errors::COMMUNICATION_CONSTRAINTS);
+            return;
+        }
+        // Franka extrapolates a lost packet at constant acceleration.
+        let dt = CONTROL_PERIOD;
+        let mut q = self.q;
+        for ((q, dq), ddq) in q.iter_mut().zip(self.dq.iter_mut()).zip(&self.ddq) {
+            *q += *dq * dt + 0.5 * ddq * dt * dt;
+            *dq += ddq * dt;
+        }
+        if let Some(checker) = self.checker.as_mut()
+            && let Err(v) = checker.push(&q)
+        {
+            self.reflex(flag_of(v.kind));
+            return;
+        }
+        self.q = q;
+    }
+}

@@ -1,0 +1,142 @@
+//! The simulated wrist camera: a worker thread that renders depth and labels of the scene as
+//! it is now (objects where the physics put them, camera where the arm holds it), adds the
+//! depth camera's noise, and writes the frame straight into an iceoryx2 sample, which the
+//! executive then reads in place.
+
+use std::ptr::addr_of_mut;
+use std::sync::mpsc;
+
+use iceoryx2::prelude::*;
+use kinematics::camera::Intrinsics;
+use nalgebra::Isometry3;
+use sim::Scene;
+use sim::camera::noise::DepthNoise;
+use sim::camera::render::RenderScene;
+
+use crate::adapter::open_camera_service;
+use crate::clock::now_ns;
+use crate::error::{HwError, ipc};
+use crate::messages::{CameraFrame, FRAME_HEIGHT, FRAME_WIDTH};
+
+/// What to render.
+struct FrameRequest {
+    sequence: u64,
+    camera: Isometry3<f64>,
+    objects: Vec<Isometry3<f64>>,
+}
+
+/// The handle to the camera thread.
+pub struct CameraWorker {
+    requests: mpsc::Sender<FrameRequest>,
+    next: u64,
+}
+
+impl CameraWorker {
+    /// Starts the thread with its own iceoryx2 node; an error if the scene cannot be
+    /// rendered or the frame service cannot be opened.
+    pub fn start(scene: &Scene, noise: bool) -> Result<Self, HwError> {
+        let mut render = RenderScene::new(scene).map_err(|e| HwError::Config(e.to_string()))?;
+        let intrinsics = Intrinsics::d415();
+        if intrinsics.width as usize != FRAME_WIDTH || intrinsics.height as usize != FRAME_HEIGHT {
+            return Err(HwError::Config(format!(
+                "camera is {}×{}, frames are {FRAME_WIDTH}×{FRAME_HEIGHT}",
+                intrinsics.width, intrinsics.height
+            )));
+        }
+        let (requests, inbox) = mpsc::channel::<FrameRequest>();
+        let (ready_tx, ready) = mpsc::channel::<Result<(), HwError>>();
+        std::thread::Builder::new()
+            .name("camera".into())
+            .spawn(move || {
+                let opened = (|| {
+                    let node = NodeBuilder::new()
+                        .create::<ipc::Service>()
+                        .map_err(ipc("camera node"))?;
+                    let publisher = open_camera_service(&node)?
+                        .publisher_builder()
+                        .create()
+                        .map_err(ipc("camera frame publisher"))?;
+                    Ok((node, publisher))
+                })();
+                let (_node, publisher) = match opened {
+                    Ok(p) => {
+                        let _ = ready_tx.send(Ok(()));
+                        p
+                    }
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return;
+                    }
+                };
+                for request in inbox {
+                    for (i, pose) in request.objects.iter().enumerate() {
+                        render.set_object_pose(i, pose);
+                    }
+                    let mut frame = render.render(&intrinsics, &request.camera);
+                    if noise {
+                        DepthNoise::default().apply(&mut frame.depth, request.sequence);
+                    }
+                    let Ok(mut sample) = publisher.loan_uninit() else {
+                        eprintln!(
+                            "clutch-hw: no sample free for camera frame {}",
+                            request.sequence
+                        );
+                        continue;
+                    };
+                    let p: *mut CameraFrame = sample.payload_mut().as_mut_ptr();
+                    let q = request.camera.rotation.coords;
+                    let t = request.camera.translation.vector;
+                    // SAFETY: `p` points at the sample's payload, sized and aligned for a
+                    // CameraFrame; every field is written below before `assume_init`, the
+                    // arrays element by element within their lengths (the image sizes were
+                    // checked against the frame's at start).
+                    let sample = unsafe {
+                        addr_of_mut!((*p).sequence).write(request.sequence);
+                        addr_of_mut!((*p).timestamp_ns).write(now_ns());
+                        addr_of_mut!((*p).fx).write(intrinsics.fx);
+                        addr_of_mut!((*p).fy).write(intrinsics.fy);
+                        addr_of_mut!((*p).cx).write(intrinsics.cx);
+                        addr_of_mut!((*p).cy).write(intrinsics.cy);
+                        addr_of_mut!((*p).pose).write([t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+                        let depth = addr_of_mut!((*p).depth).cast::<f32>();
+                        for (k, d) in frame.depth.data.iter().enumerate() {
+                            depth.add(k).write(*d);
+                        }
+                        let labels = addr_of_mut!((*p).labels).cast::<u16>();
+                        for (k, l) in frame.labels.data.iter().enumerate() {
+                            labels.add(k).write(*l);
+                        }
+                        sample.assume_init()
+                    };
+                    if let Err(e) = sample.send() {
+                        eprintln!(
+                            "clutch-hw: camera frame {} not sent: {e:?}",
+                            request.sequence
+                        );
+                    }
+                }
+            })
+            .map_err(|e| HwError::Config(format!("camera thread: {e}")))?;
+        ready
+            .recv()
+            .map_err(|_| HwError::Config("the camera thread ended at start".into()))??;
+        Ok(Self { requests, next: 0 })
+    }
+
+    /// Queues a frame from `camera` with the objects at `objects`; its sequence number.
+    pub fn request(
+        &mut self,
+        camera: Isometry3<f64>,
+        objects: Vec<Isometry3<f64>>,
+    ) -> Result<u64, String> {
+        self.next += 1;
+        self.requests
+            .send(FrameRequest {
+                sequence: self.next,
+                camera,
+                objects,
+            })
+            .map_err(|_| "the camera thread has stopped".to_string())?;
+        Ok(self.next)
+    }
+}

@@ -1,0 +1,152 @@
+//! The Franka Hand in rapier: the palm a kinematic body placed where the arm puts it, each
+//! finger a dynamic body on a prismatic joint driven by a force-limited position motor, so
+//! that closing on an object squeezes it with at most the commanded force. Grasp trials and
+//! the simulated robot build the same hand.
+
+use kinematics::Link;
+use kinematics::frames::grasp_from_hand;
+use kinematics::gripper::{Grasp, Gripper};
+use nalgebra::{Isometry3, Point3};
+use rapier3d::prelude::*;
+
+/// Stiffness and damping of the finger motors.
+const MOTOR_STIFFNESS: f64 = 2000.0;
+const MOTOR_DAMPING: f64 = 50.0;
+
+/// How the fingers start: opening, pad friction and the motors' force limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FingerSetup {
+    /// Opening (m).
+    pub width: f64,
+    /// Friction of the finger pads.
+    pub friction: f64,
+    /// Force limit of each finger's motor (N).
+    pub force: f64,
+}
+
+/// The hand's bodies and the fingers' joints.
+#[derive(Debug, Clone, Copy)]
+pub struct PhysicalHand {
+    /// The palm (kinematic).
+    pub palm: RigidBodyHandle,
+    /// Left and right finger bodies.
+    pub fingers: [RigidBodyHandle; 2],
+    joints: [ImpulseJointHandle; 2],
+    /// Finger separation of the bodies' origins when fully closed (m).
+    closed_gap: f64,
+}
+
+impl PhysicalHand {
+    /// Builds the hand at `hand_pose` (world ← panda_hand) with its fingers as `setup`
+    /// says, the motors holding that opening.
+    pub fn build(
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+        joints: &mut ImpulseJointSet,
+        gripper: &Gripper,
+        hand_pose: &Isometry3<f64>,
+        setup: FingerSetup,
+    ) -> Self {
+        let FingerSetup {
+            width,
+            friction,
+            force,
+        } = setup;
+        let grasp = Grasp {
+            pose: grasp_from_hand(hand_pose),
+            width,
+        };
+        let poses = gripper.link_poses(&grasp);
+        let palm = bodies.insert(
+            RigidBodyBuilder::kinematic_position_based()
+                .pose(poses[0].1)
+                .build(),
+        );
+        let mut fingers = [palm; 2];
+        let mut handles = Vec::with_capacity(2);
+        for (k, (link, finger_pose)) in poses[1..].iter().enumerate() {
+            let body = bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(*finger_pose)
+                    .ccd_enabled(true)
+                    .additional_mass(0.05)
+                    .build(),
+            );
+            for (l, piece) in gripper.pieces() {
+                if l == link {
+                    let c = ColliderBuilder::convex_hull(piece.points())
+                        .expect("pieces are convex hulls")
+                        .density(0.0)
+                        .friction(friction)
+                        .build();
+                    colliders.insert_with_parent(c, body, bodies);
+                }
+            }
+            // The finger slides along its opening axis, driven with a limited force.
+            let (origin, axis) = gripper.finger_axis(*link);
+            let joint = PrismaticJointBuilder::new(axis)
+                .local_anchor1(Point3::from(origin.translation.vector))
+                .local_anchor2(Point3::origin())
+                .limits([0.0, 0.5 * gripper.max_width])
+                .motor_position(0.5 * width, MOTOR_STIFFNESS, MOTOR_DAMPING)
+                .motor_max_force(force)
+                .contacts_enabled(false);
+            handles.push(joints.insert(palm, body, joint, true));
+            fingers[k] = body;
+        }
+        for (l, piece) in gripper.pieces() {
+            if *l == Link::Hand {
+                let c = ColliderBuilder::convex_hull(piece.points())
+                    .expect("pieces are convex hulls")
+                    .build();
+                colliders.insert_with_parent(c, palm, bodies);
+            }
+        }
+        let closed = gripper.link_poses(&Grasp {
+            pose: Isometry3::identity(),
+            width: 0.0,
+        });
+        Self {
+            palm,
+            fingers,
+            joints: [handles[0], handles[1]],
+            closed_gap: (closed[1].1.translation.vector - closed[2].1.translation.vector).norm(),
+        }
+    }
+
+    /// Drives both fingers towards an opening of `width` with at most `force` each.
+    pub fn drive(&self, joints: &mut ImpulseJointSet, width: f64, force: f64) {
+        for handle in self.joints {
+            if let Some(joint) = joints.get_mut(handle, true) {
+                joint
+                    .data
+                    .set_motor_position(
+                        JointAxis::LinX,
+                        0.5 * width,
+                        MOTOR_STIFFNESS,
+                        MOTOR_DAMPING,
+                    )
+                    .set_motor_max_force(JointAxis::LinX, force);
+            }
+        }
+    }
+
+    /// Moves the palm to `hand_pose` over the next step.
+    pub fn place(&self, bodies: &mut RigidBodySet, hand_pose: &Isometry3<f64>) {
+        bodies[self.palm].set_next_kinematic_position(*hand_pose);
+    }
+
+    /// The opening between the fingers now (m): 0 when closed.
+    pub fn width(&self, bodies: &RigidBodySet) -> f64 {
+        let gap =
+            (bodies[self.fingers[0]].translation() - bodies[self.fingers[1]].translation()).norm();
+        (gap - self.closed_gap).max(0.0)
+    }
+
+    /// How fast the opening changes (m/s).
+    pub fn width_rate(&self, bodies: &RigidBodySet) -> f64 {
+        let (a, b) = (&bodies[self.fingers[0]], &bodies[self.fingers[1]]);
+        let axis = (b.translation() - a.translation()).normalize();
+        (b.linvel() - a.linvel()).dot(&axis)
+    }
+}
