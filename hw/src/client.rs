@@ -5,13 +5,12 @@
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::client::Client as RequestClient;
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::adapter::{open_camera_service, service_name};
+use crate::service::{self, STATE_BUFFER};
 use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{
@@ -23,7 +22,6 @@ use crate::messages::{
 pub struct Client {
     _node: Node<ipc::Service>,
     commands: Publisher<ipc::Service, JointCommand, ()>,
-    command_events: Notifier<ipc::Service>,
     states: Subscriber<ipc::Service, RobotState, ()>,
     state_events: Listener<ipc::Service>,
     adapter: RequestClient<ipc::Service, AdapterRequest, (), AdapterResponse, ()>,
@@ -38,6 +36,8 @@ pub struct StreamReport {
     pub states: Vec<RobotState>,
     /// Commands sent.
     pub sent: u64,
+    /// Sequence number of the state answered by command 0.
+    pub first_sequence: Option<u64>,
 }
 
 impl Client {
@@ -46,63 +46,34 @@ impl Client {
         let node = NodeBuilder::new()
             .create::<ipc::Service>()
             .map_err(ipc("create node"))?;
-        let commands = node
-            .service_builder(&service_name(services::JOINT_COMMAND)?)
-            .publish_subscribe::<JointCommand>()
-            .subscriber_max_buffer_size(crate::adapter::COMMAND_BUFFER)
-            .open_or_create()
-            .map_err(ipc("joint command service"))?
+        let commands = service::commands(&node)?
             .publisher_builder()
             .create()
             .map_err(ipc("joint command publisher"))?;
-        let command_events = node
-            .service_builder(&service_name(services::JOINT_COMMAND_EVENT)?)
-            .event()
-            .open_or_create()
-            .map_err(ipc("joint command event"))?
-            .notifier_builder()
-            .create()
-            .map_err(ipc("joint command notifier"))?;
-        let states = node
-            .service_builder(&service_name(services::ROBOT_STATE)?)
-            .publish_subscribe::<RobotState>()
-            .open_or_create()
-            .map_err(ipc("robot state service"))?
+        let states = service::states(&node)?
             .subscriber_builder()
+            .buffer_size(STATE_BUFFER)
             .create()
             .map_err(ipc("robot state subscriber"))?;
-        let state_events = node
-            .service_builder(&service_name(services::ROBOT_STATE_EVENT)?)
-            .event()
-            .open_or_create()
-            .map_err(ipc("robot state event"))?
+        let state_events = service::events(&node, services::ROBOT_STATE_EVENT)?
             .listener_builder()
             .create()
             .map_err(ipc("robot state listener"))?;
-        let adapter = node
-            .service_builder(&service_name(services::ADAPTER)?)
-            .request_response::<AdapterRequest, AdapterResponse>()
-            .open_or_create()
-            .map_err(ipc("adapter service"))?
+        let adapter = service::adapter(&node)?
             .client_builder()
             .create()
             .map_err(ipc("adapter client"))?;
-        let gripper = node
-            .service_builder(&service_name(services::GRIPPER)?)
-            .request_response::<GripperRequest, GripperResponse>()
-            .open_or_create()
-            .map_err(ipc("gripper service"))?
+        let gripper = service::gripper(&node)?
             .client_builder()
             .create()
             .map_err(ipc("gripper client"))?;
-        let frames = open_camera_service(&node)?
+        let frames = service::camera(&node)?
             .subscriber_builder()
             .create()
             .map_err(ipc("camera frame subscriber"))?;
         Ok(Self {
             _node: node,
             commands,
-            command_events,
             states,
             state_events,
             adapter,
@@ -111,21 +82,31 @@ impl Client {
         })
     }
 
-    /// The newest state received since the last call, without waiting.
-    pub fn latest_state(&self) -> Result<Option<RobotState>, HwError> {
-        let mut last = None;
+    /// Hands every state received since the last call to `each`, oldest first; how many.
+    pub fn receive_states(&self, mut each: impl FnMut(RobotState)) -> Result<usize, HwError> {
+        let mut n = 0;
         while let Some(s) = self.states.receive().map_err(ipc("receive state"))? {
-            last = Some(*s);
+            each(*s);
+            n += 1;
         }
-        Ok(last)
+        Ok(n)
     }
 
-    /// Waits for a new state up to `timeout`; the newest one, or a timeout error (the
-    /// adapter is not running, or its driver froze).
-    pub fn wait_state(&self, timeout: Duration) -> Result<RobotState, HwError> {
+    /// Waits up to `timeout` for new states and hands each to `each`, oldest first; the
+    /// newest, or a timeout error (the adapter is not running, or its driver froze).
+    pub fn wait_states(
+        &self,
+        timeout: Duration,
+        mut each: impl FnMut(RobotState),
+    ) -> Result<RobotState, HwError> {
         let deadline = Instant::now() + timeout;
         loop {
-            if let Some(s) = self.latest_state()? {
+            let mut newest = None;
+            self.receive_states(|s| {
+                each(s);
+                newest = Some(s);
+            })?;
+            if let Some(s) = newest {
                 return Ok(s);
             }
             let left = deadline.saturating_duration_since(Instant::now());
@@ -135,20 +116,23 @@ impl Client {
                     timeout.as_millis()
                 )));
             }
-            self.state_events
-                .timed_wait(|_| {}, left)
-                .map_err(ipc("wait for a state"))?;
+            match self.state_events.timed_wait(|_| {}, left) {
+                Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(ipc("wait for a state")(e)),
+            }
         }
     }
 
-    /// Publishes one command and wakes the adapter.
+    /// Waits up to `timeout` for a new state; the newest.
+    pub fn wait_state(&self, timeout: Duration) -> Result<RobotState, HwError> {
+        self.wait_states(timeout, |_| {})
+    }
+
+    /// Publishes one command.
     pub fn send(&self, command: &JointCommand) -> Result<(), HwError> {
         self.commands
             .send_copy(*command)
             .map_err(ipc("publish command"))?;
-        self.command_events
-            .notify()
-            .map_err(ipc("notify command"))?;
         Ok(())
     }
 
@@ -164,20 +148,29 @@ impl Client {
         let mut report = StreamReport {
             states: Vec::with_capacity(commands.len() + 16),
             sent: 0,
+            first_sequence: None,
         };
-        let mut first: Option<u64> = None;
+        let _ = self.receive_states(|_| {})?; // Start from a fresh state.
         let timeout = Duration::from_millis(100);
+        let last = commands.len() as u64;
         loop {
-            let state = self.wait_state(timeout)?;
-            on_state(&state);
-            report.states.push(state);
-            let first = *first.get_or_insert(state.sequence);
-            let k = (state.sequence - first) as usize;
-            let Some(command) = commands.get(k) else {
+            let state = self.wait_states(timeout, |s| {
+                on_state(&s);
+                report.states.push(s);
+            })?;
+            let first = *report.first_sequence.get_or_insert(state.sequence);
+            let k = state.sequence - first;
+            // Done once a state shows the last command applied, or a few cycles after it
+            // was sent (it came too late and was extrapolated over).
+            if k >= last && (state.last_command + 1 >= last || k >= last + 20) {
                 return Ok(report);
+            }
+            let Some(command) = commands.get(k as usize) else {
+                continue;
             };
             self.send(&JointCommand {
-                sequence: k as u64,
+                sequence: k,
+                answers: state.sequence,
                 timestamp_ns: now_ns(),
                 ..*command
             })?;

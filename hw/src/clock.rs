@@ -62,3 +62,10 @@ pub fn make_realtime(priority: i32) -> Result<(), HwError> {
     }
     Ok(())
 }
+
+/// Lets the calling thread's sleeps end within a microsecond of their deadline (Linux
+/// rounds a normal thread's sleeps up by 50 µs of "timer slack" to batch wake-ups).
+pub fn tighten_timer_slack() {
+    // SAFETY: PR_SET_TIMERSLACK takes one integer argument and only affects this thread.
+    unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1000 as libc::c_ulong) };
+}

@@ -215,6 +215,7 @@ impl HwConfig {
             watchdog_cycles: self.watchdog_ms,
             command_window_us: self.command_window_us,
             max_cycles: self.cycles,
+            realtime_priority: self.realtime_priority,
         }
     }
 

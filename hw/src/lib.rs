@@ -10,5 +10,6 @@ pub mod config;
 pub mod driver;
 pub mod error;
 pub mod messages;
+pub mod service;
 
 pub use error::HwError;

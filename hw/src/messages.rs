@@ -34,18 +34,21 @@ pub mod services {
     /// Event, adapter → executive: a new robot state was published (same name as the state's
     /// publish–subscribe service; iceoryx2 keeps the two patterns apart).
     pub const ROBOT_STATE_EVENT: &str = ROBOT_STATE;
-    /// Event, executive → adapter: a new joint command was published.
-    pub const JOINT_COMMAND_EVENT: &str = JOINT_COMMAND;
 }
 
 /// A joint-position setpoint for one 1 kHz cycle.
 ///
-/// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, ddq: [f64; 7]` — 184 bytes.
+/// Layout: `sequence: u64`, `answers: u64`, `timestamp_ns: u64`, `q, dq, ddq: [f64; 7]` —
+/// 192 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct JointCommand {
     /// Increases by one per command of a motion; 0 starts a new motion.
     pub sequence: u64,
+    /// The [`RobotState::sequence`] this command answers: it is applied in the cycle that
+    /// published that state, or dropped as late (as Franka drops a late packet). 0: not
+    /// synchronised to the states, applied in arrival order.
+    pub answers: u64,
     /// Sender's monotonic clock (ns).
     pub timestamp_ns: u64,
     /// Joint positions (rad).
@@ -379,7 +382,7 @@ mod tests {
 
     #[test]
     fn layouts_are_as_documented() {
-        assert_eq!(std::mem::size_of::<JointCommand>(), 184);
+        assert_eq!(std::mem::size_of::<JointCommand>(), 192);
         assert_eq!(std::mem::size_of::<RobotState>(), 240);
         assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
         assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
@@ -393,6 +396,7 @@ mod tests {
     fn bad_messages_are_named() {
         let mut c = JointCommand {
             sequence: 0,
+            answers: 0,
             timestamp_ns: 0,
             q: [0.0; 7],
             dq: [0.0; 7],

@@ -23,6 +23,7 @@ fn smooth_stream() -> Vec<JointCommand> {
             ddq[0] = a * acc;
             JointCommand {
                 sequence: k as u64,
+                answers: 0,
                 timestamp_ns: k as u64 * 1_000_000,
                 q,
                 dq,
@@ -213,4 +214,19 @@ fn link_latency_delays_commands_and_losses_are_extrapolated() {
         (40..=150).contains(&skipped),
         "{skipped} commands lost or late"
     );
+}
+
+#[test]
+fn after_lost_packets_the_arm_brakes_to_rest() {
+    let mut d = MockDriver::new(MockConfig::default());
+    let stream = smooth_stream();
+    for c in &stream[..700] {
+        d.cycle(Some(c));
+    }
+    for _ in 0..300 {
+        d.cycle(None);
+    }
+    let s = d.state();
+    assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
+    assert!(s.dq.iter().all(|v| *v == 0.0), "{:?}", s.dq);
 }

@@ -61,3 +61,49 @@ pub fn json_of(output: &Output) -> serde_json::Value {
     let text = String::from_utf8_lossy(&output.stdout);
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
+
+/// A rest-to-rest quintic move from `from` to `to` over `seconds`, as 1 kHz joint commands
+/// numbered from 0 (the first equals `from`, the last `to`).
+pub fn quintic(
+    from: &[f64; 7],
+    to: &[f64; 7],
+    seconds: f64,
+) -> Vec<hw::messages::JointCommand> {
+    let n = (seconds * 1000.0).round() as usize;
+    (0..=n)
+        .map(|k| {
+            let s = k as f64 / n as f64;
+            let p = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+            let v = (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / seconds;
+            let a = (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / (seconds * seconds);
+            let mut c = hw::messages::JointCommand {
+                sequence: k as u64,
+                answers: 0,
+                timestamp_ns: 0,
+                q: [0.0; 7],
+                dq: [0.0; 7],
+                ddq: [0.0; 7],
+            };
+            for j in 0..7 {
+                let d = to[j] - from[j];
+                c.q[j] = from[j] + d * p;
+                c.dq[j] = d * v;
+                c.ddq[j] = d * a;
+            }
+            c
+        })
+        .collect()
+}
+
+/// A scene of one upright box (`size`, m) on the default table, centred at (`x`, `y`).
+pub fn one_box_scene(size: [f64; 3], x: f64, y: f64) -> sim::Scene {
+    let text = format!(
+        r#"{{"version": 1,
+            "table": {{"center": [0.55, 0.0], "size": [0.6, 0.8], "top_height": 0.0}},
+            "objects": [{{"id": 7, "mesh": {{"box": {{"size": [{}, {}, {}]}}}},
+                          "pose": {{"position": [{x}, {y}, 0.0], "quaternion": [0, 0, 0, 1]}},
+                          "mass": 0.2, "friction": 0.8}}]}}"#,
+        size[0], size[1], size[2]
+    );
+    sim::Scene::from_json(&text, std::path::Path::new("."), "one-box").expect("valid scene")
+}

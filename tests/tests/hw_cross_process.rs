@@ -1,45 +1,28 @@
-//! The adapter as a real separate process: a client (this test) streams a trajectory to
-//! `clutch-hw --driver mock` over iceoryx2 and watches the robot state come back.
+//! The adapter as a real separate process: a client (this test) talks to `clutch-hw` over
+//! iceoryx2 the way the executive does — answering each robot state with the next setpoint —
+//! and checks what comes back.
 
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use clutch_tests::bin;
-use hw::messages::{JointCommand, RobotMode, RobotState, errors, services};
+use clutch_tests::{bin, one_box_scene, quintic};
+use hw::client::Client;
+use hw::messages::{
+    AdapterAction, GripperAction, GripperRequest, JointCommand, RobotMode, RobotState, errors,
+    services,
+};
 use iceoryx2::prelude::*;
 
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+const START_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// Joint 1 moves 0.5 rad and back over `seconds` (quintic each way), 1 kHz commands.
-fn stream(seconds: f64) -> Vec<JointCommand> {
-    let n = (seconds * 1000.0) as usize;
-    let half = n / 2;
-    let t_half = half as f64 / 1000.0;
-    (0..=n)
-        .map(|k| {
-            let (s, dir) = if k <= half {
-                (k as f64 / half as f64, 1.0)
-            } else {
-                ((k - half) as f64 / half as f64, -1.0)
-            };
-            let p = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
-            let v = (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / t_half;
-            let a = (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / (t_half * t_half);
-            let mut q = READY;
-            q[0] += if dir > 0.0 { 0.5 * p } else { 0.5 * (1.0 - p) };
-            let mut dq = [0.0; 7];
-            dq[0] = dir * 0.5 * v;
-            let mut ddq = [0.0; 7];
-            ddq[0] = dir * 0.5 * a;
-            JointCommand {
-                sequence: k as u64,
-                timestamp_ns: 0,
-                q,
-                dq,
-                ddq,
-            }
-        })
-        .collect()
+/// Joint 1 moves 0.5 rad and back over `seconds`.
+fn there_and_back(seconds: f64) -> Vec<JointCommand> {
+    let mut out = READY;
+    out[0] += 0.5;
+    let mut commands = quintic(&READY, &out, 0.5 * seconds);
+    commands.extend(quintic(&out, &READY, 0.5 * seconds).into_iter().skip(1));
+    commands
 }
 
 struct Adapter(Child);
@@ -53,7 +36,6 @@ impl Drop for Adapter {
 
 fn start_adapter(args: &[&str]) -> Adapter {
     let child = Command::new(bin("hw", "clutch-hw"))
-        .args(["--driver", "mock"])
         .args(args)
         .stdout(Stdio::null())
         .spawn()
@@ -61,96 +43,151 @@ fn start_adapter(args: &[&str]) -> Adapter {
     Adapter(child)
 }
 
-/// The client side of the contract.
-struct Client {
-    _node: Node<ipc::Service>,
-    commands: iceoryx2::port::publisher::Publisher<ipc::Service, JointCommand, ()>,
-    states: iceoryx2::port::subscriber::Subscriber<ipc::Service, RobotState, ()>,
+fn connect() -> Client {
+    let c = Client::connect().expect("client connects");
+    c.wait_state(START_TIMEOUT).expect("clutch-hw publishes states");
+    c
 }
 
-fn client() -> Client {
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let commands = node
-        .service_builder(&ServiceName::new(services::JOINT_COMMAND).unwrap())
-        .publish_subscribe::<JointCommand>()
-        .subscriber_max_buffer_size(64)
-        .open_or_create()
-        .unwrap()
-        .publisher_builder()
-        .create()
-        .unwrap();
-    let states = node
-        .service_builder(&ServiceName::new(services::ROBOT_STATE).unwrap())
-        .publish_subscribe::<RobotState>()
-        .open_or_create()
-        .unwrap()
-        .subscriber_builder()
-        .create()
-        .unwrap();
-    Client {
-        _node: node,
-        commands,
-        states,
-    }
-}
-
-/// Publishes `commands` at 1 kHz to absolute deadlines, calling `after(sent)` after each.
-fn send_paced(c: &Client, commands: &[JointCommand], mut after: impl FnMut(usize)) {
-    let start = Instant::now();
-    for (k, cmd) in commands.iter().enumerate() {
-        let deadline = start + Duration::from_micros(1000 * k as u64);
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        c.commands.send_copy(*cmd).unwrap();
-        after(k + 1);
-    }
-}
-
-/// Waits until the adapter publishes states; returns the latest.
-fn wait_for_state(c: &Client) -> RobotState {
-    let deadline = Instant::now() + Duration::from_secs(20);
-    loop {
-        let mut last = None;
-        while let Some(s) = c.states.receive().unwrap() {
-            last = Some(*s);
-        }
-        if let Some(s) = last {
-            return s;
-        }
-        assert!(Instant::now() < deadline, "clutch-hw published no state");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+fn mode(s: &RobotState) -> Option<RobotMode> {
+    RobotMode::from_wire(s.mode)
 }
 
 /// The scenarios share the contract's service names, so they run one after the other.
 #[test]
-fn the_adapter_process_follows_streams_and_stops_on_silence() {
-    ten_second_stream_is_followed_without_a_lost_message();
-    commands_stopping_mid_motion_stop_the_arm_with_a_named_fault();
-    a_killed_client_stops_the_arm();
+fn the_adapter_process_follows_streams_and_stops_on_faults() {
+    ten_second_stream_to_the_sim_is_followed_without_a_lost_message();
+    silence_mid_motion_raises_communication_constraints();
+    a_killed_client_trips_the_watchdog_and_the_arm_stops();
+    bad_messages_are_rejected_and_nothing_crashes();
     a_new_adapter_starts_after_the_old_one_is_killed();
 }
 
-/// Not a test on its own: run by `a_killed_client_stops_the_arm` as the client process,
-/// which streams a long motion until it is killed.
+/// Not a test on its own: run by `a_killed_client_trips_the_watchdog_and_the_arm_stops` as
+/// the client process, which streams a long motion until it is killed.
 #[test]
 #[ignore = "a helper process for the cross-process test"]
 fn client_process_streams_until_killed() {
     if std::env::var_os("CLUTCH_CLIENT_PROCESS").is_none() {
         return;
     }
-    let c = client();
-    wait_for_state(&c);
-    let commands = stream(20.0);
-    send_paced(&c, &commands, |_| {});
+    let c = connect();
+    c.stream(&there_and_back(20.0), |_| {}).unwrap();
 }
 
-fn a_killed_client_stops_the_arm() {
-    let _adapter = start_adapter(&[]);
-    let observer = client();
-    wait_for_state(&observer);
+fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
+    let dir = std::env::temp_dir().join(format!("clutch-hw-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene_path = dir.join("one-box.json");
+    let scene = one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
+    std::fs::write(&scene_path, serde_json::to_string(&scene).unwrap()).unwrap();
+    let mut args = vec!["--driver", "sim", "--scene", scene_path.to_str().unwrap()];
+    // Where the system allows it, both loops run as a robot controller's would: SCHED_FIFO.
+    let realtime = std::env::var_os("CLUTCH_NO_RT").is_none() && hw::clock::make_realtime(70).is_ok();
+    if realtime {
+        args.extend(["--realtime", "80"]);
+    }
+    eprintln!("real-time scheduling: {realtime}");
+    let _adapter = start_adapter(&args);
+    let c = connect();
+
+    let commands = there_and_back(10.0);
+    let report = c.stream(&commands, |_| {}).unwrap();
+    let states = &report.states;
+    assert!(
+        states.iter().all(|s| s.errors == 0),
+        "errors: {:?}",
+        states.iter().map(|s| errors::names(s.errors)).find(|e| !e.is_empty())
+    );
+    // No message lost: the adapter received every command, and each state (from the second
+    // on) applied exactly the command sent in answer to the state before — within one cycle.
+    let last = states.last().unwrap();
+    let first_received = states[0].received;
+    eprintln!(
+        "received {} sent {} last applied {} states {}",
+        last.received - first_received,
+        report.sent,
+        last.last_command,
+        states.len()
+    );
+    assert_eq!(last.received - first_received, report.sent, "commands lost");
+    assert_eq!(last.last_command, commands.len() as u64 - 1, "the motion did not finish");
+    // The client answers state k with command k (counted from the first state); a state it
+    // answered too late shows as an extrapolated cycle.
+    let first = report.first_sequence.unwrap();
+    let mut late = 0;
+    for w in states.windows(2) {
+        assert_eq!(w[1].sequence, w[0].sequence + 1, "a state was lost");
+        let Some(k) = w[0].sequence.checked_sub(first) else {
+            continue;
+        };
+        if w[1].last_command == k && mode(&w[1]) == Some(RobotMode::Moving) {
+            assert_eq!(w[1].q, commands[k as usize].q, "the state is the command's position");
+        } else if k > 0 && k < commands.len() as u64 {
+            late += 1;
+        }
+    }
+    let extrapolated = last.extrapolated - states[0].extrapolated;
+    eprintln!(
+        "10 s at 1 kHz: {} commands, {late} states not following within one cycle, {extrapolated} extrapolated cycles",
+        report.sent
+    );
+    assert_eq!(late, extrapolated, "every miss is an extrapolated (late) cycle");
+    assert!(late * 100 <= report.sent, "{late} of {} cycles late", report.sent);
+    let mut rt: Vec<u64> = states.iter().map(|s| s.round_trip_ns).filter(|v| *v > 0).collect();
+    rt.sort_unstable();
+    eprintln!(
+        "round trip state → command: median {} µs, p99 {} µs, max {} µs",
+        rt[rt.len() / 2] / 1000,
+        rt[rt.len() * 99 / 100] / 1000,
+        rt.last().unwrap() / 1000
+    );
+
+    // The camera: the box seen from the ready pose, labelled as object 0.
+    let (box_pixels, table_pixels) = c
+        .capture(Duration::from_secs(10), |frame| {
+            let count = |label: u16| frame.labels.iter().filter(|l| **l == label).count();
+            assert!(frame.depth.iter().any(|d| *d > 0.3 && *d < 1.5));
+            (count(2), count(1))
+        })
+        .unwrap();
+    eprintln!("camera frame: {box_pixels} box pixels, {table_pixels} table pixels");
+    assert!(box_pixels > 200 && table_pixels > 10 * box_pixels);
+
+    // The gripper closes on nothing: not grasped; a width out of range is refused.
+    let grasp = GripperRequest {
+        action: GripperAction::Grasp as u32,
+        width: 0.04,
+        speed: 0.1,
+        force: 20.0,
+        epsilon_inner: 0.005,
+        epsilon_outer: 0.005,
+    };
+    let r = c.gripper(&grasp, Duration::from_secs(10)).unwrap();
+    assert_eq!((r.accepted, r.grasped), (1, 0), "{r:?}");
+    assert!(r.width < 0.002, "closed to {}", r.width);
+    let r = c
+        .gripper(&GripperRequest { width: 0.2, ..grasp }, Duration::from_secs(2))
+        .unwrap();
+    assert_eq!(r.accepted, 0);
+}
+
+fn silence_mid_motion_raises_communication_constraints() {
+    // A watchdog longer than Franka's 20 lost packets: the robot's own reflex comes first.
+    let _adapter = start_adapter(&["--driver", "mock", "--watchdog-ms", "100"]);
+    let c = connect();
+    let commands = there_and_back(2.0);
+    c.stream(&commands[..700], |_| {}).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let s = c.wait_state(Duration::from_secs(1)).unwrap();
+    assert_eq!(mode(&s), Some(RobotMode::Reflex));
+    assert_eq!(errors::names(s.errors), ["communication_constraints_violation"]);
+    assert!(s.dq.iter().all(|v| *v == 0.0), "the arm did not stop: {:?}", s.dq);
+}
+
+fn a_killed_client_trips_the_watchdog_and_the_arm_stops() {
+    let _adapter = start_adapter(&["--driver", "mock"]);
+    let observer = connect();
     let mut child = Command::new(std::env::current_exe().unwrap())
         .args([
             "client_process_streams_until_killed",
@@ -163,146 +200,76 @@ fn a_killed_client_stops_the_arm() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // Wait until the arm moves, then kill the client mid-motion.
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while RobotMode::from_wire(wait_for_state(&observer).mode) != Some(RobotMode::Moving) {
-        assert!(
-            Instant::now() < deadline,
-            "the client never started the arm"
-        );
-        std::thread::sleep(Duration::from_millis(5));
+    let deadline = std::time::Instant::now() + START_TIMEOUT;
+    while mode(&observer.wait_state(Duration::from_secs(1)).unwrap()) != Some(RobotMode::Moving) {
+        assert!(std::time::Instant::now() < deadline, "the client never started the arm");
     }
     std::thread::sleep(Duration::from_millis(1500));
     unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
     let _ = child.wait();
     std::thread::sleep(Duration::from_millis(300));
-    let s = wait_for_state(&observer);
-    assert_eq!(
-        RobotMode::from_wire(s.mode),
-        Some(RobotMode::Reflex),
-        "{:?}",
-        errors::names(s.errors)
-    );
-    assert!(
-        s.errors != 0 && s.dq.iter().all(|v| *v == 0.0),
-        "{:?} {:?}",
-        errors::names(s.errors),
-        s.dq
-    );
+    let s = observer.wait_state(Duration::from_secs(1)).unwrap();
+    assert_eq!(mode(&s), Some(RobotMode::Reflex));
+    assert_eq!(errors::names(s.errors), ["watchdog_setpoints_stopped"]);
+    assert!(s.dq.iter().all(|v| *v == 0.0), "the arm did not stop: {:?}", s.dq);
+    // Recovering clears the fault; the arm is idle again.
+    let r = observer
+        .request(AdapterAction::Recover, Duration::from_secs(1))
+        .unwrap();
+    assert_eq!((RobotMode::from_wire(r.mode), r.errors), (Some(RobotMode::Idle), 0));
+}
+
+fn bad_messages_are_rejected_and_nothing_crashes() {
+    let mut adapter = start_adapter(&["--driver", "mock"]);
+    let c = connect();
+    // A NaN setpoint: refused with invalid_command, the arm does not move.
+    let mut bad = there_and_back(1.0)[0];
+    bad.q[3] = f64::NAN;
+    c.send(&bad).unwrap();
+    std::thread::sleep(Duration::from_millis(20));
+    let s = c.wait_state(Duration::from_secs(1)).unwrap();
+    assert_eq!(errors::names(s.errors), ["invalid_command"]);
+    assert_eq!(s.q, READY);
+    // A payload of the wrong length cannot even open the service.
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let wrong = node
+        .service_builder(&ServiceName::new(services::JOINT_COMMAND).unwrap())
+        .publish_subscribe::<[f64; 6]>()
+        .open();
+    let e = format!("{:?}", wrong.err().expect("a wrong payload type is refused"));
+    assert!(e.contains("Incompatible"), "{e}");
+    // A gripper width out of range: refused.
+    let r = c
+        .gripper(
+            &GripperRequest {
+                action: GripperAction::Move as u32,
+                width: 0.09,
+                speed: 0.05,
+                force: 0.0,
+                epsilon_inner: 0.0,
+                epsilon_outer: 0.0,
+            },
+            Duration::from_secs(1),
+        )
+        .unwrap();
+    assert_eq!(r.accepted, 0);
+    // The adapter is still there and answers.
+    let r = c.request(AdapterAction::Recover, Duration::from_secs(1)).unwrap();
+    assert_eq!(r.errors, 0);
+    assert!(adapter.0.try_wait().unwrap().is_none(), "clutch-hw exited");
 }
 
 fn a_new_adapter_starts_after_the_old_one_is_killed() {
-    let old = start_adapter(&[]);
-    let c = client();
-    wait_for_state(&c);
+    let old = start_adapter(&["--driver", "mock"]);
+    let c = connect();
     unsafe { libc::kill(old.0.id() as i32, libc::SIGKILL) };
     std::thread::sleep(Duration::from_millis(100));
     drop(old);
-    let _new = start_adapter(&[]);
-    // Fresh states flow again from the new process.
-    let first = wait_for_state(&c);
-    std::thread::sleep(Duration::from_millis(50));
-    let later = wait_for_state(&c);
-    assert!(
-        later.sequence > first.sequence,
-        "the new adapter publishes no new state"
-    );
-}
-
-fn ten_second_stream_is_followed_without_a_lost_message() {
-    let _adapter = start_adapter(&[]);
-    let c = client();
-    wait_for_state(&c);
-    let commands = stream(10.0);
-    let mut states: Vec<(usize, RobotState)> = Vec::with_capacity(12_000);
-    send_paced(&c, &commands, |sent| {
-        while let Some(s) = c.states.receive().unwrap() {
-            states.push((sent, *s));
-        }
-    });
-    for _ in 0..100 {
-        std::thread::sleep(Duration::from_millis(1));
-        while let Some(s) = c.states.receive().unwrap() {
-            states.push((commands.len(), *s));
-        }
-    }
-    let moving: Vec<&(usize, RobotState)> = states
-        .iter()
-        .filter(|(_, s)| s.errors == 0 && RobotMode::from_wire(s.mode) == Some(RobotMode::Moving))
-        .collect();
-    assert!(
-        states.iter().all(|(_, s)| s.errors == 0),
-        "errors: {:?}",
-        states
-            .iter()
-            .map(|(_, s)| errors::names(s.errors))
-            .find(|e| !e.is_empty())
-    );
-    // Every command was applied, in order: the applied sequence numbers have no gap.
-    let mut applied: Vec<u64> = moving.iter().map(|(_, s)| s.last_command).collect();
-    applied.dedup();
-    assert_eq!(applied.first(), Some(&0));
-    assert_eq!(applied.last(), Some(&(commands.len() as u64 - 1)));
-    // No message is lost in transport: the adapter received every command sent.
-    let received = states.iter().map(|(_, s)| s.received).max().unwrap();
-    assert_eq!(
-        received,
-        commands.len() as u64,
-        "commands lost between the processes"
-    );
-    // Commands that arrived after their cycle was extrapolated are skipped, as on a Panda;
-    // they must stay rare and never reach the 20 in a row that stop the arm.
-    let skipped: u64 = applied.windows(2).map(|w| w[1] - w[0] - 1).sum();
-    eprintln!("late commands skipped: {skipped} of {}", commands.len());
-    assert!(
-        skipped * 100 <= commands.len() as u64,
-        "{skipped} late commands"
-    );
-    // A state that applied a new command carries exactly that command (others extrapolate).
-    for w in moving.windows(2) {
-        let (prev, s) = (&w[0].1, &w[1].1);
-        if s.sequence == prev.sequence + 1 && s.last_command != prev.last_command {
-            assert_eq!(s.q, commands[s.last_command as usize].q);
-        }
-    }
-    // Lag: commands sent when the state arrived minus commands applied.
-    let mut lags: Vec<i64> = moving
-        .iter()
-        .map(|(sent, s)| *sent as i64 - (s.last_command as i64 + 1))
-        .collect();
-    lags.sort_unstable();
-    let median = lags[lags.len() / 2];
-    eprintln!(
-        "lag in cycles: median {median}, p99 {}, max {}",
-        lags[lags.len() * 99 / 100],
-        lags.last().unwrap()
-    );
-    // Measured: median 2–3 cycles from the client's send to its read of the state (the phase
-    // offset of the two loops on each side, plus the adapter's one-command jitter reserve).
-    assert!(
-        median <= 3 && *lags.last().unwrap() <= 6,
-        "the state trails the commands by {median} cycles"
-    );
-}
-
-fn commands_stopping_mid_motion_stop_the_arm_with_a_named_fault() {
-    let _adapter = start_adapter(&[]);
-    let c = client();
-    wait_for_state(&c);
-    let commands = stream(2.0);
-    send_paced(&c, &commands[..700], |_| {});
-    // The client goes silent while the arm moves.
-    std::thread::sleep(Duration::from_millis(300));
-    let s = wait_for_state(&c);
-    assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
-    assert!(
-        errors::names(s.errors).contains(&"communication_constraints_violation"),
-        "{:?}",
-        errors::names(s.errors)
-    );
-    assert!(
-        s.dq.iter().all(|v| *v == 0.0),
-        "the arm did not stop: {:?}",
-        s.dq
-    );
+    let _new = start_adapter(&["--driver", "mock"]);
+    // Fresh states flow again from the new process, and it follows a motion.
+    c.wait_state(START_TIMEOUT).unwrap();
+    let report = c.stream(&there_and_back(1.0), |_| {}).unwrap();
+    let last = report.states.last().unwrap();
+    assert_eq!(last.errors, 0, "{:?}", errors::names(last.errors));
+    assert_eq!(last.q, READY);
 }

@@ -1,7 +1,7 @@
 //! The adapter's 1 kHz loop, Franka's control-loop pattern across two processes: at each
-//! deadline it publishes the robot state and notifies the executive; it waits (on the command
-//! event, up to a window) for the command answering that state, applies it in the driver,
-//! and answers adapter and gripper requests. The watchdog stops a motion whose commands
+//! deadline it publishes the robot state and notifies the executive; it waits (up to a
+//! window) for the command answering that state, applies it in the driver, and answers
+//! adapter and gripper requests. The watchdog stops a motion whose commands
 //! stop arriving. Runs in `clutch-hw`.
 
 mod ports;
@@ -12,7 +12,7 @@ use std::time::Duration;
 use iceoryx2::active_request::ActiveRequest;
 use iceoryx2::prelude::*;
 
-use crate::clock::{now_ns, sleep_until};
+use crate::clock::{make_realtime, now_ns, sleep_until, tighten_timer_slack};
 use crate::driver::Driver;
 use crate::error::{HwError, ipc};
 use crate::messages::{
@@ -20,7 +20,6 @@ use crate::messages::{
     RobotState, errors,
 };
 use ports::AdapterPorts;
-pub use ports::{COMMAND_BUFFER, open_camera_service, service_name};
 use queue::CommandQueue;
 
 /// Settings of the adapter loop.
@@ -33,6 +32,9 @@ pub struct AdapterConfig {
     pub command_window_us: u32,
     /// Stop after this many cycles (tests and benchmarks); run until terminated if `None`.
     pub max_cycles: Option<u64>,
+    /// Run the loop's thread under SCHED_FIFO at this priority (the driver's own threads,
+    /// started before, keep theirs).
+    pub realtime_priority: Option<i32>,
 }
 
 impl Default for AdapterConfig {
@@ -41,6 +43,7 @@ impl Default for AdapterConfig {
             watchdog_cycles: 10,
             command_window_us: 500,
             max_cycles: None,
+            realtime_priority: None,
         }
     }
 }
@@ -98,6 +101,10 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
         .create::<ipc::Service>()
         .map_err(ipc("create node"))?;
     let cleaned = node.try_cleanup_dead_nodes();
+    tighten_timer_slack();
+    if let Some(priority) = config.realtime_priority {
+        make_realtime(priority)?;
+    }
     let ports = AdapterPorts::open(&node)?;
     let mut report = AdapterReport {
         stale_nodes_removed: cleaned.cleanups,
@@ -140,6 +147,7 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
             &mut queue,
             &mut counters,
             moving,
+            published_at,
             deadline + window_ns,
         )?;
         counters.round_trip_ns = command
@@ -170,13 +178,22 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
     Ok(report)
 }
 
-/// Receives commands until one can be applied in this cycle or `until_ns` passes, sleeping
-/// on the command event in between.
+/// An idle arm waits this long after publishing a state for a command that starts a
+/// motion, so that the first command lands in the cycle it answers (ns).
+const IDLE_WAIT_NS: u64 = 150_000;
+/// Sleep between polls for the answer (ns).
+const POLL_NS: u64 = 5_000;
+
+/// Receives commands until one can be applied in this cycle or `until_ns` passes (an idle
+/// arm waits [`IDLE_WAIT_NS`] at most), polling in short absolute sleeps: iceoryx2's event
+/// wait times out in scheduler ticks, too coarse for a window under a millisecond, and a
+/// spin would starve a client on the same core.
 fn wait_for_command(
     ports: &AdapterPorts,
     queue: &mut CommandQueue,
     counters: &mut Counters,
     moving: bool,
+    published_ns: u64,
     until_ns: u64,
 ) -> Result<Option<(crate::messages::JointCommand, u64)>, HwError> {
     loop {
@@ -184,17 +201,19 @@ fn wait_for_command(
             counters.received += 1;
             queue.push(*sample, now_ns());
         }
-        if let Some(c) = queue.take(moving) {
+        if let Some(c) = queue.take(moving, counters.sequence) {
             return Ok(Some(c));
         }
         let now = now_ns();
-        if now >= until_ns {
+        let until = if moving {
+            until_ns
+        } else {
+            until_ns.min(published_ns + IDLE_WAIT_NS)
+        };
+        if now >= until {
             return Ok(None);
         }
-        ports
-            .command_events
-            .timed_wait(|_| {}, Duration::from_nanos(until_ns - now))
-            .map_err(ipc("wait for a command"))?;
+        sleep_until((now + POLL_NS).min(until));
     }
 }
 

@@ -6,7 +6,6 @@ use std::process::ExitCode;
 
 use hw::HwError;
 use hw::adapter::{AdapterReport, run};
-use hw::clock::make_realtime;
 use hw::config::{DriverKind, HwConfig, READY};
 use hw::driver::mock::MockDriver;
 use hw::driver::sim::{SimConfig, SimDriver};
@@ -74,9 +73,6 @@ fn parse() -> Result<HwConfig, String> {
 }
 
 fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
-    if let Some(priority) = config.realtime_priority {
-        make_realtime(priority)?;
-    }
     match config.driver.expect("checked") {
         DriverKind::Mock => run(MockDriver::new(config.mock_config()), &config.adapter()),
         DriverKind::Sim => {

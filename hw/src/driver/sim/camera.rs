@@ -13,7 +13,7 @@ use sim::Scene;
 use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
 
-use crate::adapter::open_camera_service;
+use crate::service;
 use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{CameraFrame, FRAME_HEIGHT, FRAME_WIDTH};
@@ -52,7 +52,7 @@ impl CameraWorker {
                     let node = NodeBuilder::new()
                         .create::<ipc::Service>()
                         .map_err(ipc("camera node"))?;
-                    let publisher = open_camera_service(&node)?
+                    let publisher = service::camera(&node)?
                         .publisher_builder()
                         .create()
                         .map_err(ipc("camera frame publisher"))?;

@@ -1,0 +1,96 @@
+//! Opening the contract's services with the same settings on every side (iceoryx2 refuses
+//! to open a service whose settings or payload type differ from its creator's).
+
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::{event, publish_subscribe, request_response};
+
+use crate::error::{HwError, ipc};
+use crate::messages::{
+    AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse, JointCommand,
+    RobotState, services,
+};
+
+/// Commands buffered per subscriber before the oldest is overwritten.
+pub const COMMAND_BUFFER: usize = 64;
+/// States buffered per subscriber (a client that falls behind still sees each).
+pub const STATE_BUFFER: usize = 64;
+/// Frames kept per camera subscriber.
+const FRAME_BUFFER: usize = 2;
+
+/// The iceoryx2 name of the contract's service `name`.
+pub fn service_name(name: &str) -> Result<ServiceName, HwError> {
+    ServiceName::new(name).map_err(ipc(name))
+}
+
+/// The joint command service.
+pub fn commands(
+    node: &Node<ipc::Service>,
+) -> Result<publish_subscribe::PortFactory<ipc::Service, JointCommand, ()>, HwError> {
+    node.service_builder(&service_name(services::JOINT_COMMAND)?)
+        .publish_subscribe::<JointCommand>()
+        .subscriber_max_buffer_size(COMMAND_BUFFER)
+        .open_or_create()
+        .map_err(ipc("joint command service"))
+}
+
+/// The robot state service.
+pub fn states(
+    node: &Node<ipc::Service>,
+) -> Result<publish_subscribe::PortFactory<ipc::Service, RobotState, ()>, HwError> {
+    node.service_builder(&service_name(services::ROBOT_STATE)?)
+        .publish_subscribe::<RobotState>()
+        .subscriber_max_buffer_size(STATE_BUFFER)
+        .open_or_create()
+        .map_err(ipc("robot state service"))
+}
+
+/// An event service (`services::*_EVENT`).
+pub fn events(
+    node: &Node<ipc::Service>,
+    name: &str,
+) -> Result<event::PortFactory<ipc::Service>, HwError> {
+    node.service_builder(&service_name(name)?)
+        .event()
+        .open_or_create()
+        .map_err(ipc(name))
+}
+
+/// The adapter request service.
+pub fn adapter(
+    node: &Node<ipc::Service>,
+) -> Result<
+    request_response::PortFactory<ipc::Service, AdapterRequest, (), AdapterResponse, ()>,
+    HwError,
+> {
+    node.service_builder(&service_name(services::ADAPTER)?)
+        .request_response::<AdapterRequest, AdapterResponse>()
+        .open_or_create()
+        .map_err(ipc("adapter service"))
+}
+
+/// The gripper request service.
+pub fn gripper(
+    node: &Node<ipc::Service>,
+) -> Result<
+    request_response::PortFactory<ipc::Service, GripperRequest, (), GripperResponse, ()>,
+    HwError,
+> {
+    node.service_builder(&service_name(services::GRIPPER)?)
+        .request_response::<GripperRequest, GripperResponse>()
+        .open_or_create()
+        .map_err(ipc("gripper service"))
+}
+
+/// The camera frame service.
+pub fn camera(
+    node: &Node<ipc::Service>,
+) -> Result<publish_subscribe::PortFactory<ipc::Service, CameraFrame, ()>, HwError> {
+    node.service_builder(&service_name(services::CAMERA_FRAME)?)
+        .publish_subscribe::<CameraFrame>()
+        .max_subscribers(4)
+        .max_publishers(1)
+        .subscriber_max_buffer_size(FRAME_BUFFER)
+        .history_size(0)
+        .open_or_create()
+        .map_err(ipc("camera frame service"))
+}
