@@ -6,22 +6,24 @@ use std::time::{Duration, Instant};
 
 use iceoryx2::port::client::Client as RequestClient;
 use iceoryx2::port::listener::{Listener, ListenerWaitError};
+use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::service::{self, STATE_BUFFER};
 use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{
     AdapterAction, AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse,
     JointCommand, RobotState, services,
 };
+use crate::service::{self, STATE_BUFFER};
 
 /// A connection to a running `clutch-hw`.
 pub struct Client {
     _node: Node<ipc::Service>,
     commands: Publisher<ipc::Service, JointCommand, ()>,
+    command_events: Notifier<ipc::Service>,
     states: Subscriber<ipc::Service, RobotState, ()>,
     state_events: Listener<ipc::Service>,
     adapter: RequestClient<ipc::Service, AdapterRequest, (), AdapterResponse, ()>,
@@ -50,6 +52,10 @@ impl Client {
             .publisher_builder()
             .create()
             .map_err(ipc("joint command publisher"))?;
+        let command_events = service::events(&node, services::JOINT_COMMAND_EVENT)?
+            .notifier_builder()
+            .create()
+            .map_err(ipc("joint command notifier"))?;
         let states = service::states(&node)?
             .subscriber_builder()
             .buffer_size(STATE_BUFFER)
@@ -74,6 +80,7 @@ impl Client {
         Ok(Self {
             _node: node,
             commands,
+            command_events,
             states,
             state_events,
             adapter,
@@ -128,11 +135,14 @@ impl Client {
         self.wait_states(timeout, |_| {})
     }
 
-    /// Publishes one command.
+    /// Publishes one command and wakes the adapter.
     pub fn send(&self, command: &JointCommand) -> Result<(), HwError> {
         self.commands
             .send_copy(*command)
             .map_err(ipc("publish command"))?;
+        self.command_events
+            .notify()
+            .map_err(ipc("notify command"))?;
         Ok(())
     }
 

@@ -34,6 +34,8 @@ pub mod services {
     /// Event, adapter → executive: a new robot state was published (same name as the state's
     /// publish–subscribe service; iceoryx2 keeps the two patterns apart).
     pub const ROBOT_STATE_EVENT: &str = ROBOT_STATE;
+    /// Event, executive → adapter: a new joint command was published.
+    pub const JOINT_COMMAND_EVENT: &str = JOINT_COMMAND;
 }
 
 /// A joint-position setpoint for one 1 kHz cycle.

@@ -64,11 +64,7 @@ pub fn json_of(output: &Output) -> serde_json::Value {
 
 /// A rest-to-rest quintic move from `from` to `to` over `seconds`, as 1 kHz joint commands
 /// numbered from 0 (the first equals `from`, the last `to`).
-pub fn quintic(
-    from: &[f64; 7],
-    to: &[f64; 7],
-    seconds: f64,
-) -> Vec<hw::messages::JointCommand> {
+pub fn quintic(from: &[f64; 7], to: &[f64; 7], seconds: f64) -> Vec<hw::messages::JointCommand> {
     let n = (seconds * 1000.0).round() as usize;
     (0..=n)
         .map(|k| {

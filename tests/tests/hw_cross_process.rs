@@ -45,7 +45,8 @@ fn start_adapter(args: &[&str]) -> Adapter {
 
 fn connect() -> Client {
     let c = Client::connect().expect("client connects");
-    c.wait_state(START_TIMEOUT).expect("clutch-hw publishes states");
+    c.wait_state(START_TIMEOUT)
+        .expect("clutch-hw publishes states");
     c
 }
 
@@ -81,13 +82,7 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     let scene_path = dir.join("one-box.json");
     let scene = one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
     std::fs::write(&scene_path, serde_json::to_string(&scene).unwrap()).unwrap();
-    let mut args = vec!["--driver", "sim", "--scene", scene_path.to_str().unwrap()];
-    // Where the system allows it, both loops run as a robot controller's would: SCHED_FIFO.
-    let realtime = std::env::var_os("CLUTCH_NO_RT").is_none() && hw::clock::make_realtime(70).is_ok();
-    if realtime {
-        args.extend(["--realtime", "80"]);
-    }
-    eprintln!("real-time scheduling: {realtime}");
+    let args = ["--driver", "sim", "--scene", scene_path.to_str().unwrap()];
     let _adapter = start_adapter(&args);
     let c = connect();
 
@@ -97,7 +92,10 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     assert!(
         states.iter().all(|s| s.errors == 0),
         "errors: {:?}",
-        states.iter().map(|s| errors::names(s.errors)).find(|e| !e.is_empty())
+        states
+            .iter()
+            .map(|s| errors::names(s.errors))
+            .find(|e| !e.is_empty())
     );
     // No message lost: the adapter received every command, and each state (from the second
     // on) applied exactly the command sent in answer to the state before — within one cycle.
@@ -111,7 +109,11 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
         states.len()
     );
     assert_eq!(last.received - first_received, report.sent, "commands lost");
-    assert_eq!(last.last_command, commands.len() as u64 - 1, "the motion did not finish");
+    assert_eq!(
+        last.last_command,
+        commands.len() as u64 - 1,
+        "the motion did not finish"
+    );
     // The client answers state k with command k (counted from the first state); a state it
     // answered too late shows as an extrapolated cycle.
     let first = report.first_sequence.unwrap();
@@ -122,7 +124,10 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
             continue;
         };
         if w[1].last_command == k && mode(&w[1]) == Some(RobotMode::Moving) {
-            assert_eq!(w[1].q, commands[k as usize].q, "the state is the command's position");
+            assert_eq!(
+                w[1].q, commands[k as usize].q,
+                "the state is the command's position"
+            );
         } else if k > 0 && k < commands.len() as u64 {
             late += 1;
         }
@@ -132,9 +137,20 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
         "10 s at 1 kHz: {} commands, {late} states not following within one cycle, {extrapolated} extrapolated cycles",
         report.sent
     );
-    assert_eq!(late, extrapolated, "every miss is an extrapolated (late) cycle");
-    assert!(late * 100 <= report.sent, "{late} of {} cycles late", report.sent);
-    let mut rt: Vec<u64> = states.iter().map(|s| s.round_trip_ns).filter(|v| *v > 0).collect();
+    assert_eq!(
+        late, extrapolated,
+        "every miss is an extrapolated (late) cycle"
+    );
+    assert!(
+        late * 100 <= report.sent,
+        "{late} of {} cycles late",
+        report.sent
+    );
+    let mut rt: Vec<u64> = states
+        .iter()
+        .map(|s| s.round_trip_ns)
+        .filter(|v| *v > 0)
+        .collect();
     rt.sort_unstable();
     eprintln!(
         "round trip state → command: median {} µs, p99 {} µs, max {} µs",
@@ -167,7 +183,13 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     assert_eq!((r.accepted, r.grasped), (1, 0), "{r:?}");
     assert!(r.width < 0.002, "closed to {}", r.width);
     let r = c
-        .gripper(&GripperRequest { width: 0.2, ..grasp }, Duration::from_secs(2))
+        .gripper(
+            &GripperRequest {
+                width: 0.2,
+                ..grasp
+            },
+            Duration::from_secs(2),
+        )
         .unwrap();
     assert_eq!(r.accepted, 0);
 }
@@ -181,8 +203,15 @@ fn silence_mid_motion_raises_communication_constraints() {
     std::thread::sleep(Duration::from_millis(300));
     let s = c.wait_state(Duration::from_secs(1)).unwrap();
     assert_eq!(mode(&s), Some(RobotMode::Reflex));
-    assert_eq!(errors::names(s.errors), ["communication_constraints_violation"]);
-    assert!(s.dq.iter().all(|v| *v == 0.0), "the arm did not stop: {:?}", s.dq);
+    assert_eq!(
+        errors::names(s.errors),
+        ["communication_constraints_violation"]
+    );
+    assert!(
+        s.dq.iter().all(|v| *v == 0.0),
+        "the arm did not stop: {:?}",
+        s.dq
+    );
 }
 
 fn a_killed_client_trips_the_watchdog_and_the_arm_stops() {
@@ -202,7 +231,10 @@ fn a_killed_client_trips_the_watchdog_and_the_arm_stops() {
         .unwrap();
     let deadline = std::time::Instant::now() + START_TIMEOUT;
     while mode(&observer.wait_state(Duration::from_secs(1)).unwrap()) != Some(RobotMode::Moving) {
-        assert!(std::time::Instant::now() < deadline, "the client never started the arm");
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the client never started the arm"
+        );
     }
     std::thread::sleep(Duration::from_millis(1500));
     unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
@@ -211,12 +243,19 @@ fn a_killed_client_trips_the_watchdog_and_the_arm_stops() {
     let s = observer.wait_state(Duration::from_secs(1)).unwrap();
     assert_eq!(mode(&s), Some(RobotMode::Reflex));
     assert_eq!(errors::names(s.errors), ["watchdog_setpoints_stopped"]);
-    assert!(s.dq.iter().all(|v| *v == 0.0), "the arm did not stop: {:?}", s.dq);
+    assert!(
+        s.dq.iter().all(|v| *v == 0.0),
+        "the arm did not stop: {:?}",
+        s.dq
+    );
     // Recovering clears the fault; the arm is idle again.
     let r = observer
         .request(AdapterAction::Recover, Duration::from_secs(1))
         .unwrap();
-    assert_eq!((RobotMode::from_wire(r.mode), r.errors), (Some(RobotMode::Idle), 0));
+    assert_eq!(
+        (RobotMode::from_wire(r.mode), r.errors),
+        (Some(RobotMode::Idle), 0)
+    );
 }
 
 fn bad_messages_are_rejected_and_nothing_crashes() {
@@ -236,7 +275,10 @@ fn bad_messages_are_rejected_and_nothing_crashes() {
         .service_builder(&ServiceName::new(services::JOINT_COMMAND).unwrap())
         .publish_subscribe::<[f64; 6]>()
         .open();
-    let e = format!("{:?}", wrong.err().expect("a wrong payload type is refused"));
+    let e = match wrong {
+        Ok(_) => panic!("a wrong payload type was accepted"),
+        Err(e) => format!("{e:?}"),
+    };
     assert!(e.contains("Incompatible"), "{e}");
     // A gripper width out of range: refused.
     let r = c
@@ -254,7 +296,9 @@ fn bad_messages_are_rejected_and_nothing_crashes() {
         .unwrap();
     assert_eq!(r.accepted, 0);
     // The adapter is still there and answers.
-    let r = c.request(AdapterAction::Recover, Duration::from_secs(1)).unwrap();
+    let r = c
+        .request(AdapterAction::Recover, Duration::from_secs(1))
+        .unwrap();
     assert_eq!(r.errors, 0);
     assert!(adapter.0.try_wait().unwrap().is_none(), "clutch-hw exited");
 }
@@ -272,4 +316,44 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
     let last = report.states.last().unwrap();
     assert_eq!(last.errors, 0, "{:?}", errors::names(last.errors));
     assert_eq!(last.q, READY);
+}
+
+/// Bad settings stop `clutch-hw` before it opens anything, saying what is wrong.
+#[test]
+fn clutch_hw_refuses_bad_settings_with_the_reason() {
+    let dir = std::env::temp_dir().join(format!("clutch-hw-config-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"driver": "mock", "mock": {"packet_loss": 1.5}}"#).unwrap();
+    let missing_scene = dir.join("missing.json");
+    std::fs::write(
+        &missing_scene,
+        r#"{"driver": "sim", "sim": {"scene": "nowhere.json"}}"#,
+    )
+    .unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["--config", bad.to_str().unwrap()],
+            "mock.packet_loss: 1.5 outside 0–1",
+        ),
+        (
+            &["--config", missing_scene.to_str().unwrap()],
+            "nowhere.json",
+        ),
+        (&["--driver", "robot"], "unknown driver robot"),
+        (
+            &["--driver", "mock", "--fault", "10:boom"],
+            "unknown fault boom",
+        ),
+        (&["--driver", "mock", "--realtime", "120"], "outside 1–99"),
+    ];
+    for (args, expected) in cases {
+        let out = Command::new(bin("hw", "clutch-hw"))
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
 }

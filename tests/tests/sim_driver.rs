@@ -32,7 +32,10 @@ fn ik(hand: &Isometry3<f64>, seed: &JointVector) -> JointVector {
         IkConfig::default(),
     )
     .unwrap();
-    solver.solve_nearest(&grasp_from_hand(hand), seed).unwrap().q
+    solver
+        .solve_nearest(&grasp_from_hand(hand), seed)
+        .unwrap()
+        .q
 }
 
 /// Runs cycles with no command until the gripper answers.

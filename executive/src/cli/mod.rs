@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
+mod bench;
 mod dataset;
 mod eval;
 mod grasps;
@@ -62,6 +63,11 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
     Render(scene::RenderArgs),
+    /// Benchmarks across processes.
+    Bench {
+        #[command(subcommand)]
+        command: bench::BenchCommand,
+    },
 }
 
 impl Cli {
@@ -71,6 +77,7 @@ impl Cli {
             Command::Kin { command } => command.json(),
             Command::Motion { command } => command.json(),
             Command::Plan(args) => args.json(),
+            Command::Bench { command } => command.json(),
             Command::Scene { .. }
             | Command::Render(_)
             | Command::Grasps { .. }
@@ -91,5 +98,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
         Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
         Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
+        Command::Bench { command } => bench::run(command),
     }
 }

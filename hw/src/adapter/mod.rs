@@ -6,10 +6,12 @@
 
 mod ports;
 mod queue;
+mod timer;
 
 use std::time::Duration;
 
 use iceoryx2::active_request::ActiveRequest;
+use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2::prelude::*;
 
 use crate::clock::{make_realtime, now_ns, sleep_until, tighten_timer_slack};
@@ -21,6 +23,7 @@ use crate::messages::{
 };
 use ports::AdapterPorts;
 use queue::CommandQueue;
+use timer::WindowTimer;
 
 /// Settings of the adapter loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -106,6 +109,7 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
         make_realtime(priority)?;
     }
     let ports = AdapterPorts::open(&node)?;
+    let timer = WindowTimer::start(config.realtime_priority.map(|p| (p + 1).min(99)))?;
     let mut report = AdapterReport {
         stale_nodes_removed: cleaned.cleanups,
         ..AdapterReport::default()
@@ -144,6 +148,7 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
         let moving = RobotMode::from_wire(driver.state().mode) == Some(RobotMode::Moving);
         let command = wait_for_command(
             &ports,
+            &timer,
             &mut queue,
             &mut counters,
             moving,
@@ -181,21 +186,25 @@ pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterRe
 /// An idle arm waits this long after publishing a state for a command that starts a
 /// motion, so that the first command lands in the cycle it answers (ns).
 const IDLE_WAIT_NS: u64 = 150_000;
-/// Sleep between polls for the answer (ns).
-const POLL_NS: u64 = 5_000;
 
-/// Receives commands until one can be applied in this cycle or `until_ns` passes (an idle
-/// arm waits [`IDLE_WAIT_NS`] at most), polling in short absolute sleeps: iceoryx2's event
-/// wait times out in scheduler ticks, too coarse for a window under a millisecond, and a
-/// spin would starve a client on the same core.
+/// Receives commands until one can be applied in this cycle or the window closes (an idle
+/// arm waits [`IDLE_WAIT_NS`] at most), blocking on the command event between: a command
+/// wakes it at once, the window timer at the window's end.
 fn wait_for_command(
     ports: &AdapterPorts,
+    timer: &WindowTimer,
     queue: &mut CommandQueue,
     counters: &mut Counters,
     moving: bool,
     published_ns: u64,
     until_ns: u64,
 ) -> Result<Option<(crate::messages::JointCommand, u64)>, HwError> {
+    let until = if moving {
+        until_ns
+    } else {
+        until_ns.min(published_ns + IDLE_WAIT_NS)
+    };
+    timer.arm(until);
     loop {
         while let Some(sample) = ports.commands.receive().map_err(ipc("receive command"))? {
             counters.received += 1;
@@ -205,15 +214,19 @@ fn wait_for_command(
             return Ok(Some(c));
         }
         let now = now_ns();
-        let until = if moving {
-            until_ns
-        } else {
-            until_ns.min(published_ns + IDLE_WAIT_NS)
-        };
         if now >= until {
             return Ok(None);
         }
-        sleep_until((now + POLL_NS).min(until));
+        // The timeout is only a backstop: the timer wakes the wait on time.
+        match ports.command_events.timed_wait(
+            |_| {},
+            Duration::from_nanos(until - now) + Duration::from_millis(5),
+        ) {
+            Ok(_) => {}
+            // SIGINT/SIGTERM: the loop ends at the top of the next cycle.
+            Err(ListenerWaitError::InterruptSignal) => return Ok(None),
+            Err(e) => return Err(ipc("wait for a command")(e)),
+        }
     }
 }
 

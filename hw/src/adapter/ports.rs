@@ -1,5 +1,6 @@
 //! The adapter's iceoryx2 ports, opened on the contract's services.
 
+use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::server::Server;
@@ -17,6 +18,8 @@ use crate::service::{self, COMMAND_BUFFER};
 pub struct AdapterPorts {
     /// Joint commands from the executive.
     pub commands: Subscriber<ipc::Service, JointCommand, ()>,
+    /// Wakes the loop when a command was published (or its window timer fired).
+    pub command_events: Listener<ipc::Service>,
     /// Robot states to the executive.
     pub states: Publisher<ipc::Service, RobotState, ()>,
     /// Tells the executive a state was published.
@@ -36,6 +39,10 @@ impl AdapterPorts {
                 .buffer_size(COMMAND_BUFFER)
                 .create()
                 .map_err(ipc("joint command subscriber"))?,
+            command_events: service::events(node, services::JOINT_COMMAND_EVENT)?
+                .listener_builder()
+                .create()
+                .map_err(ipc("joint command listener"))?,
             states: service::states(node)?
                 .publisher_builder()
                 .create()

@@ -13,10 +13,10 @@ use sim::Scene;
 use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
 
-use crate::service;
 use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{CameraFrame, FRAME_HEIGHT, FRAME_WIDTH};
+use crate::service;
 
 /// What to render.
 struct FrameRequest {
