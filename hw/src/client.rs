@@ -200,19 +200,12 @@ impl Client {
                 action: action as u32,
             })
             .map_err(ipc("adapter request"))?;
-        let deadline = Instant::now() + timeout;
-        loop {
-            if let Some(r) = pending.receive().map_err(ipc("adapter response"))? {
-                return Ok(*r);
-            }
-            if Instant::now() >= deadline {
-                return Err(HwError::Timeout(format!(
-                    "no answer to {action:?} within {} ms",
-                    timeout.as_millis()
-                )));
-            }
-            std::thread::sleep(Duration::from_micros(200));
-        }
+        poll_until(timeout, &format!("no answer to {action:?}"), || {
+            Ok(pending
+                .receive()
+                .map_err(ipc("adapter response"))?
+                .map(|r| *r))
+        })
     }
 
     /// Sends a gripper request and waits up to `timeout` for it to be done.
@@ -225,19 +218,12 @@ impl Client {
             .gripper
             .send_copy(*request)
             .map_err(ipc("gripper request"))?;
-        let deadline = Instant::now() + timeout;
-        loop {
-            if let Some(r) = pending.receive().map_err(ipc("gripper response"))? {
-                return Ok(*r);
-            }
-            if Instant::now() >= deadline {
-                return Err(HwError::Timeout(format!(
-                    "the gripper did not finish within {} ms",
-                    timeout.as_millis()
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        }
+        poll_until(timeout, "the gripper did not finish", || {
+            Ok(pending
+                .receive()
+                .map_err(ipc("gripper response"))?
+                .map(|r| *r))
+        })
     }
 
     /// Asks for a camera frame and reads it in place (zero-copy) with `read` once it arrives.
@@ -252,21 +238,42 @@ impl Client {
                 "the adapter's driver has no camera (clutch-hw --driver sim has one)".into(),
             ));
         }
-        let deadline = Instant::now() + timeout;
-        loop {
-            while let Some(frame) = self.frames.receive().map_err(ipc("receive frame"))? {
-                if frame.sequence == response.frame_sequence {
-                    return Ok(read(&frame));
+        let mut read = Some(read);
+        poll_until(
+            timeout,
+            &format!("frame {} did not arrive", response.frame_sequence),
+            || {
+                while let Some(frame) = self.frames.receive().map_err(ipc("receive frame"))? {
+                    if frame.sequence == response.frame_sequence
+                        && let Some(read) = read.take()
+                    {
+                        return Ok(Some(read(&frame)));
+                    }
                 }
-            }
-            if Instant::now() >= deadline {
-                return Err(HwError::Timeout(format!(
-                    "frame {} did not arrive within {} ms",
-                    response.frame_sequence,
-                    timeout.as_millis()
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(1));
+                Ok(None)
+            },
+        )
+    }
+}
+
+/// Calls `poll` every millisecond until it yields or `timeout` passes (then a timeout error
+/// saying `what`).
+fn poll_until<T>(
+    timeout: Duration,
+    what: &str,
+    mut poll: impl FnMut() -> Result<Option<T>, HwError>,
+) -> Result<T, HwError> {
+    let deadline = Instant::now() + timeout;
+    loop {
+        if let Some(v) = poll()? {
+            return Ok(v);
         }
+        if Instant::now() >= deadline {
+            return Err(HwError::Timeout(format!(
+                "{what} within {} ms",
+                timeout.as_millis()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(1));
     }
 }

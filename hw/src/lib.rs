@@ -11,5 +11,6 @@ pub mod driver;
 pub mod error;
 pub mod messages;
 pub mod service;
+pub mod worker;
 
 pub use error::HwError;

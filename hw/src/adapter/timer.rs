@@ -13,6 +13,7 @@ use crate::clock::{make_realtime, now_ns, sleep_until, tighten_timer_slack};
 use crate::error::{HwError, ipc};
 use crate::messages::services;
 use crate::service;
+use crate::worker::spawn_ready;
 
 /// Value of the deadline that ends the thread.
 const STOP: u64 = u64::MAX;
@@ -28,56 +29,39 @@ impl WindowTimer {
     pub fn start(priority: Option<i32>) -> Result<Self, HwError> {
         let deadline = Arc::new(AtomicU64::new(0));
         let shared = Arc::clone(&deadline);
-        let (ready_tx, ready) = std::sync::mpsc::channel::<Result<(), HwError>>();
-        let thread = std::thread::Builder::new()
-            .name("window-timer".into())
-            .spawn(move || {
-                let opened = (|| {
-                    tighten_timer_slack();
-                    if let Some(p) = priority {
-                        make_realtime(p)?;
-                    }
-                    let node = NodeBuilder::new()
-                        .create::<ipc::Service>()
-                        .map_err(ipc("timer node"))?;
-                    let notifier = service::events(&node, services::JOINT_COMMAND_EVENT)?
-                        .notifier_builder()
-                        .create()
-                        .map_err(ipc("timer notifier"))?;
-                    Ok((node, notifier))
-                })();
-                let (_node, notifier) = match opened {
-                    Ok(n) => {
-                        let _ = ready_tx.send(Ok(()));
-                        n
-                    }
-                    Err(e) => {
-                        let _ = ready_tx.send(Err(e));
-                        return;
-                    }
-                };
-                let mut fired = 0;
-                loop {
-                    let target = shared.load(Ordering::Acquire);
-                    if target == STOP {
-                        return;
-                    }
-                    if target == fired || target == 0 {
-                        std::thread::park();
-                        continue;
-                    }
-                    sleep_until(target);
-                    // Fire only if the loop still waits for this deadline.
-                    if shared.load(Ordering::Acquire) == target && now_ns() >= target {
-                        let _ = notifier.notify();
-                    }
-                    fired = target;
+        let setup = move || {
+            tighten_timer_slack();
+            if let Some(p) = priority {
+                make_realtime(p)?;
+            }
+            let node = NodeBuilder::new()
+                .create::<ipc::Service>()
+                .map_err(ipc("timer node"))?;
+            let notifier = service::events(&node, services::JOINT_COMMAND_EVENT)?
+                .notifier_builder()
+                .create()
+                .map_err(ipc("timer notifier"))?;
+            Ok((node, notifier))
+        };
+        let thread = spawn_ready("window-timer", setup, move |(_node, notifier)| {
+            let mut fired = 0;
+            loop {
+                let target = shared.load(Ordering::Acquire);
+                if target == STOP {
+                    return;
                 }
-            })
-            .map_err(|e| HwError::Config(format!("window timer thread: {e}")))?;
-        ready
-            .recv()
-            .map_err(|_| HwError::Config("the window timer ended at start".into()))??;
+                if target == fired || target == 0 {
+                    std::thread::park();
+                    continue;
+                }
+                sleep_until(target);
+                // Fire only if the loop still waits for this deadline.
+                if shared.load(Ordering::Acquire) == target && now_ns() >= target {
+                    let _ = notifier.notify();
+                }
+                fired = target;
+            }
+        })?;
         Ok(Self {
             deadline,
             thread: Some(thread),

@@ -17,6 +17,7 @@ use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{CameraFrame, FRAME_HEIGHT, FRAME_WIDTH};
 use crate::service;
+use crate::worker::spawn_ready;
 
 /// What to render.
 struct FrameRequest {
@@ -44,82 +45,65 @@ impl CameraWorker {
             )));
         }
         let (requests, inbox) = mpsc::channel::<FrameRequest>();
-        let (ready_tx, ready) = mpsc::channel::<Result<(), HwError>>();
-        std::thread::Builder::new()
-            .name("camera".into())
-            .spawn(move || {
-                let opened = (|| {
-                    let node = NodeBuilder::new()
-                        .create::<ipc::Service>()
-                        .map_err(ipc("camera node"))?;
-                    let publisher = service::camera(&node)?
-                        .publisher_builder()
-                        .create()
-                        .map_err(ipc("camera frame publisher"))?;
-                    Ok((node, publisher))
-                })();
-                let (_node, publisher) = match opened {
-                    Ok(p) => {
-                        let _ = ready_tx.send(Ok(()));
-                        p
-                    }
-                    Err(e) => {
-                        let _ = ready_tx.send(Err(e));
-                        return;
-                    }
-                };
-                for request in inbox {
-                    for (i, pose) in request.objects.iter().enumerate() {
-                        render.set_object_pose(i, pose);
-                    }
-                    let mut frame = render.render(&intrinsics, &request.camera);
-                    if noise {
-                        DepthNoise::default().apply(&mut frame.depth, request.sequence);
-                    }
-                    let Ok(mut sample) = publisher.loan_uninit() else {
-                        eprintln!(
-                            "clutch-hw: no sample free for camera frame {}",
-                            request.sequence
-                        );
-                        continue;
-                    };
-                    let p: *mut CameraFrame = sample.payload_mut().as_mut_ptr();
-                    let q = request.camera.rotation.coords;
-                    let t = request.camera.translation.vector;
-                    // SAFETY: `p` points at the sample's payload, sized and aligned for a
-                    // CameraFrame; every field is written below before `assume_init`, the
-                    // arrays element by element within their lengths (the image sizes were
-                    // checked against the frame's at start).
-                    let sample = unsafe {
-                        addr_of_mut!((*p).sequence).write(request.sequence);
-                        addr_of_mut!((*p).timestamp_ns).write(now_ns());
-                        addr_of_mut!((*p).fx).write(intrinsics.fx);
-                        addr_of_mut!((*p).fy).write(intrinsics.fy);
-                        addr_of_mut!((*p).cx).write(intrinsics.cx);
-                        addr_of_mut!((*p).cy).write(intrinsics.cy);
-                        addr_of_mut!((*p).pose).write([t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
-                        let depth = addr_of_mut!((*p).depth).cast::<f32>();
-                        for (k, d) in frame.depth.data.iter().enumerate() {
-                            depth.add(k).write(*d);
-                        }
-                        let labels = addr_of_mut!((*p).labels).cast::<u16>();
-                        for (k, l) in frame.labels.data.iter().enumerate() {
-                            labels.add(k).write(*l);
-                        }
-                        sample.assume_init()
-                    };
-                    if let Err(e) = sample.send() {
-                        eprintln!(
-                            "clutch-hw: camera frame {} not sent: {e:?}",
-                            request.sequence
-                        );
-                    }
+        let setup = || {
+            let node = NodeBuilder::new()
+                .create::<ipc::Service>()
+                .map_err(ipc("camera node"))?;
+            let publisher = service::camera(&node)?
+                .publisher_builder()
+                .create()
+                .map_err(ipc("camera frame publisher"))?;
+            Ok((node, publisher))
+        };
+        spawn_ready("camera", setup, move |(_node, publisher)| {
+            for request in inbox {
+                for (i, pose) in request.objects.iter().enumerate() {
+                    render.set_object_pose(i, pose);
                 }
-            })
-            .map_err(|e| HwError::Config(format!("camera thread: {e}")))?;
-        ready
-            .recv()
-            .map_err(|_| HwError::Config("the camera thread ended at start".into()))??;
+                let mut frame = render.render(&intrinsics, &request.camera);
+                if noise {
+                    DepthNoise::default().apply(&mut frame.depth, request.sequence);
+                }
+                let Ok(mut sample) = publisher.loan_uninit() else {
+                    eprintln!(
+                        "clutch-hw: no sample free for camera frame {}",
+                        request.sequence
+                    );
+                    continue;
+                };
+                let p: *mut CameraFrame = sample.payload_mut().as_mut_ptr();
+                let q = request.camera.rotation.coords;
+                let t = request.camera.translation.vector;
+                // SAFETY: `p` points at the sample's payload, sized and aligned for a
+                // CameraFrame; every field is written below before `assume_init`, the
+                // arrays element by element within their lengths (the image sizes were
+                // checked against the frame's at start).
+                let sample = unsafe {
+                    addr_of_mut!((*p).sequence).write(request.sequence);
+                    addr_of_mut!((*p).timestamp_ns).write(now_ns());
+                    addr_of_mut!((*p).fx).write(intrinsics.fx);
+                    addr_of_mut!((*p).fy).write(intrinsics.fy);
+                    addr_of_mut!((*p).cx).write(intrinsics.cx);
+                    addr_of_mut!((*p).cy).write(intrinsics.cy);
+                    addr_of_mut!((*p).pose).write([t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+                    let depth = addr_of_mut!((*p).depth).cast::<f32>();
+                    for (k, d) in frame.depth.data.iter().enumerate() {
+                        depth.add(k).write(*d);
+                    }
+                    let labels = addr_of_mut!((*p).labels).cast::<u16>();
+                    for (k, l) in frame.labels.data.iter().enumerate() {
+                        labels.add(k).write(*l);
+                    }
+                    sample.assume_init()
+                };
+                if let Err(e) = sample.send() {
+                    eprintln!(
+                        "clutch-hw: camera frame {} not sent: {e:?}",
+                        request.sequence
+                    );
+                }
+            }
+        })?;
         Ok(Self { requests, next: 0 })
     }
 
