@@ -45,6 +45,7 @@ pub struct StreamReport {
 impl Client {
     /// Opens every service of the contract (creating those the adapter has not yet).
     pub fn connect() -> Result<Self, HwError> {
+        service::quiet_iceoryx2();
         let node = NodeBuilder::new()
             .create::<ipc::Service>()
             .map_err(ipc("create node"))?;

@@ -17,6 +17,12 @@ pub const STATE_BUFFER: usize = 64;
 /// Frames kept per camera subscriber.
 const FRAME_BUFFER: usize = 2;
 
+/// Keeps iceoryx2 to errors on stderr (it warns that it runs on its default config, which
+/// is what clutch wants); `IOX2_LOG_LEVEL` still sets another level.
+pub fn quiet_iceoryx2() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
 /// The iceoryx2 name of the contract's service `name`.
 pub fn service_name(name: &str) -> Result<ServiceName, HwError> {
     ServiceName::new(name).map_err(ipc(name))

@@ -5,7 +5,7 @@
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use clutch_tests::{bin, one_box_scene, quintic};
+use clutch_tests::{bin, clutch, json_of, one_box_scene, quintic};
 use hw::client::Client;
 use hw::messages::{
     AdapterAction, GripperAction, GripperRequest, JointCommand, RobotMode, RobotState, errors,
@@ -62,6 +62,24 @@ fn the_adapter_process_follows_streams_and_stops_on_faults() {
     a_killed_client_trips_the_watchdog_and_the_arm_stops();
     bad_messages_are_rejected_and_nothing_crashes();
     a_new_adapter_starts_after_the_old_one_is_killed();
+    the_bench_command_measures_the_loop();
+}
+
+fn the_bench_command_measures_the_loop() {
+    bin("hw", "clutch-hw"); // `clutch bench hw` runs the clutch-hw next to it.
+    let out = clutch(&["bench", "hw", "--seconds", "2", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = json_of(&out);
+    assert_eq!(r["commands_sent"], r["commands_received"]);
+    assert!(r["commands_sent"].as_u64().unwrap() >= 2000);
+    assert_eq!(r["states_lost"], 0);
+    assert_eq!(r["errors"].as_array().unwrap().len(), 0, "{r}");
+    let p50 = r["round_trip_us"]["p50"].as_f64().unwrap();
+    assert!(p50 > 0.0 && p50 < 1000.0, "{r}");
 }
 
 /// Not a test on its own: run by `a_killed_client_trips_the_watchdog_and_the_arm_stops` as

@@ -21,6 +21,7 @@ use crate::messages::{
     AdapterAction, AdapterRequest, AdapterResponse, GripperRequest, GripperResponse, RobotMode,
     RobotState, errors,
 };
+use crate::service::quiet_iceoryx2;
 use ports::AdapterPorts;
 use queue::CommandQueue;
 use timer::WindowTimer;
@@ -100,6 +101,7 @@ impl Counters {
 
 /// Runs the adapter around `driver` until terminated (SIGINT/SIGTERM) or `max_cycles`.
 pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterReport, HwError> {
+    quiet_iceoryx2();
     let node = NodeBuilder::new()
         .create::<ipc::Service>()
         .map_err(ipc("create node"))?;
@@ -202,9 +204,13 @@ fn wait_for_command(
     let until = if moving {
         until_ns
     } else {
-        until_ns.min(published_ns + IDLE_WAIT_NS)
+        // Idle: one look after the wait, no timer.
+        sleep_until(until_ns.min(published_ns + IDLE_WAIT_NS));
+        0
     };
-    timer.arm(until);
+    if moving {
+        timer.arm(until);
+    }
     loop {
         while let Some(sample) = ports.commands.receive().map_err(ipc("receive command"))? {
             counters.received += 1;
@@ -217,11 +223,12 @@ fn wait_for_command(
         if now >= until {
             return Ok(None);
         }
-        // The timeout is only a backstop: the timer wakes the wait on time.
-        match ports.command_events.timed_wait(
-            |_| {},
-            Duration::from_nanos(until - now) + Duration::from_millis(5),
-        ) {
+        // The timeout is only a backstop (rounded up to scheduler ticks): the timer wakes the
+        // wait on time.
+        match ports
+            .command_events
+            .timed_wait(|_| {}, Duration::from_nanos(until - now))
+        {
             Ok(_) => {}
             // SIGINT/SIGTERM: the loop ends at the top of the next cycle.
             Err(ListenerWaitError::InterruptSignal) => return Ok(None),
@@ -261,10 +268,8 @@ fn serve_adapter<D: Driver>(
                     frame_sequence = sequence;
                     true
                 }
-                Err(why) => {
-                    eprintln!("clutch-hw: capture refused: {why}");
-                    false
-                }
+                // Refused (no camera): `invalid_command` in the response says so.
+                Err(_) => false,
             },
             None => false,
         };
@@ -299,23 +304,18 @@ fn serve_gripper<D: Driver>(
         done.send_copy(response).map_err(ipc("gripper response"))?;
     }
     while let Some(request) = ports.gripper.receive().map_err(ipc("gripper request"))? {
-        let refused = if call.is_some() {
-            Some("the gripper is busy with an earlier request".to_string())
+        // Busy with an earlier request, or invalid (`GripperRequest::validate` says why).
+        let refused = call.is_some() || driver.gripper_start(&request).is_err();
+        if refused {
+            request
+                .send_copy(GripperResponse {
+                    accepted: 0,
+                    grasped: 0,
+                    width: driver.gripper_width(),
+                })
+                .map_err(ipc("gripper response"))?;
         } else {
-            driver.gripper_start(&request).err()
-        };
-        match refused {
-            Some(why) => {
-                eprintln!("clutch-hw: gripper request refused: {why}");
-                request
-                    .send_copy(GripperResponse {
-                        accepted: 0,
-                        grasped: 0,
-                        width: driver.gripper_width(),
-                    })
-                    .map_err(ipc("gripper response"))?;
-            }
-            None => *call = Some(request),
+            *call = Some(request);
         }
     }
     Ok(())
