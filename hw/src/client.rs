@@ -150,7 +150,8 @@ impl Client {
     /// Streams `commands` one per cycle, each sent in answer to a state: the command for
     /// cycle k after the first state goes out when state k arrives (states missed while late
     /// are skipped over, and so are their commands, as the robot extrapolated them).
-    /// Sequence numbers and timestamps are set here. `on_state` sees every state.
+    /// Sequence numbers and timestamps are set here. `on_state` sees every state; no state
+    /// for a second ends the stream with a timeout error.
     pub fn stream(
         &self,
         commands: &[JointCommand],
@@ -162,7 +163,7 @@ impl Client {
             first_sequence: None,
         };
         let _ = self.receive_states(|_| {})?; // Start from a fresh state.
-        let timeout = Duration::from_millis(100);
+        let timeout = Duration::from_secs(1);
         let last = commands.len() as u64;
         loop {
             let state = self.wait_states(timeout, |s| {

@@ -212,7 +212,12 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         hw::clock::make_realtime((p + 2).min(99))?;
         command.args(["--realtime", &p.to_string()]);
     }
-    let _adapter = Adapter(command.stdout(Stdio::null()).spawn()?);
+    let _adapter = Adapter(
+        command
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()?,
+    );
     let client = Client::connect()?;
     client.wait_state(Duration::from_secs(30))?;
     let _busy = busy(args.busy)?;

@@ -94,6 +94,7 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
 }
 
 fn main() -> ExitCode {
+    hw::service::quiet_iceoryx2();
     let config = match parse() {
         Ok(c) => c,
         Err(e) => {
