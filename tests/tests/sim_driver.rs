@@ -1,5 +1,6 @@
 //! The simulated robot's physics: closing the gripper around a box and lifting carries the
-//! box with the hand; lifting an open hand leaves it on the table.
+//! box with the hand; lifting an open hand leaves it on the table; sweeping the hand through
+//! the box pushes it.
 
 use clutch_tests::{one_box_scene, quintic};
 use hw::driver::Driver;
@@ -113,6 +114,40 @@ fn pick(close: bool) -> (Isometry3<f64>, Isometry3<f64>, Option<GripperResponse>
 fn the_simulated_hand_carries_what_it_grasps() {
     closing_around_a_box_and_lifting_carries_the_box();
     lifting_an_open_hand_leaves_the_box_on_the_table();
+    sweeping_the_hand_through_a_box_pushes_it();
+}
+
+fn sweeping_the_hand_through_a_box_pushes_it() {
+    // The open hand beside the box (10 cm along +y), fingertips at half the box's height,
+    // then joint 1 turns so that the hand sweeps along −y through where the box stands.
+    let low = BOX[2] * 0.5 + 0.1034;
+    let mut beside = hand_over_box(low);
+    beside.translation.y = 0.1;
+    let start = ik(&beside, &READY);
+    let mut end = start;
+    end[0] -= 0.4;
+    let mut d = SimDriver::new(SimConfig {
+        scene: one_box_scene(BOX, 0.5, 0.0),
+        start,
+        physics_every: 4,
+        camera_noise: false,
+        mount: Default::default(),
+    })
+    .unwrap();
+    for _ in 0..500 {
+        d.cycle(None);
+    }
+    let before = d.object_pose(0);
+    for c in quintic(&start, &end, 2.0) {
+        assert_eq!(d.cycle(Some(&c)).unwrap().errors, 0);
+    }
+    for _ in 0..500 {
+        d.cycle(None);
+    }
+    let after = d.object_pose(0);
+    let pushed = before.translation.y - after.translation.y;
+    eprintln!("box pushed {pushed:.3} m along −y");
+    assert!(pushed > 0.03, "the box moved {pushed} m");
 }
 
 fn closing_around_a_box_and_lifting_carries_the_box() {
