@@ -1,9 +1,12 @@
 //! `clutch`: the operator's and integrator's command line.
 
+mod adapter_process;
 mod cli;
 mod dataset;
 mod eval;
 mod parallel;
+mod pick;
+mod robot;
 
 use std::process::ExitCode;
 

@@ -5,6 +5,9 @@
 //! jitter, missed 1 ms deadlines and lost messages.
 
 use std::process::{Child, Command, Stdio};
+
+use crate::adapter_process::AdapterProcess;
+use crate::robot::command_of;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -107,16 +110,6 @@ struct HwBenchReport {
     errors: Vec<&'static str>,
 }
 
-struct Adapter(Child);
-
-impl Drop for Adapter {
-    fn drop(&mut self) {
-        // SAFETY: signalling our own child process.
-        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
-        let _ = self.0.wait();
-    }
-}
-
 /// Spinning processes that keep `n` cores busy until dropped.
 struct Busy(Vec<Child>);
 
@@ -159,15 +152,7 @@ fn motions(seconds: f64) -> Result<Vec<JointCommand>, CliError> {
         for t in [&out, &back] {
             let cycles = (t.duration() * 1000.0).ceil() as usize;
             for k in 0..cycles {
-                let s = t.sample(k as f64 / 1000.0);
-                commands.push(JointCommand {
-                    sequence: 0,
-                    answers: 0,
-                    timestamp_ns: 0,
-                    q: s.q,
-                    dq: s.dq,
-                    ddq: s.ddq,
-                });
+                commands.push(command_of(&t.sample(k as f64 / 1000.0)));
             }
         }
     }
@@ -181,43 +166,24 @@ fn motions(seconds: f64) -> Result<Vec<JointCommand>, CliError> {
     Ok(commands)
 }
 
-fn adapter_binary() -> Result<std::path::PathBuf, CliError> {
-    let exe = std::env::current_exe()?;
-    let path = exe.with_file_name(format!("clutch-hw{}", std::env::consts::EXE_SUFFIX));
-    if path.is_file() {
-        Ok(path)
-    } else {
-        Err(format!(
-            "{} not found: build it with `cargo build --release -p hw`",
-            path.display()
-        )
-        .into())
-    }
-}
-
 fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
     if !(args.seconds.is_finite() && args.seconds >= 1.0) {
         return Err(format!("--seconds {}: at least 1", args.seconds).into());
     }
     let commands = motions(args.seconds)?;
-    let mut command = Command::new(adapter_binary()?);
-    command.args([
-        "--driver",
+    let mut adapter_args = vec![
+        "--driver".to_string(),
         match args.driver {
             BenchDriver::Mock => "mock",
             BenchDriver::Sim => "sim",
-        },
-    ]);
+        }
+        .to_string(),
+    ];
     if let Some(p) = args.realtime {
         hw::clock::make_realtime((p + 2).min(99))?;
-        command.args(["--realtime", &p.to_string()]);
+        adapter_args.extend(["--realtime".to_string(), p.to_string()]);
     }
-    let _adapter = Adapter(
-        command
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()?,
-    );
+    let _adapter = AdapterProcess::start(&adapter_args, true)?;
     let client = Client::connect()?;
     client.wait_state(Duration::from_secs(30))?;
     let _busy = busy(args.busy)?;

@@ -2,6 +2,7 @@
 
 mod bench;
 mod dataset;
+mod demo;
 mod eval;
 mod grasps;
 mod kin;
@@ -63,6 +64,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Render what the wrist camera sees of a scene file: depth, masks, pictures.
     Render(scene::RenderArgs),
+    /// The main job: start the simulated robot and clear a cluttered table.
+    Demo(demo::DemoArgs),
     /// Benchmarks across processes.
     Bench {
         #[command(subcommand)]
@@ -82,7 +85,8 @@ impl Cli {
             | Command::Render(_)
             | Command::Grasps { .. }
             | Command::Eval(_)
-            | Command::Dataset(_) => false,
+            | Command::Dataset(_)
+            | Command::Demo(_) => false,
         }
     }
 }
@@ -99,5 +103,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
         Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
         Command::Bench { command } => bench::run(command),
+        Command::Demo(args) => demo::run(cli.urdf.as_deref(), args),
     }
 }

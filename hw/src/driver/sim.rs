@@ -48,6 +48,8 @@ struct FingerTask {
     request: GripperRequest,
     /// Physics steps the fingers have stood still since the target reached the goal.
     still: u32,
+    /// Physics steps left before the task ends wherever the fingers are.
+    steps_left: u32,
 }
 
 /// The fingers count as still below this opening rate (m/s) …
@@ -58,6 +60,9 @@ const STILL_TIME: f64 = 0.05;
 const MOVE_TOLERANCE: f64 = 0.001;
 /// Force of a plain move (N).
 const MOVE_FORCE: f64 = 70.0;
+/// A finger task ends this long (s) after its motion should have, still or not (an object
+/// that keeps sliding between the fingers).
+const FINGER_GRACE: f64 = 1.0;
 
 /// The simulated robot.
 pub struct SimDriver {
@@ -135,10 +140,12 @@ impl SimDriver {
             task.still = 0;
         }
         let still = f64::from(task.still) * dt >= STILL_TIME;
-        let done = match task.action {
-            GripperAction::Move => (width - task.goal).abs() <= MOVE_TOLERANCE || still,
-            GripperAction::Grasp | GripperAction::Stop => still,
-        };
+        task.steps_left = task.steps_left.saturating_sub(1);
+        let done = task.steps_left == 0
+            || match task.action {
+                GripperAction::Move => (width - task.goal).abs() <= MOVE_TOLERANCE || still,
+                GripperAction::Grasp | GripperAction::Stop => still,
+            };
         if done {
             let r = task.request;
             let grasped = task.action == GripperAction::Grasp
@@ -176,6 +183,8 @@ impl Driver for SimDriver {
             GripperAction::Stop => (width, 0.1, MOVE_FORCE),
         };
         self.finished = None;
+        let seconds = (goal - width).abs() / speed.max(1e-3) + FINGER_GRACE;
+        let dt = CONTROL_PERIOD * f64::from(self.physics_every);
         self.finger = Some(FingerTask {
             action,
             goal,
@@ -184,6 +193,7 @@ impl Driver for SimDriver {
             force,
             request: *request,
             still: 0,
+            steps_left: (seconds / dt).ceil() as u32,
         });
         Ok(())
     }

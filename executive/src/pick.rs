@@ -1,0 +1,380 @@
+//! The pick sequence as an explicit state machine, open loop as in the paper: for each pick
+//! the arm goes to the observation pose, takes one frame, plans, then executes the whole pick
+//! on kinematics alone — Observe → Plan → Approach → Grasp → Lift → Place → Retreat →
+//! Verify. Every transition is logged with its reason. A grasp that closes on nothing is
+//! retried once from a new observation (the paper's two-attempt protocol).
+
+use std::time::Instant;
+
+use kinematics::camera::LabelImage;
+use kinematics::frames::grasp_from_hand;
+use kinematics::gripper::Gripper;
+use kinematics::{IkConfig, IkSolver, JointVector, PandaModel};
+use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use planner::motion::pick::{PickRequest, plan_pick};
+use planner::motion::{
+    JointTrajectory, LineSampling, Motion, MotionLimits, Segment, SegmentKind, SegmentPath,
+};
+use sim::camera::observation::observation_configuration;
+use sim::scene::Table;
+
+use crate::robot::{CameraView, Robot, RobotError};
+
+/// Where the executive is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Waiting for an order.
+    Idle,
+    /// At the observation pose, taking a frame.
+    Observe,
+    /// Planning grasps and the pick motion.
+    Plan,
+    /// Transit to the pre-grasp and the straight approach.
+    Approach,
+    /// Closing the fingers.
+    Grasp,
+    /// The straight lift.
+    Lift,
+    /// To the drop zone, opening the hand.
+    Place,
+    /// Back to the observation pose.
+    Retreat,
+    /// Looking whether the target is gone.
+    Verify,
+    /// The order is done.
+    Done,
+    /// Stopped by a fault.
+    Fault,
+}
+
+/// One logged transition.
+#[derive(Debug, Clone)]
+pub struct Transition {
+    /// From this stage …
+    pub from: Stage,
+    /// … to this one …
+    pub to: Stage,
+    /// … because.
+    pub reason: String,
+    /// Seconds since the executive started.
+    pub at: f64,
+}
+
+/// How a pick ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PickResult {
+    /// The target left the table in the hand.
+    Picked,
+    /// No collision-free grasp the arm can reach.
+    NoGrasp,
+    /// The grasps closed on nothing, or the target is still on the table.
+    Missed,
+    /// A fault stopped the robot.
+    Fault(String),
+}
+
+/// What one pick did.
+#[derive(Debug, Clone)]
+pub struct PickReport {
+    /// The target's instance label.
+    pub target: u16,
+    /// Grasp attempts made.
+    pub attempts: u32,
+    /// Score of the last grasp tried.
+    pub score: f64,
+    /// How it ended.
+    pub result: PickResult,
+    /// Seconds spent per stage.
+    pub stage_seconds: Vec<(Stage, f64)>,
+}
+
+/// Force of the grasps (N).
+const GRASP_FORCE: f64 = 20.0;
+/// How many of the best-scored grasps get a motion planned before giving up.
+const CANDIDATES: usize = 30;
+/// Fewest pixels of an object that count it as visible.
+const MIN_VISIBLE_PIXELS: usize = 150;
+
+/// The executive's pick sequence around a robot.
+pub struct Executive {
+    robot: Robot,
+    ik: IkSolver,
+    gripper: Gripper,
+    limits: MotionLimits,
+    sampling: LineSampling,
+    observe_q: JointVector,
+    drop_q: JointVector,
+    method: Method,
+    config: GraspPlanConfig,
+    stage: Stage,
+    log: Vec<Transition>,
+    started: Instant,
+}
+
+impl Executive {
+    /// The executive for a cell with `table`, planning grasps with `method`.
+    pub fn new(
+        robot: Robot,
+        model: PandaModel,
+        table: &Table,
+        method: Method,
+    ) -> Result<Self, Box<dyn std::error::Error>> {
+        let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+        let gripper = Gripper::load(&model)?;
+        let intrinsics = kinematics::camera::Intrinsics::d415();
+        let observe_q = observation_configuration(
+            &ik,
+            &kinematics::CameraMount::default(),
+            &intrinsics,
+            table,
+        )?;
+        // The drop zone: beside the table on its +y side, hand pointing down.
+        let drop = Isometry3::from_parts(
+            Vector3::new(
+                table.center[0] - 0.15,
+                0.5 * table.size[1] + 0.15,
+                table.top_height + 0.3,
+            )
+            .into(),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                Matrix3::from_columns(&[-Vector3::x(), Vector3::y(), -Vector3::z()]),
+            )),
+        );
+        let drop_q = ik.solve_nearest(&grasp_from_hand(&drop), &observe_q)?.q;
+        Ok(Self {
+            robot,
+            ik,
+            gripper,
+            limits: MotionLimits::new(Default::default(), 0.1)?,
+            sampling: LineSampling::default(),
+            observe_q,
+            drop_q,
+            method,
+            config: GraspPlanConfig::default(),
+            stage: Stage::Idle,
+            log: Vec::new(),
+            started: Instant::now(),
+        })
+    }
+
+    /// Every transition so far.
+    pub fn log(&self) -> &[Transition] {
+        &self.log
+    }
+
+    fn go(&mut self, to: Stage, reason: impl Into<String>) {
+        let t = Transition {
+            from: self.stage,
+            to,
+            reason: reason.into(),
+            at: self.started.elapsed().as_secs_f64(),
+        };
+        eprintln!("[{:8.3} s] {:?} → {:?}: {}", t.at, t.from, t.to, t.reason);
+        self.stage = to;
+        self.log.push(t);
+    }
+
+    /// A joint move from where the arm is to `q`.
+    fn move_to(&self, q: &JointVector) -> Result<(), RobotError> {
+        let from = self.robot.q()?;
+        let path = JointTrajectory::plan(&from, q, &self.limits)
+            .map_err(|e| RobotError::Unfinished(e.to_string()))?;
+        let mut motion = Motion::new(from);
+        motion
+            .push(Segment {
+                kind: SegmentKind::Transit,
+                opening: 0.08,
+                path: SegmentPath::Joint(path),
+            })
+            .map_err(|e| RobotError::Unfinished(e.to_string()))?;
+        self.robot.execute(&motion).map(|_| ())
+    }
+
+    /// Goes to the observation pose and takes one frame.
+    pub fn look(&mut self) -> Result<CameraView, RobotError> {
+        self.move_to(&self.observe_q.clone())?;
+        self.robot.observe()
+    }
+
+    /// The objects seen in `view`, most visible first: (label, pixels).
+    pub fn visible(view: &CameraView) -> Vec<(u16, usize)> {
+        let mut counts = std::collections::BTreeMap::<u16, usize>::new();
+        for l in &view.labels.data {
+            if *l >= LabelImage::object_label(0) {
+                *counts.entry(*l).or_default() += 1;
+            }
+        }
+        let mut seen: Vec<(u16, usize)> = counts
+            .into_iter()
+            .filter(|(_, n)| *n >= MIN_VISIBLE_PIXELS)
+            .collect();
+        seen.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        seen
+    }
+
+    /// Picks the object labelled `target` and drops it beside the table.
+    pub fn pick(&mut self, target: u16) -> PickReport {
+        let mut report = PickReport {
+            target,
+            attempts: 0,
+            score: 0.0,
+            result: PickResult::Missed,
+            stage_seconds: Vec::new(),
+        };
+        match self.try_pick(target, &mut report) {
+            Ok(result) => {
+                report.result = result;
+                self.go(
+                    Stage::Idle,
+                    format!("pick of {target} ended: {:?}", report.result),
+                );
+            }
+            Err(e) => {
+                report.result = PickResult::Fault(e.to_string());
+                self.go(Stage::Fault, e.to_string());
+                let _ = self.robot.stop();
+            }
+        }
+        report
+    }
+
+    fn timed<T>(
+        &mut self,
+        stage: Stage,
+        report: &mut PickReport,
+        f: impl FnOnce(&mut Self) -> Result<T, RobotError>,
+    ) -> Result<T, RobotError> {
+        let t = Instant::now();
+        let out = f(self);
+        report
+            .stage_seconds
+            .push((stage, t.elapsed().as_secs_f64()));
+        out
+    }
+
+    fn try_pick(&mut self, target: u16, report: &mut PickReport) -> Result<PickResult, RobotError> {
+        for attempt in 1..=2 {
+            report.attempts = attempt;
+            self.go(
+                Stage::Observe,
+                format!("attempt {attempt} on object label {target}"),
+            );
+            let view = self.timed(Stage::Observe, report, |s| s.look())?;
+            self.go(Stage::Plan, "one frame taken");
+            let t = Instant::now();
+            let planned = self.plan(&view, target);
+            report
+                .stage_seconds
+                .push((Stage::Plan, t.elapsed().as_secs_f64()));
+            let Some((score, width, pick)) = planned else {
+                return Ok(PickResult::NoGrasp);
+            };
+            report.score = score;
+            let segments = pick.segments();
+            self.go(
+                Stage::Approach,
+                format!("grasp score {score:.3}, width {width:.3} m"),
+            );
+            self.timed(Stage::Approach, report, |s| {
+                s.execute_segments(&segments[..2], pick.start())
+            })?;
+            self.go(Stage::Grasp, "at the grasp");
+            let closed = self.timed(Stage::Grasp, report, |s| s.robot.grasp(width, GRASP_FORCE))?;
+            self.go(
+                Stage::Lift,
+                format!("fingers stopped at {:.3} m", closed.width),
+            );
+            self.timed(Stage::Lift, report, |s| {
+                s.execute_segments(&segments[2..], segments[1].goal())
+            })?;
+            if closed.grasped == 0 {
+                self.go(Stage::Retreat, "closed on nothing");
+                self.timed(Stage::Retreat, report, |s| {
+                    s.robot.move_fingers(0.08).map(|_| ())
+                })?;
+                continue;
+            }
+            self.go(Stage::Place, "lifted");
+            self.timed(Stage::Place, report, |s| {
+                s.move_to(&s.drop_q.clone())?;
+                s.robot.move_fingers(0.08).map(|_| ())
+            })?;
+            self.go(Stage::Retreat, "dropped beside the table");
+            self.go(Stage::Verify, "back to look");
+            let after = self.timed(Stage::Verify, report, |s| s.look())?;
+            let left = after.labels.data.iter().filter(|l| **l == target).count();
+            return Ok(if left == 0 {
+                self.go(
+                    Stage::Done,
+                    format!("object {target} is gone from the table"),
+                );
+                PickResult::Picked
+            } else {
+                self.go(
+                    Stage::Done,
+                    format!("object {target} still seen ({left} px)"),
+                );
+                PickResult::Missed
+            });
+        }
+        Ok(PickResult::Missed)
+    }
+
+    /// The best grasp of `target` the arm reaches with a planned pick motion: (score, width,
+    /// motion from the observation pose).
+    fn plan(&mut self, view: &CameraView, target: u16) -> Option<(f64, f64, Motion)> {
+        let observation = Observation {
+            depth: &view.depth,
+            labels: &view.labels,
+            intrinsics: &view.intrinsics,
+            camera: view.camera,
+        };
+        let plan = match plan_grasps(
+            &observation,
+            target,
+            self.method,
+            &self.gripper,
+            &self.config,
+        ) {
+            Ok(p) => p,
+            Err(e) => {
+                self.go(Stage::Idle, format!("no grasps planned: {e}"));
+                return None;
+            }
+        };
+        for s in plan
+            .ranked
+            .iter()
+            .filter(|s| s.score > 0.0)
+            .take(CANDIDATES)
+        {
+            let request = PickRequest::new(self.observe_q, s.grasp.pose);
+            if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
+                return Some((s.score, s.grasp.width, pick.motion));
+            }
+        }
+        self.go(
+            Stage::Idle,
+            format!(
+                "none of {} grasps is collision-free and reachable",
+                plan.ranked.len()
+            ),
+        );
+        None
+    }
+
+    fn execute_segments(
+        &self,
+        segments: &[Segment],
+        start: &JointVector,
+    ) -> Result<(), RobotError> {
+        let mut motion = Motion::new(*start);
+        for s in segments {
+            motion
+                .push(s.clone())
+                .map_err(|e| RobotError::Unfinished(e.to_string()))?;
+        }
+        self.robot.execute(&motion).map(|_| ())
+    }
+}

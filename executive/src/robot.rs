@@ -1,0 +1,179 @@
+//! The robot as the executive sees it: motions streamed over the iceoryx2 contract to
+//! `clutch-hw`, gripper requests, and camera frames turned into images with their camera.
+
+use std::time::Duration;
+
+use hw::HwError;
+use hw::client::Client;
+use hw::messages::{
+    AdapterAction, FRAME_HEIGHT, FRAME_WIDTH, GripperAction, GripperRequest, GripperResponse,
+    JointCommand, RobotMode, RobotState, errors,
+};
+use kinematics::JointVector;
+use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use planner::motion::{Motion, Setpoint};
+
+/// What can go wrong talking to the robot.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// The contract's transport (or the adapter is gone).
+    #[error(transparent)]
+    Hw(#[from] HwError),
+    /// The robot stopped with a fault.
+    #[error("the robot stopped: {0}")]
+    Fault(String),
+    /// The motion did not end where it should.
+    #[error("the motion did not finish: {0}")]
+    Unfinished(String),
+}
+
+/// One camera frame as images with the camera's intrinsics and pose.
+#[derive(Debug, Clone)]
+pub struct CameraView {
+    /// Depth (m).
+    pub depth: DepthImage,
+    /// Instance labels.
+    pub labels: LabelImage,
+    /// The camera's intrinsics.
+    pub intrinsics: Intrinsics,
+    /// World ← optical frame.
+    pub camera: Isometry3<f64>,
+}
+
+/// A planned setpoint as a joint command (the client numbers and stamps it).
+pub fn command_of(s: &Setpoint) -> JointCommand {
+    JointCommand {
+        sequence: 0,
+        answers: 0,
+        timestamp_ns: 0,
+        q: s.q,
+        dq: s.dq,
+        ddq: s.ddq,
+    }
+}
+
+/// The robot behind `clutch-hw`.
+pub struct Robot {
+    client: Client,
+}
+
+/// How long a gripper action may take.
+const GRIPPER_TIMEOUT: Duration = Duration::from_secs(10);
+
+impl Robot {
+    /// Connects and waits up to `timeout` for the adapter's first state.
+    pub fn connect(timeout: Duration) -> Result<Self, RobotError> {
+        let client = Client::connect()?;
+        client.wait_state(timeout)?;
+        Ok(Self { client })
+    }
+
+    /// The newest state.
+    pub fn state(&self) -> Result<RobotState, RobotError> {
+        Ok(self.client.wait_state(Duration::from_secs(1))?)
+    }
+
+    /// Where the arm is.
+    pub fn q(&self) -> Result<JointVector, RobotError> {
+        Ok(self.state()?.q)
+    }
+
+    /// Streams `motion` at 1 kHz and checks that the robot followed it to its goal.
+    pub fn execute(&self, motion: &Motion) -> Result<RobotState, RobotError> {
+        let commands: Vec<JointCommand> = motion.stream().map(|s| command_of(&s)).collect();
+        let report = self.client.stream(&commands, |_| {})?;
+        let last = *report
+            .states
+            .last()
+            .ok_or_else(|| RobotError::Unfinished("no state came back".into()))?;
+        let faults = report.states.iter().fold(0, |e, s| e | s.errors);
+        if faults != 0 || RobotMode::from_wire(last.mode) == Some(RobotMode::Reflex) {
+            return Err(RobotError::Fault(
+                errors::names(faults | last.errors).join(", "),
+            ));
+        }
+        let goal = motion.goal();
+        let off = last
+            .q
+            .iter()
+            .zip(goal)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if off > 1e-6 {
+            return Err(RobotError::Unfinished(format!(
+                "ended {off:.2e} rad from the goal"
+            )));
+        }
+        Ok(last)
+    }
+
+    /// Opens (or closes) the fingers to `width` at 5 cm/s.
+    pub fn move_fingers(&self, width: f64) -> Result<GripperResponse, RobotError> {
+        self.gripper(GripperRequest {
+            action: GripperAction::Move as u32,
+            width,
+            speed: 0.05,
+            force: 0.0,
+            epsilon_inner: 0.0,
+            epsilon_outer: 0.0,
+        })
+    }
+
+    /// Closes on an object expected `width` wide with `force` newtons; grasped when the
+    /// fingers stop 3 mm apart or more.
+    pub fn grasp(&self, width: f64, force: f64) -> Result<GripperResponse, RobotError> {
+        self.gripper(GripperRequest {
+            action: GripperAction::Grasp as u32,
+            width,
+            speed: 0.05,
+            force,
+            epsilon_inner: (width - 0.003).max(0.0),
+            epsilon_outer: 0.08,
+        })
+    }
+
+    fn gripper(&self, request: GripperRequest) -> Result<GripperResponse, RobotError> {
+        let r = self.client.gripper(&request, GRIPPER_TIMEOUT)?;
+        if r.accepted == 0 {
+            return Err(RobotError::Fault(format!(
+                "gripper refused {request:?}: {}",
+                request.validate().err().unwrap_or_else(|| "busy".into())
+            )));
+        }
+        Ok(r)
+    }
+
+    /// Stops any motion in a controlled way.
+    pub fn stop(&self) -> Result<(), RobotError> {
+        self.client
+            .request(AdapterAction::Stop, Duration::from_secs(1))?;
+        Ok(())
+    }
+
+    /// Takes one frame from the wrist camera.
+    pub fn observe(&self) -> Result<CameraView, RobotError> {
+        Ok(self.client.capture(Duration::from_secs(10), |f| {
+            let mut intrinsics = Intrinsics::d415();
+            (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy) = (f.fx, f.fy, f.cx, f.cy);
+            let p = f.pose;
+            CameraView {
+                depth: DepthImage {
+                    width: FRAME_WIDTH as u32,
+                    height: FRAME_HEIGHT as u32,
+                    data: f.depth.to_vec(),
+                },
+                labels: LabelImage {
+                    width: FRAME_WIDTH as u32,
+                    height: FRAME_HEIGHT as u32,
+                    data: f.labels.to_vec(),
+                },
+                intrinsics,
+                camera: Isometry3::from_parts(
+                    Translation3::new(p[0], p[1], p[2]),
+                    UnitQuaternion::from_quaternion(Quaternion::new(p[6], p[3], p[4], p[5])),
+                ),
+            }
+        })?)
+    }
+}
