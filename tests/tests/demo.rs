@@ -5,8 +5,15 @@
 
 use clutch_tests::{bin, clutch};
 
+/// The scenarios share the contract's service names (one simulated robot at a time), so
+/// they run one after the other.
 #[test]
-fn the_demo_runs_every_stage_of_a_pick_over_real_processes() {
+fn the_demo_over_real_processes() {
+    the_demo_runs_every_stage_of_a_pick();
+    a_killed_adapter_brings_the_executive_to_fault_without_hanging();
+}
+
+fn the_demo_runs_every_stage_of_a_pick() {
     bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
     let dir = std::env::temp_dir().join(format!("clutch-demo-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -35,4 +42,67 @@ fn the_demo_runs_every_stage_of_a_pick_over_real_processes() {
     ] {
         assert!(stderr.contains(stage), "no {stage} in\n{stderr}");
     }
+}
+
+/// The adapter dies mid-pick: the executive stops with a fault that says why, and exits
+/// instead of hanging.
+fn a_killed_adapter_brings_the_executive_to_fault_without_hanging() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+
+    bin("hw", "clutch-hw");
+    let dir = std::env::temp_dir().join(format!("clutch-demo-fault-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("one-box.json");
+    let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
+    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
+    let mut demo = Command::new(bin("executive", "clutch"))
+        .args([
+            "demo",
+            "--scene",
+            path.to_str().unwrap(),
+            "--max-picks",
+            "1",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(demo.stderr.take().unwrap()).lines();
+    let mut log = String::new();
+    // Wait until the arm is on its way to the grasp, then kill the adapter (the demo's child).
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("→ Approach") {
+            break;
+        }
+    }
+    assert!(log.contains("→ Approach"), "the pick never started:\n{log}");
+    let children =
+        std::fs::read_to_string(format!("/proc/{}/task/{}/children", demo.id(), demo.id()))
+            .unwrap();
+    for pid in children.split_whitespace() {
+        unsafe { libc::kill(pid.parse().unwrap(), libc::SIGKILL) };
+    }
+    let started = Instant::now();
+    for line in lines {
+        log.push_str(&line.unwrap());
+        log.push('\n');
+    }
+    let status = loop {
+        if let Some(s) = demo.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "the executive hangs:\n{log}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(!status.success(), "{log}");
+    assert!(log.contains("→ Fault"), "{log}");
+    assert!(log.contains("no robot state"), "{log}");
 }
