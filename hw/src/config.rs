@@ -7,7 +7,8 @@ use kinematics::JointVector;
 use serde::Deserialize;
 
 use crate::adapter::AdapterConfig;
-use crate::driver::mock::{Fault, LinkTiming, MockConfig};
+use crate::driver::faults::Fault;
+use crate::driver::mock::{LinkTiming, MockConfig};
 use crate::error::HwError;
 
 /// The Panda's ready pose, where both drivers start unless told otherwise.
@@ -81,8 +82,6 @@ pub struct MockSection {
     pub seed: Option<u64>,
     /// Width of a pretend object between the fingers (m).
     pub held_width: Option<f64>,
-    /// The fault schedule.
-    pub faults: Vec<FaultEntry>,
 }
 
 /// The sim driver's section.
@@ -123,6 +122,8 @@ pub struct HwConfig {
     pub cycles: Option<u64>,
     /// Start configuration of the arm (rad).
     pub start: Option<JointVector>,
+    /// The fault schedule (both drivers).
+    pub faults: Vec<FaultEntry>,
     /// Mock driver settings.
     pub mock: MockSection,
     /// Sim driver settings.
@@ -139,6 +140,7 @@ impl Default for HwConfig {
             realtime_priority: None,
             cycles: None,
             start: None,
+            faults: Vec::new(),
             mock: MockSection::default(),
             sim: SimSection::default(),
         }
@@ -205,7 +207,7 @@ impl HwConfig {
             .ok_or_else(|| format!("--fault {spec}: expected CYCLE:KIND"))?;
         let cycle: u64 = cycle.parse().map_err(|e| format!("--fault {spec}: {e}"))?;
         let fault = FaultName::parse(kind).map_err(|e| format!("--fault {spec}: {e}"))?;
-        self.mock.faults.push(FaultEntry { cycle, fault });
+        self.faults.push(FaultEntry { cycle, fault });
         Ok(())
     }
 
@@ -219,17 +221,20 @@ impl HwConfig {
         }
     }
 
+    /// The fault schedule as (cycle, fault).
+    pub fn fault_schedule(&self) -> Vec<(u64, Fault)> {
+        self.faults
+            .iter()
+            .map(|f| (f.cycle, f.fault.fault()))
+            .collect()
+    }
+
     /// The mock driver's settings.
     pub fn mock_config(&self) -> MockConfig {
         let defaults = LinkTiming::default();
         MockConfig {
             start: self.start.unwrap_or(READY),
-            faults: self
-                .mock
-                .faults
-                .iter()
-                .map(|f| (f.cycle, f.fault.fault()))
-                .collect(),
+            faults: self.fault_schedule(),
             timing: LinkTiming {
                 latency_cycles: self.mock.latency_cycles,
                 jitter_cycles: self.mock.jitter_cycles,
@@ -258,7 +263,7 @@ mod tests {
     fn files_are_read_and_errors_name_the_field() {
         let c = parse(
             r#"{"driver": "mock", "watchdog_ms": 25,
-                "mock": {"latency_cycles": 2, "faults": [{"cycle": 3000, "fault": "estop"}]},
+                "faults": [{"cycle": 3000, "fault": "estop"}], "mock": {"latency_cycles": 2},
                 "sim": {"scene": "scene.json"}}"#,
         )
         .unwrap();
@@ -270,8 +275,8 @@ mod tests {
         assert!(c.sim.scene.unwrap().ends_with(
             "clutch-hw-config-".to_string() + &std::process::id().to_string() + "/scene.json"
         ));
-        let e = parse(r#"{"mock": {"faults": [{"cycle": 1, "fault": "boom"}]}}"#).unwrap_err();
-        assert!(e.contains("mock.faults[0].fault"), "{e}");
+        let e = parse(r#"{"faults": [{"cycle": 1, "fault": "boom"}]}"#).unwrap_err();
+        assert!(e.contains("faults[0].fault"), "{e}");
         let e = parse(r#"{"watchdog": 3}"#).unwrap_err();
         assert!(e.contains("unknown field"), "{e}");
         let e = parse(r#"{"mock": {"packet_loss": 2.0}}"#).unwrap_err();

@@ -11,15 +11,43 @@ use clutch_tests::{bin, clutch};
 fn the_demo_over_real_processes() {
     the_demo_runs_every_stage_of_a_pick();
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
+    a_reflex_brings_the_executive_to_fault_with_its_name();
 }
 
-fn the_demo_runs_every_stage_of_a_pick() {
-    bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
-    let dir = std::env::temp_dir().join(format!("clutch-demo-test-{}", std::process::id()));
+/// The robot stops with a reflex mid-pick: the executive stops in Fault and names it.
+fn a_reflex_brings_the_executive_to_fault_with_its_name() {
+    let path = one_box_file("reflex");
+    let out = clutch(&[
+        "demo",
+        "--scene",
+        path.to_str().unwrap(),
+        "--max-picks",
+        "1",
+        "--fault",
+        "2500:reflex",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(stderr.contains("→ Fault"), "{stderr}");
+    assert!(
+        stderr.contains("joint_motion_generator_acceleration_discontinuity"),
+        "{stderr}"
+    );
+}
+
+/// A one-box scene file in a fresh folder named for `what`.
+fn one_box_file(what: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("clutch-demo-{what}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("one-box.json");
     let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
     std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
+    path
+}
+
+fn the_demo_runs_every_stage_of_a_pick() {
+    bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
+    let path = one_box_file("stages");
     let out = clutch(&[
         "demo",
         "--scene",
@@ -52,11 +80,7 @@ fn a_killed_adapter_brings_the_executive_to_fault_without_hanging() {
     use std::time::{Duration, Instant};
 
     bin("hw", "clutch-hw");
-    let dir = std::env::temp_dir().join(format!("clutch-demo-fault-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("one-box.json");
-    let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
-    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
+    let path = one_box_file("killed");
     let mut demo = Command::new(bin("executive", "clutch"))
         .args([
             "demo",

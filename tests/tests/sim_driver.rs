@@ -64,6 +64,7 @@ fn pick(close: bool) -> (Isometry3<f64>, Isometry3<f64>, Option<GripperResponse>
         physics_every: 4,
         camera_noise: false,
         mount: Default::default(),
+        faults: Vec::new(),
     })
     .unwrap();
     // Let the box settle on the table.
@@ -132,6 +133,7 @@ fn sweeping_the_hand_through_a_box_pushes_it() {
         physics_every: 4,
         camera_noise: false,
         mount: Default::default(),
+        faults: Vec::new(),
     })
     .unwrap();
     for _ in 0..500 {

@@ -33,6 +33,9 @@ pub struct DemoArgs {
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]
     max_picks: Option<usize>,
+    /// A fault the simulated robot plays (estop, reflex or frozen at a cycle), for fault drills.
+    #[arg(long = "fault", value_name = "CYCLE:KIND")]
+    faults: Vec<String>,
 }
 
 /// Runs `clutch demo`.
@@ -58,7 +61,12 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         method.name()
     );
     let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
-    let adapter_args = ["--driver", "sim", "--scene", path_str].map(String::from);
+    let mut adapter_args = ["--driver", "sim", "--scene", path_str]
+        .map(String::from)
+        .to_vec();
+    for f in &args.faults {
+        adapter_args.extend(["--fault".to_string(), f.clone()]);
+    }
     let _adapter = AdapterProcess::start(&adapter_args, false)?;
     let robot = Robot::connect(Duration::from_secs(60))?;
     let model = super::kin::load(urdf)?;

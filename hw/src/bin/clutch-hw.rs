@@ -86,6 +86,7 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
                 physics_every: config.sim.physics_every,
                 camera_noise: config.sim.camera_noise,
                 mount: Default::default(),
+                faults: config.fault_schedule(),
             })?;
             eprintln!("clutch-hw: simulated robot ready");
             run(driver, &config.adapter())

@@ -10,20 +10,11 @@ use rand_chacha::ChaCha8Rng;
 
 use super::Driver;
 use super::arm::FollowingArm;
+pub use super::faults::Fault;
+use super::faults::FaultSchedule;
 use crate::messages::{
     GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState, errors,
 };
-
-/// A fault the mock plays at a given cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Fault {
-    /// The emergency stop is pressed.
-    EmergencyStop,
-    /// A reflex (as on an external collision).
-    Reflex,
-    /// The driver stops producing new states.
-    Frozen,
-}
 
 /// Franka-like timing of the link between the adapter and the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +86,7 @@ pub struct MockDriver {
     rng: ChaCha8Rng,
     cycle: u64,
     in_flight: [(u64, Option<JointCommand>); IN_FLIGHT],
-    frozen: bool,
+    faults: FaultSchedule,
     width: f64,
     finger: Option<FingerMotion>,
 }
@@ -106,10 +97,10 @@ impl MockDriver {
         Self {
             arm: FollowingArm::new(config.start),
             rng: ChaCha8Rng::seed_from_u64(config.timing.seed),
+            faults: FaultSchedule::new(config.faults.clone()),
             config,
             cycle: 0,
             in_flight: [(0, None); IN_FLIGHT],
-            frozen: false,
             width: 0.08,
             finger: None,
         }
@@ -146,31 +137,16 @@ impl MockDriver {
         }
         due
     }
-
-    fn play_faults(&mut self) {
-        // Indexed, not collected: the 1 kHz cycle allocates nothing.
-        for k in 0..self.config.faults.len() {
-            let (at, fault) = self.config.faults[k];
-            if at != self.cycle {
-                continue;
-            }
-            match fault {
-                Fault::EmergencyStop => self.arm.stop(errors::EMERGENCY_STOP),
-                Fault::Reflex => self.arm.reflex(errors::ACCELERATION_DISCONTINUITY),
-                Fault::Frozen => self.frozen = true,
-            }
-        }
-    }
 }
 
 impl Driver for MockDriver {
     fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
-        if self.frozen {
+        if self.faults.frozen() {
             return None;
         }
         self.cycle += 1;
-        self.play_faults();
-        if self.frozen {
+        self.faults.play(self.cycle, &mut self.arm);
+        if self.faults.frozen() {
             return None;
         }
         let arrived = self.link(command);
@@ -183,7 +159,7 @@ impl Driver for MockDriver {
 
     fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String> {
         request.validate()?;
-        if self.frozen {
+        if self.faults.frozen() {
             return Err("the driver is frozen".into());
         }
         let action = GripperAction::from_wire(request.action).expect("validated");
@@ -234,12 +210,12 @@ impl Driver for MockDriver {
     }
 
     fn recover(&mut self) -> bool {
-        !self.frozen && self.arm.recover()
+        !self.faults.frozen() && self.arm.recover()
     }
 
     fn state(&self) -> RobotState {
         let mut errors = self.arm.errors();
-        if self.frozen {
+        if self.faults.frozen() {
             errors |= errors::DRIVER_FROZEN;
         }
         RobotState {

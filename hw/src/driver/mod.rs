@@ -3,6 +3,7 @@
 //! would too.
 
 pub mod arm;
+pub mod faults;
 pub mod mock;
 pub mod sim;
 

@@ -2,7 +2,8 @@
 //! Panda does ([`FollowingArm`]); the hand, its force-limited fingers and the scene's objects
 //! are physical (rapier3d, [`SimWorld`]), so closing on an object grasps it, lifting carries
 //! it and a link that sweeps into an object pushes it. Camera frames are rendered on request
-//! from the current arm pose by a worker thread, which publishes them zero-copy.
+//! from the current arm pose by a worker thread, which publishes them zero-copy. It plays the
+//! same fault schedule as the mock driver.
 
 mod camera;
 
@@ -16,6 +17,7 @@ use sim::world::SimWorld;
 
 use super::Driver;
 use super::arm::FollowingArm;
+use super::faults::{Fault, FaultSchedule};
 use crate::error::HwError;
 use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
 use camera::CameraWorker;
@@ -33,6 +35,8 @@ pub struct SimConfig {
     pub camera_noise: bool,
     /// Where the camera sits on the hand.
     pub mount: CameraMount,
+    /// Faults to play, at their cycles.
+    pub faults: Vec<(u64, Fault)>,
 }
 
 /// A grasp or move of the fingers in progress.
@@ -75,6 +79,7 @@ pub struct SimDriver {
     finished: Option<GripperResponse>,
     camera: CameraWorker,
     mount: CameraMount,
+    faults: FaultSchedule,
 }
 
 impl SimDriver {
@@ -101,6 +106,7 @@ impl SimDriver {
             finished: None,
             camera,
             mount: config.mount,
+            faults: FaultSchedule::new(config.faults),
         })
     }
 
@@ -163,7 +169,14 @@ impl SimDriver {
 
 impl Driver for SimDriver {
     fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
+        if self.faults.frozen() {
+            return None;
+        }
         self.cycle += 1;
+        self.faults.play(self.cycle, &mut self.arm);
+        if self.faults.frozen() {
+            return None;
+        }
         self.arm.cycle(command);
         if self.cycle.is_multiple_of(u64::from(self.physics_every)) {
             self.step_physics();
@@ -220,14 +233,19 @@ impl Driver for SimDriver {
     }
 
     fn recover(&mut self) -> bool {
-        self.arm.recover()
+        !self.faults.frozen() && self.arm.recover()
     }
 
     fn state(&self) -> RobotState {
+        let frozen = if self.faults.frozen() {
+            crate::messages::errors::DRIVER_FROZEN
+        } else {
+            0
+        };
         RobotState {
             q: *self.arm.q(),
             dq: *self.arm.dq(),
-            errors: self.arm.errors(),
+            errors: self.arm.errors() | frozen,
             last_command: self.arm.last_command(),
             mode: self.arm.mode() as u32,
             ..RobotState::zeroed()
