@@ -39,6 +39,23 @@ fn ik(hand: &Isometry3<f64>, seed: &JointVector) -> JointVector {
         .q
 }
 
+/// The one-box world with the arm at `start`, after the box has settled on the table.
+fn settled_driver(start: JointVector) -> SimDriver {
+    let mut d = SimDriver::new(SimConfig {
+        scene: one_box_scene(BOX, 0.5, 0.0),
+        start,
+        physics_every: 4,
+        camera_noise: false,
+        mount: Default::default(),
+        faults: Vec::new(),
+    })
+    .unwrap();
+    for _ in 0..500 {
+        d.cycle(None);
+    }
+    d
+}
+
 /// Runs cycles with no command until the gripper answers.
 fn gripper(d: &mut SimDriver, request: GripperRequest) -> GripperResponse {
     d.gripper_start(&request).unwrap();
@@ -58,19 +75,7 @@ fn pick(close: bool) -> (Isometry3<f64>, Isometry3<f64>, Option<GripperResponse>
     let grasp_height = BOX[2] - 0.03 + 0.1034;
     let above = ik(&hand_over_box(grasp_height + 0.1), &READY);
     let at = ik(&hand_over_box(grasp_height), &above);
-    let mut d = SimDriver::new(SimConfig {
-        scene: one_box_scene(BOX, 0.5, 0.0),
-        start: above,
-        physics_every: 4,
-        camera_noise: false,
-        mount: Default::default(),
-        faults: Vec::new(),
-    })
-    .unwrap();
-    // Let the box settle on the table.
-    for _ in 0..500 {
-        d.cycle(None);
-    }
+    let mut d = settled_driver(above);
     let before = d.object_pose(0);
     for c in quintic(&above, &at, 2.0) {
         let s = d.cycle(Some(&c)).unwrap();
@@ -127,18 +132,7 @@ fn sweeping_the_hand_through_a_box_pushes_it() {
     let start = ik(&beside, &READY);
     let mut end = start;
     end[0] -= 0.4;
-    let mut d = SimDriver::new(SimConfig {
-        scene: one_box_scene(BOX, 0.5, 0.0),
-        start,
-        physics_every: 4,
-        camera_noise: false,
-        mount: Default::default(),
-        faults: Vec::new(),
-    })
-    .unwrap();
-    for _ in 0..500 {
-        d.cycle(None);
-    }
+    let mut d = settled_driver(start);
     let before = d.object_pose(0);
     for c in quintic(&start, &end, 2.0) {
         assert_eq!(d.cycle(Some(&c)).unwrap().errors, 0);

@@ -6,7 +6,7 @@
 use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
 use kinematics::{DOF, FRANKA_LIMITS, JointVector};
 
-use crate::messages::{JointCommand, RobotMode, errors};
+use crate::messages::{JointCommand, RobotMode, RobotState, errors};
 
 /// Packets lost in a row before Franka stops with `communication_constraints_violation`.
 pub const MAX_LOST_PACKETS: u32 = 20;
@@ -79,6 +79,18 @@ impl FollowingArm {
     /// Sequence number of the last command applied.
     pub fn last_command(&self) -> u64 {
         self.last_command
+    }
+
+    /// The arm's part of a robot state, with `extra_errors` added to its own.
+    pub fn state(&self, extra_errors: u64) -> RobotState {
+        RobotState {
+            q: self.q,
+            dq: self.dq,
+            errors: self.errors | extra_errors,
+            last_command: self.last_command,
+            mode: self.mode as u32,
+            ..RobotState::zeroed()
+        }
     }
 
     /// Stops with a fault: `flag` is raised, the arm brakes and ignores commands until

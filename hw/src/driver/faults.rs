@@ -51,4 +51,24 @@ impl FaultSchedule {
     pub fn frozen(&self) -> bool {
         self.frozen
     }
+
+    /// Starts a driver cycle: counts it in `cycle` and plays its faults on `arm`; false when
+    /// the driver is (now) frozen and the cycle must send no state.
+    pub fn begin_cycle(&mut self, cycle: &mut u64, arm: &mut FollowingArm) -> bool {
+        if self.frozen {
+            return false;
+        }
+        *cycle += 1;
+        self.play(*cycle, arm);
+        !self.frozen
+    }
+
+    /// The error flags the schedule adds to a state (`driver_frozen`).
+    pub fn errors(&self) -> u64 {
+        if self.frozen {
+            errors::DRIVER_FROZEN
+        } else {
+            0
+        }
+    }
 }

@@ -12,9 +12,7 @@ use super::Driver;
 use super::arm::FollowingArm;
 pub use super::faults::Fault;
 use super::faults::FaultSchedule;
-use crate::messages::{
-    GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState, errors,
-};
+use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
 
 /// Franka-like timing of the link between the adapter and the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,12 +139,7 @@ impl MockDriver {
 
 impl Driver for MockDriver {
     fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
-        if self.faults.frozen() {
-            return None;
-        }
-        self.cycle += 1;
-        self.faults.play(self.cycle, &mut self.arm);
-        if self.faults.frozen() {
+        if !self.faults.begin_cycle(&mut self.cycle, &mut self.arm) {
             return None;
         }
         let arrived = self.link(command);
@@ -214,17 +207,6 @@ impl Driver for MockDriver {
     }
 
     fn state(&self) -> RobotState {
-        let mut errors = self.arm.errors();
-        if self.faults.frozen() {
-            errors |= errors::DRIVER_FROZEN;
-        }
-        RobotState {
-            q: *self.arm.q(),
-            dq: *self.arm.dq(),
-            errors,
-            last_command: self.arm.last_command(),
-            mode: self.arm.mode() as u32,
-            ..RobotState::zeroed()
-        }
+        self.arm.state(self.faults.errors())
     }
 }

@@ -169,12 +169,7 @@ impl SimDriver {
 
 impl Driver for SimDriver {
     fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
-        if self.faults.frozen() {
-            return None;
-        }
-        self.cycle += 1;
-        self.faults.play(self.cycle, &mut self.arm);
-        if self.faults.frozen() {
+        if !self.faults.begin_cycle(&mut self.cycle, &mut self.arm) {
             return None;
         }
         self.arm.cycle(command);
@@ -237,18 +232,6 @@ impl Driver for SimDriver {
     }
 
     fn state(&self) -> RobotState {
-        let frozen = if self.faults.frozen() {
-            crate::messages::errors::DRIVER_FROZEN
-        } else {
-            0
-        };
-        RobotState {
-            q: *self.arm.q(),
-            dq: *self.arm.dq(),
-            errors: self.arm.errors() | frozen,
-            last_command: self.arm.last_command(),
-            mode: self.arm.mode() as u32,
-            ..RobotState::zeroed()
-        }
+        self.arm.state(self.faults.errors())
     }
 }
