@@ -191,8 +191,17 @@ impl Executive {
         self.robot.execute(&motion).map(|_| ())
     }
 
-    /// Goes to the observation pose and takes one frame.
+    /// Goes to the observation pose and takes one frame; a robot error on the way brings the
+    /// executive to Fault, stopping the robot.
     pub fn look(&mut self) -> Result<CameraView, RobotError> {
+        self.observe().inspect_err(|e| {
+            self.go(Stage::Fault, e.to_string());
+            let _ = self.robot.stop();
+        })
+    }
+
+    /// Goes to the observation pose and takes one frame.
+    fn observe(&mut self) -> Result<CameraView, RobotError> {
         self.move_to(&self.observe_q.clone())?;
         self.robot.observe()
     }
@@ -260,7 +269,7 @@ impl Executive {
                 Stage::Observe,
                 format!("attempt {attempt} on object label {target}"),
             );
-            let view = self.timed(Stage::Observe, report, |s| s.look())?;
+            let view = self.timed(Stage::Observe, report, |s| s.observe())?;
             self.go(Stage::Plan, "one frame taken");
             let t = Instant::now();
             let planned = self.plan(&view, target);
@@ -302,7 +311,7 @@ impl Executive {
             })?;
             self.go(Stage::Retreat, "dropped beside the table");
             self.go(Stage::Verify, "back to look");
-            let after = self.timed(Stage::Verify, report, |s| s.look())?;
+            let after = self.timed(Stage::Verify, report, |s| s.observe())?;
             let left = after.labels.data.iter().filter(|l| **l == target).count();
             return Ok(if left == 0 {
                 self.go(

@@ -1,5 +1,5 @@
 //! A geometric grasp-quality score for the baselines: how much of the target lies between
-//! the finger pads, and none of it inside the fingers or the palm.
+//! the finger pads, flat against them, and none of it inside the fingers or the palm.
 
 use kinematics::gripper::Grasp;
 use nalgebra::Point3;
@@ -19,6 +19,10 @@ pub struct BetweenFingers {
     pub palm_depth: f64,
     /// How far past the first point met the fingertips must reach for a full score (m).
     pub tip_reach: f64,
+    /// How much the object's near or far edge between the pads may vary across the pads'
+    /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
+    /// the object instead of squeezing it.
+    pub edge_tolerance: f64,
 }
 
 impl Default for BetweenFingers {
@@ -30,6 +34,7 @@ impl Default for BetweenFingers {
             finger_thickness: 0.02,
             palm_depth: 0.066,
             tip_reach: 0.04,
+            edge_tolerance: 0.006,
         }
     }
 }
@@ -38,14 +43,16 @@ impl BetweenFingers {
     /// Score in [0, 1] of `grasp` on the target's points: the share of `full_at` points
     /// between the pads, times how deep the pads reach past the first point met along the
     /// approach (full at `tip_reach`), times how centred the points are between the pads,
-    /// and zero when the points between span the whole
-    /// opening or a point lies inside a finger or the palm.
+    /// times how flat the object's edges facing the pads are across the pads' width (see
+    /// `edge_tolerance`), and zero when the points between span the whole opening or a point
+    /// lies inside a finger or the palm.
     pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
         let inv = grasp.pose.inverse();
         let half = 0.5 * grasp.width;
         let mut between = 0usize;
         let mut first = f64::INFINITY;
         let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut edges = PadEdges::new(self.pad_half_width);
         for p in object {
             let q = inv * p.cast::<f64>();
             let (ax, ay) = (q.x.abs(), q.y.abs());
@@ -56,6 +63,7 @@ impl BetweenFingers {
                 first = first.min(q.z);
                 x_lo = x_lo.min(q.x);
                 x_hi = x_hi.max(q.x);
+                edges.add(q.x, q.y);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
@@ -70,6 +78,94 @@ impl BetweenFingers {
         let reach = ((self.pad_depth[1] - first) / self.tip_reach).clamp(0.0, 1.0);
         // Off-centre grasps push the object aside before both pads touch it.
         let centring = (1.0 - (0.5 * (x_lo + x_hi)).abs() / half).clamp(0.0, 1.0);
-        count * reach * centring
+        let flatness = (1.0 - edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
+        count * reach * centring * flatness
+    }
+}
+
+/// The object's nearest points to each pad in strips across the pads' width: where the
+/// object's edge facing a pad is flat, every strip meets it at the same x.
+struct PadEdges {
+    half_width: f64,
+    lo: [f64; Self::STRIPS],
+    hi: [f64; Self::STRIPS],
+}
+
+impl PadEdges {
+    const STRIPS: usize = 8;
+
+    fn new(half_width: f64) -> Self {
+        Self {
+            half_width,
+            lo: [f64::INFINITY; Self::STRIPS],
+            hi: [f64::NEG_INFINITY; Self::STRIPS],
+        }
+    }
+
+    /// Adds a point between the pads at (`x`, `y`) in the grasp's frame.
+    fn add(&mut self, x: f64, y: f64) {
+        let s = ((y + self.half_width) / (2.0 * self.half_width) * Self::STRIPS as f64) as usize;
+        let s = s.min(Self::STRIPS - 1);
+        self.lo[s] = self.lo[s].min(x);
+        self.hi[s] = self.hi[s].max(x);
+    }
+
+    /// The larger of the two edges' variation across the strips that hold points (m).
+    fn spread(&self) -> f64 {
+        let range = |v: &[f64; Self::STRIPS]| {
+            let seen = v.iter().filter(|x| x.is_finite());
+            let (lo, hi) = seen.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
+            if hi >= lo { hi - lo } else { 0.0 }
+        };
+        range(&self.lo).max(range(&self.hi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+    /// The visible top and two sides of a 4 × 4 cm box, 10 cm tall, on a 2 mm grid.
+    fn box_points() -> Vec<Point3<f32>> {
+        let mut pts = Vec::new();
+        for i in 0..=20 {
+            let a = -0.02 + 0.002 * i as f32;
+            for j in 0..=20 {
+                pts.push(Point3::new(a, -0.02 + 0.002 * j as f32, 0.1));
+            }
+            for k in 0..50 {
+                let z = 0.002 * k as f32;
+                pts.extend([Point3::new(a, -0.02, z), Point3::new(-0.02, a, z)]);
+            }
+        }
+        pts
+    }
+
+    /// A top-down grasp over the box's centre, fingers closing along `yaw` from x.
+    fn top_down(yaw: f64) -> Grasp {
+        let z = -Vector3::z();
+        let x = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, z.cross(&x), z]));
+        Grasp {
+            pose: Isometry3::from_parts(
+                Translation3::new(0.0, 0.0, 0.19),
+                UnitQuaternion::from_rotation_matrix(&r),
+            ),
+            width: 0.08,
+        }
+    }
+
+    #[test]
+    fn pads_flat_on_the_faces_score_and_pads_on_the_corners_do_not() {
+        let (q, pts) = (BetweenFingers::default(), box_points());
+        let aligned = q.score(&top_down(0.0), &pts);
+        assert!(aligned > 0.5, "aligned {aligned}");
+        let slanted = q.score(&top_down(0.6), &pts);
+        assert!(slanted < 0.05, "slanted {slanted}");
+        let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
+        assert!(across_a_corner < 0.05, "across a corner {across_a_corner}");
     }
 }

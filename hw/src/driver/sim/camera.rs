@@ -5,6 +5,7 @@
 
 use std::ptr::addr_of_mut;
 use std::sync::mpsc;
+use std::thread::JoinHandle;
 
 use iceoryx2::prelude::*;
 use kinematics::camera::Intrinsics;
@@ -26,10 +27,23 @@ struct FrameRequest {
     objects: Vec<Isometry3<f64>>,
 }
 
-/// The handle to the camera thread.
+/// The handle to the camera thread; dropping it ends the thread and waits for it, so that
+/// the thread's iceoryx2 node and publisher are removed before the process exits (a process
+/// ending mid-removal leaves the frame service marked for destruction for good).
 pub struct CameraWorker {
-    requests: mpsc::Sender<FrameRequest>,
+    requests: Option<mpsc::Sender<FrameRequest>>,
+    thread: Option<JoinHandle<()>>,
     next: u64,
+}
+
+impl Drop for CameraWorker {
+    fn drop(&mut self) {
+        // Closing the channel ends the thread's loop.
+        self.requests.take();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
 }
 
 impl CameraWorker {
@@ -55,7 +69,7 @@ impl CameraWorker {
                 .map_err(ipc("camera frame publisher"))?;
             Ok((node, publisher))
         };
-        spawn_ready("camera", setup, move |(_node, publisher)| {
+        let thread = spawn_ready("camera", setup, move |(_node, publisher)| {
             for request in inbox {
                 for (i, pose) in request.objects.iter().enumerate() {
                     render.set_object_pose(i, pose);
@@ -104,7 +118,11 @@ impl CameraWorker {
                 }
             }
         })?;
-        Ok(Self { requests, next: 0 })
+        Ok(Self {
+            requests: Some(requests),
+            thread: Some(thread),
+            next: 0,
+        })
     }
 
     /// Queues a frame from `camera` with the objects at `objects`; its sequence number.
@@ -115,6 +133,8 @@ impl CameraWorker {
     ) -> Result<u64, String> {
         self.next += 1;
         self.requests
+            .as_ref()
+            .ok_or("the camera thread has stopped")?
             .send(FrameRequest {
                 sequence: self.next,
                 camera,

@@ -1,8 +1,12 @@
 //! The surface-normal baseline sampler: a random point of the observed target, the gripper
-//! approaching along the estimated surface normal, a random standoff and roll.
+//! approaching along the estimated surface normal, a random standoff, and a roll that closes
+//! the fingers along a principal axis of the target (whole, or around the point) seen from
+//! the approach, jittered — or, for a share of the samples, any roll.
 
 use kinematics::gripper::Grasp;
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Point3, Rotation3, SymmetricEigen, Translation3, UnitQuaternion, Vector3,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -20,6 +24,13 @@ pub struct SurfaceNormalSampler {
     pub width: f64,
     /// Neighbours for the normal estimate.
     pub neighbours: usize,
+    /// Share of the samples with a uniformly random roll; the others close along a
+    /// principal axis.
+    pub random_roll_share: f64,
+    /// Radius of the neighbourhood whose principal axes a sample may close along (m).
+    pub local_radius: f64,
+    /// Largest jitter of an axis-aligned roll, either way (rad).
+    pub roll_jitter: f64,
     /// Seed.
     pub seed: u64,
 }
@@ -31,6 +42,9 @@ impl Default for SurfaceNormalSampler {
             standoff: [0.07, 0.11],
             width: 0.08,
             neighbours: 16,
+            random_roll_share: 0.25,
+            local_radius: 0.04,
+            roll_jitter: 0.1,
             seed: 0,
         }
     }
@@ -43,6 +57,7 @@ impl SurfaceNormalSampler {
             return Vec::new();
         }
         let normals = estimate_normals(object, self.neighbours, viewpoint);
+        let whole = covariance(object.iter(), &centroid(object.iter()));
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         (0..self.samples)
             .map(|_| {
@@ -57,7 +72,30 @@ impl SurfaceNormalSampler {
                     Vector3::y()
                 };
                 let x0 = z.cross(&other).normalize();
-                let roll = rng.random_range(0.0..std::f64::consts::TAU);
+                let roll = if rng.random_bool(self.random_roll_share) {
+                    rng.random_range(0.0..std::f64::consts::TAU)
+                } else {
+                    let cov = if rng.random_bool(0.5) {
+                        whole
+                    } else {
+                        let r2 = (self.local_radius * self.local_radius) as f32;
+                        let near = || {
+                            object
+                                .iter()
+                                .filter(|q| (*q - object[i]).norm_squared() < r2)
+                        };
+                        covariance(near(), &centroid(near()))
+                    };
+                    let axis = major_axis_across(&cov, &z);
+                    // Close along the major axis or the minor one, jittered.
+                    let quarter = if rng.random_bool(0.5) {
+                        0.0
+                    } else {
+                        std::f64::consts::FRAC_PI_2
+                    };
+                    let jitter = rng.random_range(-self.roll_jitter..=self.roll_jitter);
+                    x0.cross(&axis).dot(&z).atan2(x0.dot(&axis)) + quarter + jitter
+                };
                 let x =
                     UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z), roll) * x0;
                 let y = z.cross(&x);
@@ -74,4 +112,31 @@ impl SurfaceNormalSampler {
             })
             .collect()
     }
+}
+
+/// The mean of `points`.
+fn centroid<'a>(points: impl Iterator<Item = &'a Point3<f32>>) -> Point3<f64> {
+    let (sum, n) = points.fold((Vector3::zeros(), 0usize), |(s, n), p| {
+        (s + p.coords.cast::<f64>(), n + 1)
+    });
+    Point3::from(sum / n.max(1) as f64)
+}
+
+/// The scatter matrix of `points` about `mean`.
+fn covariance<'a>(
+    points: impl Iterator<Item = &'a Point3<f32>>,
+    mean: &Point3<f64>,
+) -> Matrix3<f64> {
+    points.fold(Matrix3::zeros(), |c, p| {
+        let d = p.cast::<f64>() - mean;
+        c + d * d.transpose()
+    })
+}
+
+/// The direction of largest spread of `cov` in the plane across the unit `approach`.
+fn major_axis_across(cov: &Matrix3<f64>, approach: &Vector3<f64>) -> Vector3<f64> {
+    let across = Matrix3::identity() - approach * approach.transpose();
+    let eig = SymmetricEigen::new(across * cov * across);
+    let (i, _) = eig.eigenvalues.argmax();
+    eig.eigenvectors.column(i).into_owned()
 }
