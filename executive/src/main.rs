@@ -1,11 +1,14 @@
 //! `clutch`: the operator's and integrator's command line.
 
 mod adapter_process;
+mod clear;
 mod cli;
 mod dataset;
 mod eval;
+mod operator;
 mod parallel;
 mod pick;
+mod picture;
 mod robot;
 
 use std::process::ExitCode;
@@ -19,6 +22,7 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    hw::service::quiet_iceoryx2();
     let args = cli::Cli::parse();
     match cli::run(&args) {
         Ok(()) => ExitCode::SUCCESS,

@@ -21,7 +21,7 @@ use sim::scene::Table;
 
 use crate::robot::{CameraView, Robot, RobotError};
 
-/// Where the executive is.
+/// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
     /// Waiting for an order.
@@ -48,6 +48,28 @@ pub enum Stage {
     Fault,
 }
 
+impl Stage {
+    /// Every stage, in the order of their wire index.
+    pub const ALL: [Stage; 11] = [
+        Stage::Idle,
+        Stage::Observe,
+        Stage::Plan,
+        Stage::Approach,
+        Stage::Grasp,
+        Stage::Lift,
+        Stage::Place,
+        Stage::Retreat,
+        Stage::Verify,
+        Stage::Done,
+        Stage::Fault,
+    ];
+
+    /// The stage of a wire index.
+    pub fn from_index(i: u32) -> Option<Stage> {
+        Self::ALL.get(i as usize).copied()
+    }
+}
+
 /// One logged transition.
 #[derive(Debug, Clone)]
 pub struct Transition {
@@ -59,6 +81,8 @@ pub struct Transition {
     pub reason: String,
     /// Seconds since the executive started.
     pub at: f64,
+    /// Instance label of the pick's target, if a pick runs.
+    pub target: Option<u16>,
 }
 
 /// How a pick ended.
@@ -72,6 +96,8 @@ pub enum PickResult {
     Missed,
     /// A fault stopped the robot.
     Fault(String),
+    /// The operator aborted it; the arm was braked to a stop.
+    Aborted,
 }
 
 /// What one pick did.
@@ -96,6 +122,9 @@ const CANDIDATES: usize = 30;
 /// Fewest pixels of an object that count it as visible.
 const MIN_VISIBLE_PIXELS: usize = 150;
 
+/// What sees every transition.
+type Watcher = Box<dyn FnMut(&Transition)>;
+
 /// The executive's pick sequence around a robot.
 pub struct Executive {
     robot: Robot,
@@ -109,6 +138,8 @@ pub struct Executive {
     config: GraspPlanConfig,
     stage: Stage,
     log: Vec<Transition>,
+    watcher: Option<Watcher>,
+    target: Option<u16>,
     started: Instant,
 }
 
@@ -154,6 +185,8 @@ impl Executive {
             config: GraspPlanConfig::default(),
             stage: Stage::Idle,
             log: Vec::new(),
+            watcher: None,
+            target: None,
             started: Instant::now(),
         })
     }
@@ -163,14 +196,24 @@ impl Executive {
         &self.log
     }
 
+    /// Calls `watch` with every transition from now on (the operator interface publishes
+    /// them as progress events).
+    pub fn watch(&mut self, watch: impl FnMut(&Transition) + 'static) {
+        self.watcher = Some(Box::new(watch));
+    }
+
     fn go(&mut self, to: Stage, reason: impl Into<String>) {
         let t = Transition {
             from: self.stage,
             to,
             reason: reason.into(),
             at: self.started.elapsed().as_secs_f64(),
+            target: self.target,
         };
         eprintln!("[{:8.3} s] {:?} → {:?}: {}", t.at, t.from, t.to, t.reason);
+        if let Some(w) = self.watcher.as_mut() {
+            w(&t);
+        }
         self.stage = to;
         self.log.push(t);
     }
@@ -194,10 +237,28 @@ impl Executive {
     /// Goes to the observation pose and takes one frame; a robot error on the way brings the
     /// executive to Fault, stopping the robot.
     pub fn look(&mut self) -> Result<CameraView, RobotError> {
-        self.observe().inspect_err(|e| {
+        self.observe().inspect_err(|e| self.stopped_by(e))
+    }
+
+    /// Where an error leaves the executive: Idle after an operator's abort, else Fault with
+    /// the robot stopped.
+    fn stopped_by(&mut self, e: &RobotError) {
+        if matches!(e, RobotError::Aborted) {
+            self.go(Stage::Idle, e.to_string());
+        } else {
             self.go(Stage::Fault, e.to_string());
             let _ = self.robot.stop();
-        })
+        }
+    }
+
+    /// The robot this executive drives.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// Where the executive is now.
+    pub fn stage(&self) -> Stage {
+        self.stage
     }
 
     /// Goes to the observation pose and takes one frame.
@@ -231,7 +292,10 @@ impl Executive {
             result: PickResult::Missed,
             stage_seconds: Vec::new(),
         };
-        match self.try_pick(target, &mut report) {
+        self.target = Some(target);
+        let outcome = self.try_pick(target, &mut report);
+        self.target = None;
+        match outcome {
             Ok(result) => {
                 report.result = result;
                 self.go(
@@ -240,9 +304,11 @@ impl Executive {
                 );
             }
             Err(e) => {
-                report.result = PickResult::Fault(e.to_string());
-                self.go(Stage::Fault, e.to_string());
-                let _ = self.robot.stop();
+                report.result = match e {
+                    RobotError::Aborted => PickResult::Aborted,
+                    _ => PickResult::Fault(e.to_string()),
+                };
+                self.stopped_by(&e);
             }
         }
         report

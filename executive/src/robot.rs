@@ -1,6 +1,8 @@
 //! The robot as the executive sees it: motions streamed over the iceoryx2 contract to
 //! `clutch-hw`, gripper requests, and camera frames turned into images with their camera.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use hw::HwError;
@@ -26,6 +28,9 @@ pub enum RobotError {
     /// The motion did not end where it should.
     #[error("the motion did not finish: {0}")]
     Unfinished(String),
+    /// The operator aborted: the arm was braked to a stop.
+    #[error("aborted by the operator")]
+    Aborted,
 }
 
 /// One camera frame as images with the camera's intrinsics and pose.
@@ -56,6 +61,7 @@ pub fn command_of(s: &Setpoint) -> JointCommand {
 /// The robot behind `clutch-hw`.
 pub struct Robot {
     client: Client,
+    abort: Arc<AtomicBool>,
 }
 
 /// How long a gripper action may take.
@@ -66,7 +72,36 @@ impl Robot {
     pub fn connect(timeout: Duration) -> Result<Self, RobotError> {
         let client = Client::connect()?;
         client.wait_state(timeout)?;
-        Ok(Self { client })
+        Ok(Self {
+            client,
+            abort: Arc::new(AtomicBool::new(false)),
+        })
+    }
+
+    /// The abort flag: set from any thread, it ends the motion being streamed within a cycle
+    /// (the arm is then braked by a stop request) and refuses further actions until cleared
+    /// by [`Robot::resume`].
+    pub fn abort_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.abort)
+    }
+
+    /// Clears an abort and a stop: the arm must be at rest; a fault's recovery is the
+    /// operator's to ask for, so a fault stays.
+    pub fn resume(&self) -> Result<(), RobotError> {
+        self.abort.store(false, Ordering::SeqCst);
+        if RobotMode::from_wire(self.state()?.mode) == Some(RobotMode::Stopped) {
+            self.client
+                .request(AdapterAction::Recover, Duration::from_secs(1))?;
+        }
+        Ok(())
+    }
+
+    fn check_abort(&self) -> Result<(), RobotError> {
+        if self.abort.load(Ordering::SeqCst) {
+            Err(RobotError::Aborted)
+        } else {
+            Ok(())
+        }
     }
 
     /// The newest state.
@@ -81,8 +116,15 @@ impl Robot {
 
     /// Streams `motion` at 1 kHz and checks that the robot followed it to its goal.
     pub fn execute(&self, motion: &Motion) -> Result<RobotState, RobotError> {
+        self.check_abort()?;
         let commands: Vec<JointCommand> = motion.stream().map(|s| command_of(&s)).collect();
-        let report = self.client.stream(&commands, |_| {})?;
+        let report = self
+            .client
+            .stream(&commands, |_| !self.abort.load(Ordering::SeqCst))?;
+        if self.abort.load(Ordering::SeqCst) {
+            self.stop()?;
+            return Err(RobotError::Aborted);
+        }
         let last = *report
             .states
             .last()
@@ -134,6 +176,7 @@ impl Robot {
     }
 
     fn gripper(&self, request: GripperRequest) -> Result<GripperResponse, RobotError> {
+        self.check_abort()?;
         let r = self.client.gripper(&request, GRIPPER_TIMEOUT)?;
         if r.accepted == 0 {
             return Err(RobotError::Fault(format!(
@@ -153,6 +196,7 @@ impl Robot {
 
     /// Takes one frame from the wrist camera.
     pub fn observe(&self) -> Result<CameraView, RobotError> {
+        self.check_abort()?;
         Ok(self.client.capture(Duration::from_secs(10), |f| {
             let mut intrinsics = Intrinsics::d415();
             (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy) = (f.fx, f.fy, f.cx, f.cy);

@@ -150,12 +150,13 @@ impl Client {
     /// Streams `commands` one per cycle, each sent in answer to a state: the command for
     /// cycle k after the first state goes out when state k arrives (states missed while late
     /// are skipped over, and so are their commands, as the robot extrapolated them).
-    /// Sequence numbers and timestamps are set here. `on_state` sees every state; no state
-    /// for a second ends the stream with a timeout error.
+    /// Sequence numbers and timestamps are set here. `keep_going` sees every state, and
+    /// ends the stream early by answering false (no further command is sent); no state for
+    /// a second ends it with a timeout error.
     pub fn stream(
         &self,
         commands: &[JointCommand],
-        mut on_state: impl FnMut(&RobotState),
+        mut keep_going: impl FnMut(&RobotState) -> bool,
     ) -> Result<StreamReport, HwError> {
         let mut report = StreamReport {
             states: Vec::with_capacity(commands.len() + 16),
@@ -166,10 +167,14 @@ impl Client {
         let timeout = Duration::from_secs(1);
         let last = commands.len() as u64;
         loop {
+            let mut go_on = true;
             let state = self.wait_states(timeout, |s| {
-                on_state(&s);
+                go_on &= keep_going(&s);
                 report.states.push(s);
             })?;
+            if !go_on {
+                return Ok(report);
+            }
             let first = *report.first_sequence.get_or_insert(state.sequence);
             let k = state.sequence - first;
             // Done once a state shows the last command applied, or a few cycles after it

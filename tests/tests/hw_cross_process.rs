@@ -91,7 +91,7 @@ fn client_process_streams_until_killed() {
         return;
     }
     let c = connect();
-    c.stream(&there_and_back(20.0), |_| {}).unwrap();
+    c.stream(&there_and_back(20.0), |_| true).unwrap();
 }
 
 fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
@@ -105,7 +105,7 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     let c = connect();
 
     let commands = there_and_back(10.0);
-    let report = c.stream(&commands, |_| {}).unwrap();
+    let report = c.stream(&commands, |_| true).unwrap();
     let states = &report.states;
     assert!(
         states.iter().all(|s| s.errors == 0),
@@ -217,7 +217,7 @@ fn silence_mid_motion_raises_communication_constraints() {
     let _adapter = start_adapter(&["--driver", "mock", "--watchdog-ms", "100"]);
     let c = connect();
     let commands = there_and_back(2.0);
-    c.stream(&commands[..700], |_| {}).unwrap();
+    c.stream(&commands[..700], |_| true).unwrap();
     std::thread::sleep(Duration::from_millis(300));
     let s = c.wait_state(Duration::from_secs(1)).unwrap();
     assert_eq!(mode(&s), Some(RobotMode::Reflex));
@@ -330,7 +330,7 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
     let _new = start_adapter(&["--driver", "mock"]);
     // Fresh states flow again from the new process, and it follows a motion.
     c.wait_state(START_TIMEOUT).unwrap();
-    let report = c.stream(&there_and_back(1.0), |_| {}).unwrap();
+    let report = c.stream(&there_and_back(1.0), |_| true).unwrap();
     let last = report.states.last().unwrap();
     assert_eq!(last.errors, 0, "{:?}", errors::names(last.errors));
     assert_eq!(last.q, READY);

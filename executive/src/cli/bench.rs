@@ -203,7 +203,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
             }
         })
     };
-    let streamed = client.stream(&commands, |_| {});
+    let streamed = client.stream(&commands, |_| true);
     stop.store(true, Ordering::Relaxed);
     let _ = progress.join();
     if !args.json {

@@ -7,6 +7,7 @@ mod eval;
 mod grasps;
 mod kin;
 mod motion;
+mod operator;
 mod output;
 mod plan;
 mod progress;
@@ -66,6 +67,19 @@ enum Command {
     Render(scene::RenderArgs),
     /// The main job: start the simulated robot and clear a cluttered table.
     Demo(demo::DemoArgs),
+    /// Run the executive as a service for the operator's commands (starts the simulated
+    /// robot unless --connect).
+    Serve(operator::ServeArgs),
+    /// Observe the table and list the visible objects (asks `clutch serve`).
+    Look,
+    /// Pick one object by its id and drop it beside the table (asks `clutch serve`).
+    Pick(operator::PickArgs),
+    /// Clear the table, in a given or chosen order (asks `clutch serve`).
+    Clear(operator::ClearArgs),
+    /// Where the executive is (asks `clutch serve`).
+    Status,
+    /// Stop the arm at once and end the running order (asks `clutch serve`).
+    Abort,
     /// Benchmarks across processes.
     Bench {
         #[command(subcommand)]
@@ -86,7 +100,13 @@ impl Cli {
             | Command::Grasps { .. }
             | Command::Eval(_)
             | Command::Dataset(_)
-            | Command::Demo(_) => false,
+            | Command::Demo(_)
+            | Command::Serve(_)
+            | Command::Look
+            | Command::Pick(_)
+            | Command::Clear(_)
+            | Command::Status
+            | Command::Abort => false,
         }
     }
 }
@@ -104,5 +124,11 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
         Command::Bench { command } => bench::run(command),
         Command::Demo(args) => demo::run(cli.urdf.as_deref(), args),
+        Command::Serve(args) => operator::run_serve(cli.urdf.as_deref(), args),
+        Command::Look => operator::run_operator(operator::OperatorCommand::Look),
+        Command::Pick(args) => operator::run_operator(operator::OperatorCommand::Pick(args)),
+        Command::Clear(args) => operator::run_operator(operator::OperatorCommand::Clear(args)),
+        Command::Status => operator::run_operator(operator::OperatorCommand::Status),
+        Command::Abort => operator::run_operator(operator::OperatorCommand::Abort),
     }
 }

@@ -1,0 +1,172 @@
+//! `clutch serve` (the executive as a service) and the operator's commands, its clients:
+//! `clutch look`, `clutch pick <id>`, `clutch clear [--order ids]`, `clutch status`,
+//! `clutch abort`.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use clap::Args;
+use planner::grasp::pipeline::Method;
+use sim::scene::Table;
+
+use super::CliError;
+use super::demo::SimArgs;
+use crate::operator::client::Operator;
+use crate::operator::messages::{OperatorAction, OperatorRequest, Progress, read_text};
+use crate::operator::server::serve;
+use crate::pick::{Executive, Stage};
+use crate::robot::Robot;
+
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    #[command(flatten)]
+    sim: SimArgs,
+    /// Use the `clutch-hw` already running (mock driver, real hardware) instead of starting
+    /// the simulated robot; the table is the default one.
+    #[arg(long)]
+    connect: bool,
+    /// Grasp planner: surface-normal, voxel, voxel-target.
+    #[arg(long, default_value = "voxel")]
+    method: String,
+    /// Most picks of one clear order.
+    #[arg(long, default_value_t = 20)]
+    max_picks: usize,
+    /// Folder of the look pictures.
+    #[arg(long, default_value = "clutch-pictures")]
+    pictures: PathBuf,
+}
+
+/// Runs `clutch serve` until SIGINT/SIGTERM.
+pub fn run_serve(urdf: Option<&Path>, args: &ServeArgs) -> Result<(), CliError> {
+    let method = Method::from_name(&args.method)?;
+    let (table, _adapter) = if args.connect {
+        (Table::default(), None)
+    } else {
+        let (scene, path, adapter) = args.sim.start()?;
+        eprintln!(
+            "clutch serve: simulated robot on {} ({} objects)",
+            path.display(),
+            scene.objects.len()
+        );
+        (scene.table, Some(adapter))
+    };
+    let model = super::kin::load(urdf)?;
+    let make = move || {
+        let robot = Robot::connect(Duration::from_secs(60)).map_err(|e| e.to_string())?;
+        Executive::new(robot, model, &table, method).map_err(|e| e.to_string())
+    };
+    let pictures = std::path::absolute(&args.pictures)?;
+    serve(make, pictures, args.max_picks)?;
+    Ok(())
+}
+
+#[derive(Debug, Args)]
+pub struct PickArgs {
+    /// Instance id of the object, as `clutch look` lists it.
+    id: u32,
+}
+
+#[derive(Debug, Args)]
+pub struct ClearArgs {
+    /// Instance ids in the order to pick them (default: the most visible first).
+    #[arg(long, value_delimiter = ',')]
+    order: Vec<u32>,
+}
+
+/// The operator's commands.
+#[derive(Debug)]
+pub enum OperatorCommand<'a> {
+    /// `clutch look`.
+    Look,
+    /// `clutch pick`.
+    Pick(&'a PickArgs),
+    /// `clutch clear`.
+    Clear(&'a ClearArgs),
+    /// `clutch status`.
+    Status,
+    /// `clutch abort`.
+    Abort,
+}
+
+fn stage_name(i: u32) -> String {
+    Stage::from_index(i).map_or_else(|| format!("stage {i}"), |s| format!("{s:?}"))
+}
+
+fn show(p: &Progress) {
+    if p.finished == 0 {
+        let target = if p.target > 0 {
+            format!(" [object {}]", p.target)
+        } else {
+            String::new()
+        };
+        println!(
+            "[{:8.3} s] {} → {}{target}: {}",
+            p.at_s,
+            stage_name(p.from),
+            stage_name(p.to),
+            read_text(&p.text)
+        );
+    }
+}
+
+/// Runs one operator command against `clutch serve`.
+pub fn run_operator(command: OperatorCommand<'_>) -> Result<(), CliError> {
+    let operator = Operator::connect()?;
+    match command {
+        OperatorCommand::Look => {
+            let r = operator.ask(&OperatorRequest::new(OperatorAction::Look, &[])?)?;
+            if r.accepted == 0 {
+                return Err(format!("look failed: {}", read_text(&r.text)).into());
+            }
+            println!("  id  pixels   centroid x y z (m)       size x y z (m)");
+            for o in &r.objects[..r.count as usize] {
+                println!(
+                    "{:>4}  {:>6}   {:6.3} {:6.3} {:6.3}     {:5.3} {:5.3} {:5.3}",
+                    o.id,
+                    o.pixels,
+                    o.centroid[0],
+                    o.centroid[1],
+                    o.centroid[2],
+                    o.size[0],
+                    o.size[1],
+                    o.size[2]
+                );
+            }
+            println!("{} objects visible; {}", r.count, read_text(&r.text));
+        }
+        OperatorCommand::Pick(args) => {
+            let end = operator.run(
+                &OperatorRequest::new(OperatorAction::Pick, &[args.id])?,
+                show,
+            )?;
+            println!("{end}");
+            if !end.ends_with(": picked") {
+                return Err(end.into());
+            }
+        }
+        OperatorCommand::Clear(args) => {
+            let end = operator.run(
+                &OperatorRequest::new(OperatorAction::Clear, &args.order)?,
+                show,
+            )?;
+            println!("{end}");
+            if !end.starts_with("cleared") {
+                return Err(end.into());
+            }
+        }
+        OperatorCommand::Status => {
+            let r = operator.ask(&OperatorRequest::new(OperatorAction::Status, &[])?)?;
+            println!(
+                "{} ({}): {}",
+                stage_name(r.stage),
+                if r.busy == 1 { "busy" } else { "idle" },
+                read_text(&r.text)
+            );
+        }
+        OperatorCommand::Abort => {
+            let r = operator.ask(&OperatorRequest::new(OperatorAction::Abort, &[])?)?;
+            println!("{}", read_text(&r.text));
+        }
+    }
+    Ok(())
+}

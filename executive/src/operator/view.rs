@@ -1,0 +1,91 @@
+//! What a look shows the operator: the visible objects with their observed centroid and
+//! extent, and the frame as a picture with each object's instance id drawn on it.
+
+use std::path::Path;
+
+use perception::cloud::depth_to_cloud;
+use sim::camera::files::{mask_overlay, png_rgb8};
+
+use super::messages::{MAX_OBJECTS, SeenObject, id_of_label};
+use crate::pick::Executive;
+use crate::picture::Canvas;
+use crate::robot::CameraView;
+
+/// The objects visible in `view`, most visible first (at most [`MAX_OBJECTS`]).
+pub fn seen_objects(view: &CameraView) -> Result<Vec<SeenObject>, String> {
+    let cloud = depth_to_cloud(
+        &view.depth,
+        Some(&view.labels),
+        &view.intrinsics,
+        &view.camera,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(Executive::visible(view)
+        .into_iter()
+        .take(MAX_OBJECTS)
+        .map(|(label, pixels)| {
+            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            let (mut sum, mut n) = ([0.0; 3], 0usize);
+            for (p, _) in cloud
+                .points
+                .iter()
+                .zip(&cloud.labels)
+                .filter(|(_, l)| **l == label)
+            {
+                for k in 0..3 {
+                    let v = f64::from(p[k]);
+                    lo[k] = lo[k].min(v);
+                    hi[k] = hi[k].max(v);
+                    sum[k] += v;
+                }
+                n += 1;
+            }
+            let n = n.max(1) as f64;
+            SeenObject {
+                id: id_of_label(label),
+                pixels: pixels as u32,
+                centroid: sum.map(|s| s / n),
+                size: std::array::from_fn(|k| (hi[k] - lo[k]).max(0.0)),
+            }
+        })
+        .collect())
+}
+
+/// Writes `view` to `path` as a PNG: objects coloured over the depth, each labelled with its
+/// instance id at the centre of its pixels. Written to a temporary file first and renamed, so
+/// that no half-written picture is left.
+pub fn write_picture(view: &CameraView, path: &Path) -> Result<(), String> {
+    let (w, h) = (view.depth.width as usize, view.depth.height as usize);
+    let mut canvas = Canvas {
+        width: w,
+        height: h,
+        px: mask_overlay(&view.depth, &view.labels),
+    };
+    for (label, _) in Executive::visible(view) {
+        let (mut sx, mut sy, mut n) = (0usize, 0usize, 0usize);
+        for (i, _) in view
+            .labels
+            .data
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| **l == label)
+        {
+            sx += i % w;
+            sy += i / w;
+            n += 1;
+        }
+        let id = id_of_label(label).to_string();
+        let (x, y) = ((sx / n.max(1)) as i64, (sy / n.max(1)) as i64);
+        let (tw, th) = (id.len() as i64 * 12, 14);
+        for dy in -2..th + 2 {
+            for dx in -2..tw + 2 {
+                canvas.set(x - tw / 2 + dx, y - th / 2 + dy, [255, 255, 255]);
+            }
+        }
+        canvas.text(x - tw / 2, y - th / 2, &id, 2, [0, 0, 0]);
+    }
+    let png = png_rgb8(w as u32, h as u32, &canvas.px);
+    let tmp = path.with_extension("png.part");
+    std::fs::write(&tmp, png).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
