@@ -78,8 +78,6 @@ pub fn serve(
         .recv()
         .map_err(|_| HwError::Config("the executive thread ended at start".into()))?
         .map_err(HwError::Config)?;
-    lock(&status).text = "ready".into();
-    eprintln!("clutch serve: ready for orders on {OPERATOR_SERVICE}");
 
     let node = NodeBuilder::new()
         .create::<ipc::Service>()
@@ -92,6 +90,8 @@ pub fn serve(
         .server_builder()
         .create()
         .map_err(ipc("operator server"))?;
+    lock(&status).text = "ready".into();
+    eprintln!("clutch serve: ready for orders on {OPERATOR_SERVICE}");
     let mut pending_look = None;
     while node.wait(Duration::from_millis(2)).is_ok() {
         if let Some(active) = pending_look.take() {

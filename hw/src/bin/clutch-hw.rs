@@ -74,7 +74,10 @@ fn parse() -> Result<HwConfig, String> {
 
 fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
     match config.driver.expect("checked") {
-        DriverKind::Mock => run(MockDriver::new(config.mock_config()), &config.adapter()),
+        DriverKind::Mock => {
+            eprintln!("clutch-hw: mock robot ready");
+            run(MockDriver::new(config.mock_config()), &config.adapter())
+        }
         DriverKind::Sim => {
             let scene = match &config.sim.scene {
                 Some(path) => Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?,

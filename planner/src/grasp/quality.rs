@@ -52,7 +52,8 @@ impl BetweenFingers {
         let mut between = 0usize;
         let mut first = f64::INFINITY;
         let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut edges = PadEdges::new(self.pad_half_width);
+        let mut across = PadEdges::new([-self.pad_half_width, self.pad_half_width]);
+        let mut along = PadEdges::new(self.pad_depth);
         for p in object {
             let q = inv * p.cast::<f64>();
             let (ax, ay) = (q.x.abs(), q.y.abs());
@@ -63,7 +64,8 @@ impl BetweenFingers {
                 first = first.min(q.z);
                 x_lo = x_lo.min(q.x);
                 x_hi = x_hi.max(q.x);
-                edges.add(q.x, q.y);
+                across.add(q.x, q.y);
+                along.add(q.x, q.z);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
@@ -78,15 +80,18 @@ impl BetweenFingers {
         let reach = ((self.pad_depth[1] - first) / self.tip_reach).clamp(0.0, 1.0);
         // Off-centre grasps push the object aside before both pads touch it.
         let centring = (1.0 - (0.5 * (x_lo + x_hi)).abs() / half).clamp(0.0, 1.0);
-        let flatness = (1.0 - edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
+        let spread = across.spread().max(along.spread());
+        let flatness = (1.0 - spread / self.edge_tolerance).clamp(0.0, 1.0);
         count * reach * centring * flatness
     }
 }
 
-/// The object's nearest points to each pad in strips across the pads' width: where the
-/// object's edge facing a pad is flat, every strip meets it at the same x.
+/// The object's nearest points to each pad in strips across the pads (along the grasp's y,
+/// or along its approach z), each pad's among the points on its side of the centre: where
+/// the object's face towards a pad is flat and square to it, every strip meets it at the
+/// same x.
 struct PadEdges {
-    half_width: f64,
+    range: [f64; 2],
     lo: [f64; Self::STRIPS],
     hi: [f64; Self::STRIPS],
 }
@@ -94,20 +99,26 @@ struct PadEdges {
 impl PadEdges {
     const STRIPS: usize = 8;
 
-    fn new(half_width: f64) -> Self {
+    /// Strips over `range` of the coordinate across which they are laid.
+    fn new(range: [f64; 2]) -> Self {
         Self {
-            half_width,
+            range,
             lo: [f64::INFINITY; Self::STRIPS],
             hi: [f64::NEG_INFINITY; Self::STRIPS],
         }
     }
 
-    /// Adds a point between the pads at (`x`, `y`) in the grasp's frame.
-    fn add(&mut self, x: f64, y: f64) {
-        let s = ((y + self.half_width) / (2.0 * self.half_width) * Self::STRIPS as f64) as usize;
+    /// Adds a point between the pads at `x` along the closing axis and `c` across the strips.
+    fn add(&mut self, x: f64, c: f64) {
+        let [a, b] = self.range;
+        let s = ((c - a) / (b - a) * Self::STRIPS as f64).max(0.0) as usize;
         let s = s.min(Self::STRIPS - 1);
-        self.lo[s] = self.lo[s].min(x);
-        self.hi[s] = self.hi[s].max(x);
+        // Each pad meets the points on its own side of the grasp's centre.
+        if x < 0.0 {
+            self.lo[s] = self.lo[s].min(x);
+        } else {
+            self.hi[s] = self.hi[s].max(x);
+        }
     }
 
     /// The larger of the two edges' variation across the strips that hold points (m).

@@ -1,0 +1,196 @@
+//! The operator's commands against `clutch serve`, all real processes over iceoryx2: the
+//! executive (`clutch serve`), the simulated or mock robot (`clutch-hw`), and each command
+//! (`clutch look | pick | clear | status | abort`) as a process of its own.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, ChildStderr, Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use clutch_tests::{bin, clutch};
+
+/// The scenarios share the services' names (one executive at a time): one after the other.
+#[test]
+fn the_operator_drives_the_executive_over_iceoryx2() {
+    bin("hw", "clutch-hw");
+    without_an_executive_a_command_says_to_start_one();
+    look_then_pick_takes_the_object_off_the_table();
+    abort_stops_a_running_clear_and_leaves_the_executive_idle();
+    a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name();
+}
+
+/// A running `clutch serve` (or other child) whose stderr lines arrive on a channel; killed
+/// with SIGTERM and reaped on drop.
+struct Running {
+    child: Child,
+    lines: mpsc::Receiver<String>,
+}
+
+impl Running {
+    fn start(program: &std::path::Path, args: &[&str]) -> Self {
+        let mut child = Command::new(program)
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stderr: ChildStderr = child.stderr.take().unwrap();
+        let (tx, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Self { child, lines }
+    }
+
+    /// Waits up to a minute for a stderr line containing `what`; the lines seen.
+    fn wait_for(&self, what: &str) -> String {
+        let mut seen = String::new();
+        while let Ok(line) = self.lines.recv_timeout(Duration::from_secs(60)) {
+            seen.push_str(&line);
+            seen.push('\n');
+            if line.contains(what) {
+                return seen;
+            }
+        }
+        panic!("no {what:?} in\n{seen}");
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        // SAFETY: signalling our own child process.
+        unsafe { libc::kill(self.child.id() as i32, libc::SIGTERM) };
+        let _ = self.child.wait();
+    }
+}
+
+fn serve(scene: &std::path::Path, pictures: &std::path::Path) -> Running {
+    let s = Running::start(
+        &bin("executive", "clutch"),
+        &[
+            "serve",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--pictures",
+            pictures.to_str().unwrap(),
+        ],
+    );
+    s.wait_for("ready for orders");
+    s
+}
+
+fn one_box_file(what: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("clutch-operator-{what}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("one-box.json");
+    let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
+    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
+    path
+}
+
+fn text(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+fn without_an_executive_a_command_says_to_start_one() {
+    let out = clutch(&["status"]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("clutch serve"), "{}", text(&out));
+}
+
+fn look_then_pick_takes_the_object_off_the_table() {
+    let scene = one_box_file("pick");
+    let pictures = scene.parent().unwrap().join("pictures");
+    let _serve = serve(&scene, &pictures);
+    let out = clutch(&["status"]);
+    assert!(text(&out).contains("Idle (idle)"), "{}", text(&out));
+    let out = clutch(&["look"]);
+    let seen = text(&out);
+    assert!(out.status.success(), "{seen}");
+    assert!(seen.contains("1 objects visible"), "{seen}");
+    // The box's observed top is near its true one: centred at (0.5, 0), 8 cm tall.
+    let row: Vec<f64> = seen
+        .lines()
+        .find(|l| l.trim_start().starts_with("1 "))
+        .unwrap()
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((row[2] - 0.5).abs() < 0.02 && row[3].abs() < 0.02, "{seen}");
+    assert!((row[7] - 0.05).abs() < 0.01, "{seen}");
+    let png = std::fs::read(pictures.join("look.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let out = clutch(&["pick", "1"]);
+    let log = text(&out);
+    assert!(log.contains("Plan → Approach [object 1]"), "{log}");
+    assert!(out.status.success(), "{log}");
+    assert!(log.contains("pick of 1: picked"), "{log}");
+    let out = clutch(&["look"]);
+    assert!(text(&out).contains("0 objects visible"), "{}", text(&out));
+}
+
+fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
+    let scene = one_box_file("abort");
+    let pictures = scene.parent().unwrap().join("pictures");
+    let _serve = serve(&scene, &pictures);
+    let clear = Command::new(bin("executive", "clutch"))
+        .arg("clear")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut clear_out = BufReader::new(clear.stdout.unwrap()).lines();
+    let mut log = String::new();
+    for line in clear_out.by_ref() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("→ Approach") {
+            break;
+        }
+    }
+    assert!(log.contains("→ Approach"), "{log}");
+    // A second order while one runs is refused.
+    let busy = clutch(&["look"]);
+    assert!(!busy.status.success());
+    assert!(text(&busy).contains("busy"), "{}", text(&busy));
+    let out = clutch(&["abort"]);
+    assert!(out.status.success(), "{}", text(&out));
+    for line in clear_out {
+        log.push_str(&line.unwrap());
+        log.push('\n');
+    }
+    assert!(log.contains("→ Idle"), "{log}");
+    assert!(log.contains("aborted by the operator"), "{log}");
+    let out = clutch(&["status"]);
+    assert!(text(&out).contains("Idle (idle)"), "{}", text(&out));
+}
+
+fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
+    // The mock robot plays a reflex 1.5 s after it starts: the executive's first move (to
+    // the observation pose) runs into it, or starts after it.
+    let _robot = Running::start(
+        &bin("hw", "clutch-hw"),
+        &["--driver", "mock", "--fault", "1500:reflex"],
+    );
+    _robot.wait_for("mock robot ready");
+    let serve = Running::start(&bin("executive", "clutch"), &["serve", "--connect"]);
+    serve.wait_for("ready for orders");
+    let out = clutch(&["look"]);
+    let said = text(&out);
+    assert!(!out.status.success(), "{said}");
+    assert!(
+        said.contains("joint_motion_generator_acceleration_discontinuity"),
+        "{said}"
+    );
+    let out = clutch(&["status"]);
+    assert!(text(&out).contains("Fault (idle)"), "{}", text(&out));
+}
