@@ -141,13 +141,13 @@ fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
     let scene = one_box_file("abort");
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures);
-    let clear = Command::new(bin("executive", "clutch"))
+    let mut clear = Command::new(bin("executive", "clutch"))
         .arg("clear")
         .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
+        .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let mut clear_out = BufReader::new(clear.stdout.unwrap()).lines();
+    let mut clear_out = BufReader::new(clear.stdout.take().unwrap()).lines();
     let mut log = String::new();
     for line in clear_out.by_ref() {
         let line = line.unwrap();
@@ -168,6 +168,7 @@ fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
         log.push_str(&line.unwrap());
         log.push('\n');
     }
+    assert!(!clear.wait().unwrap().success(), "{log}");
     assert!(log.contains("→ Idle"), "{log}");
     assert!(log.contains("aborted by the operator"), "{log}");
     let out = clutch(&["status"]);
