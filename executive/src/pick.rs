@@ -11,6 +11,7 @@ use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::Gripper;
 use kinematics::{IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use planner::motion::pick::{PickRequest, plan_pick};
 use planner::motion::{
@@ -30,6 +31,8 @@ pub enum Stage {
     Observe,
     /// Planning grasps and the pick motion.
     Plan,
+    /// Every grasp of the target collides: ranking the objects in the way.
+    RankBlockers,
     /// Transit to the pre-grasp and the straight approach.
     Approach,
     /// Closing the fingers.
@@ -50,10 +53,11 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order of their wire index.
-    pub const ALL: [Stage; 11] = [
+    pub const ALL: [Stage; 12] = [
         Stage::Idle,
         Stage::Observe,
         Stage::Plan,
+        Stage::RankBlockers,
         Stage::Approach,
         Stage::Grasp,
         Stage::Lift,
@@ -113,14 +117,33 @@ pub struct PickReport {
     pub result: PickResult,
     /// Seconds spent per stage.
     pub stage_seconds: Vec<(Stage, f64)>,
+    /// Objects picked out of the way first, with how each of those picks ended.
+    pub blockers: Vec<(u16, PickResult)>,
+}
+
+/// What planning found for the target.
+enum Planned {
+    /// The best grasp the arm reaches: its score, opening and the pick motion.
+    Pick(f64, f64, Motion),
+    /// No grasp, and why.
+    NoGrasp(String),
+    /// Every grasp of positive quality collides with the clutter: the objects in the way.
+    Blocked(Vec<Blocker>),
 }
 
 /// Force of the grasps (N).
 const GRASP_FORCE: f64 = 20.0;
 /// How many of the best-scored grasps get a motion planned before giving up.
 const CANDIDATES: usize = 30;
+/// Lowest score of a grasp worth trying (quality × (1 − collision)).
+const MIN_SCORE: f64 = 0.1;
 /// Fewest pixels of an object that count it as visible.
 const MIN_VISIBLE_PIXELS: usize = 150;
+/// Most blocking objects removed for one target.
+const MAX_REMOVALS: usize = 2;
+/// How deep removals nest: a blocker's pick removes nothing itself (as in the paper, one
+/// level), so that two objects blocking each other cannot recurse.
+const MAX_DEPTH: usize = 1;
 
 /// What sees every transition.
 type Watcher = Box<dyn FnMut(&Transition)>;
@@ -291,10 +314,9 @@ impl Executive {
             score: 0.0,
             result: PickResult::Missed,
             stage_seconds: Vec::new(),
+            blockers: Vec::new(),
         };
-        self.target = Some(target);
-        let outcome = self.try_pick(target, &mut report);
-        self.target = None;
+        let outcome = self.try_pick(target, &mut report, 0);
         match outcome {
             Ok(result) => {
                 report.result = result;
@@ -328,8 +350,28 @@ impl Executive {
         out
     }
 
-    fn try_pick(&mut self, target: u16, report: &mut PickReport) -> Result<PickResult, RobotError> {
-        for attempt in 1..=2 {
+    /// One pick of `target` (a blocker's when `depth` > 0) with its own report.
+    fn try_pick(
+        &mut self,
+        target: u16,
+        report: &mut PickReport,
+        depth: usize,
+    ) -> Result<PickResult, RobotError> {
+        let outer = self.target.replace(target);
+        let result = self.pick_attempts(target, report, depth);
+        self.target = outer;
+        result
+    }
+
+    fn pick_attempts(
+        &mut self,
+        target: u16,
+        report: &mut PickReport,
+        depth: usize,
+    ) -> Result<PickResult, RobotError> {
+        let mut attempt = 0;
+        while attempt < 2 {
+            attempt += 1;
             report.attempts = attempt;
             self.go(
                 Stage::Observe,
@@ -342,8 +384,56 @@ impl Executive {
             report
                 .stage_seconds
                 .push((Stage::Plan, t.elapsed().as_secs_f64()));
-            let Some((score, width, pick)) = planned else {
-                return Ok(PickResult::NoGrasp);
+            let (score, width, pick) = match planned {
+                Planned::Pick(score, width, pick) => (score, width, pick),
+                Planned::NoGrasp(why) => {
+                    self.go(Stage::Idle, why);
+                    return Ok(PickResult::NoGrasp);
+                }
+                Planned::Blocked(blockers) => {
+                    self.go(
+                        Stage::RankBlockers,
+                        format!("every grasp of object label {target} collides"),
+                    );
+                    let best = blockers.first().filter(|b| b.alpha > 0.0);
+                    let Some(b) = best.copied() else {
+                        self.go(Stage::Idle, "no object's removal frees a grasp");
+                        return Ok(PickResult::NoGrasp);
+                    };
+                    let ranking: Vec<String> = blockers
+                        .iter()
+                        .map(|b| format!("{} α {:.3}", b.label, b.alpha))
+                        .collect();
+                    if depth >= MAX_DEPTH || report.blockers.len() >= MAX_REMOVALS {
+                        self.go(
+                            Stage::Idle,
+                            format!("blocked by label {} and no removal left", b.label),
+                        );
+                        return Ok(PickResult::NoGrasp);
+                    }
+                    self.go(
+                        Stage::Observe,
+                        format!(
+                            "removing object label {} first (frees {} grasps; ranking {})",
+                            b.label,
+                            b.freed,
+                            ranking.join(", ")
+                        ),
+                    );
+                    let mut sub = PickReport {
+                        target: b.label,
+                        attempts: 0,
+                        score: 0.0,
+                        result: PickResult::Missed,
+                        stage_seconds: Vec::new(),
+                        blockers: Vec::new(),
+                    };
+                    let removed = self.try_pick(b.label, &mut sub, depth + 1)?;
+                    report.stage_seconds.extend(sub.stage_seconds);
+                    report.blockers.push((b.label, removed));
+                    attempt -= 1; // A removal is not a grasp attempt on the target.
+                    continue;
+                }
             };
             report.score = score;
             let segments = pick.segments();
@@ -396,9 +486,9 @@ impl Executive {
         Ok(PickResult::Missed)
     }
 
-    /// The best grasp of `target` the arm reaches with a planned pick motion: (score, width,
-    /// motion from the observation pose).
-    fn plan(&mut self, view: &CameraView, target: u16) -> Option<(f64, f64, Motion)> {
+    /// The best grasp of `target` the arm reaches with a planned pick motion from the
+    /// observation pose; or the objects in the way when every grasp collides.
+    fn plan(&mut self, view: &CameraView, target: u16) -> Planned {
         let observation = Observation {
             depth: &view.depth,
             labels: &view.labels,
@@ -413,30 +503,28 @@ impl Executive {
             &self.config,
         ) {
             Ok(p) => p,
-            Err(e) => {
-                self.go(Stage::Idle, format!("no grasps planned: {e}"));
-                return None;
-            }
+            Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
         };
         for s in plan
             .ranked
             .iter()
-            .filter(|s| s.score > 0.0)
+            .filter(|s| s.score >= MIN_SCORE)
             .take(CANDIDATES)
         {
             let request = PickRequest::new(self.observe_q, s.grasp.pose);
             if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
-                return Some((s.score, s.grasp.width, pick.motion));
+                return Planned::Pick(s.score, s.grasp.width, pick.motion);
             }
         }
-        self.go(
-            Stage::Idle,
-            format!(
-                "none of {} grasps is collision-free and reachable",
-                plan.ranked.len()
-            ),
-        );
-        None
+        // Good grasps exist, and the clutter is what rules each of them out.
+        let mut good = plan.ranked.iter().filter(|s| s.quality >= MIN_SCORE);
+        if good.clone().next().is_some() && good.all(|s| s.collision > 0.0) {
+            return Planned::Blocked(rank_blockers(&plan, target, &self.gripper, &self.config));
+        }
+        Planned::NoGrasp(format!(
+            "none of {} grasps is collision-free and reachable",
+            plan.ranked.len()
+        ))
     }
 
     fn execute_segments(

@@ -65,10 +65,13 @@ impl PhysicalHand {
         let mut fingers = [palm; 2];
         let mut handles = Vec::with_capacity(2);
         for (k, (link, finger_pose)) in poses[1..].iter().enumerate() {
+            // Never asleep: a sleeping finger is not carried along by the moving palm's joint,
+            // nor does a new motor target always wake it.
             let body = bodies.insert(
                 RigidBodyBuilder::dynamic()
                     .pose(*finger_pose)
                     .ccd_enabled(true)
+                    .can_sleep(false)
                     .additional_mass(0.05)
                     .build(),
             );

@@ -90,9 +90,7 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
     let mut executive = Executive::new(robot, model, &scene.table, method)?;
     let max_picks = args.max_picks.unwrap_or(2 * scene.objects.len());
     let started = Instant::now();
-    println!(
-        "pick  object  attempts  score  result    seconds (observe plan approach grasp lift place verify)"
-    );
+    println!("pick  object  attempts  score  blockers  result    seconds per stage");
     let mut row = 0;
     let report = clear(&mut executive, &[], max_picks, |pick| {
         row += 1;
@@ -114,8 +112,8 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// One line of the per-pick table: pick number, object id, attempts, score, result and the
-/// seconds per stage.
+/// One line of the per-pick table: pick number, object id, attempts, score, blockers
+/// removed first, result and the seconds per stage.
 pub fn pick_row(row: usize, id: u32, pick: &PickReport) -> String {
     let times: Vec<String> = pick
         .stage_seconds
@@ -123,9 +121,10 @@ pub fn pick_row(row: usize, id: u32, pick: &PickReport) -> String {
         .map(|(s, t)| format!("{s:?} {t:.2}"))
         .collect();
     format!(
-        "{row:>4}  {id:>6}  {:>8}  {:5.3}  {:<8}  {}",
+        "{row:>4}  {id:>6}  {:>8}  {:5.3}  {:>8}  {:<8}  {}",
         pick.attempts,
         pick.score,
+        pick.blockers.len(),
         match &pick.result {
             PickResult::Picked => "picked".to_string(),
             PickResult::NoGrasp => "no grasp".to_string(),

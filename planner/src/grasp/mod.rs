@@ -1,7 +1,8 @@
 //! Grasp planning for the target: samplers that propose grasps on the target's cloud,
 //! scorers of grasp quality and of collision with the clutter, and the ranking that combines
-//! them. Each stage has the Ruckig shape: a plain input, one main call, a plain output.
+//! them, and the ranking of the objects that block the target. Each stage has the Ruckig shape: a plain input, one main call, a plain output.
 
+pub mod blockers;
 pub mod collision;
 pub mod normals;
 pub mod pipeline;

@@ -52,8 +52,7 @@ impl BetweenFingers {
         let mut between = 0usize;
         let mut first = f64::INFINITY;
         let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut across = PadEdges::new([-self.pad_half_width, self.pad_half_width]);
-        let mut along = PadEdges::new(self.pad_depth);
+        let mut edges = PadEdges::new(self.pad_half_width);
         for p in object {
             let q = inv * p.cast::<f64>();
             let (ax, ay) = (q.x.abs(), q.y.abs());
@@ -64,8 +63,7 @@ impl BetweenFingers {
                 first = first.min(q.z);
                 x_lo = x_lo.min(q.x);
                 x_hi = x_hi.max(q.x);
-                across.add(q.x, q.y);
-                along.add(q.x, q.z);
+                edges.add(q.x, q.y);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
@@ -80,18 +78,16 @@ impl BetweenFingers {
         let reach = ((self.pad_depth[1] - first) / self.tip_reach).clamp(0.0, 1.0);
         // Off-centre grasps push the object aside before both pads touch it.
         let centring = (1.0 - (0.5 * (x_lo + x_hi)).abs() / half).clamp(0.0, 1.0);
-        let spread = across.spread().max(along.spread());
-        let flatness = (1.0 - spread / self.edge_tolerance).clamp(0.0, 1.0);
+        let flatness = (1.0 - edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
         count * reach * centring * flatness
     }
 }
 
-/// The object's nearest points to each pad in strips across the pads (along the grasp's y,
-/// or along its approach z), each pad's among the points on its side of the centre: where
-/// the object's face towards a pad is flat and square to it, every strip meets it at the
-/// same x.
+/// The object's nearest points to each pad in strips across the pads' width, each pad's
+/// among the points on its side of the grasp's centre: where the object's face towards a pad
+/// is flat and square to it, every strip meets it at the same x.
 struct PadEdges {
-    range: [f64; 2],
+    half_width: f64,
     lo: [f64; Self::STRIPS],
     hi: [f64; Self::STRIPS],
 }
@@ -99,21 +95,19 @@ struct PadEdges {
 impl PadEdges {
     const STRIPS: usize = 8;
 
-    /// Strips over `range` of the coordinate across which they are laid.
-    fn new(range: [f64; 2]) -> Self {
+    fn new(half_width: f64) -> Self {
         Self {
-            range,
+            half_width,
             lo: [f64::INFINITY; Self::STRIPS],
             hi: [f64::NEG_INFINITY; Self::STRIPS],
         }
     }
 
-    /// Adds a point between the pads at `x` along the closing axis and `c` across the strips.
-    fn add(&mut self, x: f64, c: f64) {
-        let [a, b] = self.range;
-        let s = ((c - a) / (b - a) * Self::STRIPS as f64).max(0.0) as usize;
+    /// Adds a point between the pads at (`x`, `y`) in the grasp's frame.
+    fn add(&mut self, x: f64, y: f64) {
+        let s = ((y + self.half_width) / (2.0 * self.half_width) * Self::STRIPS as f64).max(0.0)
+            as usize;
         let s = s.min(Self::STRIPS - 1);
-        // Each pad meets the points on its own side of the grasp's centre.
         if x < 0.0 {
             self.lo[s] = self.lo[s].min(x);
         } else {
@@ -178,5 +172,37 @@ mod tests {
         assert!(slanted < 0.05, "slanted {slanted}");
         let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
         assert!(across_a_corner < 0.05, "across a corner {across_a_corner}");
+    }
+
+    #[test]
+    fn a_side_grasp_reaching_past_a_cylinders_middle_scores() {
+        // The near half of a standing cylinder (r = 3 cm) seen from +y, 1 mm apart.
+        let mut pts = Vec::new();
+        for a in 0..=180 {
+            let t = (a as f32).to_radians();
+            for k in 0..60 {
+                pts.push(Point3::new(
+                    0.03 * t.cos(),
+                    0.03 * t.sin(),
+                    0.002 * k as f32,
+                ));
+            }
+        }
+        // Approaching along −y at mid-height, closing along x, pads 7–11.2 cm from the palm.
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ]));
+        let at = |depth: f64| Grasp {
+            pose: Isometry3::from_parts(
+                Translation3::new(0.0, depth, 0.06),
+                UnitQuaternion::from_rotation_matrix(&r),
+            ),
+            width: 0.08,
+        };
+        let q = BetweenFingers::default();
+        let past_the_middle = q.score(&at(0.1), &pts);
+        assert!(past_the_middle > 0.5, "past the middle {past_the_middle}");
     }
 }
