@@ -20,6 +20,7 @@ use planner::motion::{
 use sim::camera::observation::observation_configuration;
 use sim::scene::Table;
 
+use crate::operator::messages::id_of_label;
 use crate::robot::{CameraView, Robot, RobotError};
 
 /// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
@@ -322,7 +323,7 @@ impl Executive {
                 report.result = result;
                 self.go(
                     Stage::Idle,
-                    format!("pick of {target} ended: {:?}", report.result),
+                    format!("pick of {} ended: {:?}", id_of_label(target), report.result),
                 );
             }
             Err(e) => {
@@ -375,7 +376,7 @@ impl Executive {
             report.attempts = attempt;
             self.go(
                 Stage::Observe,
-                format!("attempt {attempt} on object label {target}"),
+                format!("attempt {attempt} on object {}", id_of_label(target)),
             );
             let view = self.timed(Stage::Observe, report, |s| s.observe())?;
             self.go(Stage::Plan, "one frame taken");
@@ -393,7 +394,7 @@ impl Executive {
                 Planned::Blocked(blockers) => {
                     self.go(
                         Stage::RankBlockers,
-                        format!("every grasp of object label {target} collides"),
+                        format!("every grasp of object {} collides", id_of_label(target)),
                     );
                     let best = blockers.first().filter(|b| b.alpha > 0.0);
                     let Some(b) = best.copied() else {
@@ -402,20 +403,23 @@ impl Executive {
                     };
                     let ranking: Vec<String> = blockers
                         .iter()
-                        .map(|b| format!("{} α {:.3}", b.label, b.alpha))
+                        .map(|b| format!("{} α {:.3}", id_of_label(b.label), b.alpha))
                         .collect();
                     if depth >= MAX_DEPTH || report.blockers.len() >= MAX_REMOVALS {
                         self.go(
                             Stage::Idle,
-                            format!("blocked by label {} and no removal left", b.label),
+                            format!(
+                                "blocked by object {} and no removal left",
+                                id_of_label(b.label)
+                            ),
                         );
                         return Ok(PickResult::NoGrasp);
                     }
                     self.go(
                         Stage::Observe,
                         format!(
-                            "removing object label {} first (frees {} grasps; ranking {})",
-                            b.label,
+                            "removing object {} first (frees {} grasps; ranking {})",
+                            id_of_label(b.label),
                             b.freed,
                             ranking.join(", ")
                         ),
@@ -472,13 +476,13 @@ impl Executive {
             return Ok(if left == 0 {
                 self.go(
                     Stage::Done,
-                    format!("object {target} is gone from the table"),
+                    format!("object {} is gone from the table", id_of_label(target)),
                 );
                 PickResult::Picked
             } else {
                 self.go(
                     Stage::Done,
-                    format!("object {target} still seen ({left} px)"),
+                    format!("object {} still seen ({left} px)", id_of_label(target)),
                 );
                 PickResult::Missed
             });

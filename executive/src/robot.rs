@@ -85,13 +85,21 @@ impl Robot {
         Arc::clone(&self.abort)
     }
 
-    /// Clears an abort and a stop: the arm must be at rest; a fault's recovery is the
-    /// operator's to ask for, so a fault stays.
+    /// Before a new order: clears an abort, and recovers a stopped or reflexed arm (as
+    /// Franka's error recovery does, once the arm is at rest).
     pub fn resume(&self) -> Result<(), RobotError> {
         self.abort.store(false, Ordering::SeqCst);
-        if RobotMode::from_wire(self.state()?.mode) == Some(RobotMode::Stopped) {
-            self.client
+        let mode = RobotMode::from_wire(self.state()?.mode);
+        if matches!(mode, Some(RobotMode::Stopped | RobotMode::Reflex)) {
+            let r = self
+                .client
                 .request(AdapterAction::Recover, Duration::from_secs(1))?;
+            if RobotMode::from_wire(r.mode) != Some(RobotMode::Idle) {
+                return Err(RobotError::Fault(format!(
+                    "recovery refused (the arm still moves, or the driver cannot): {}",
+                    errors::names(r.errors).join(", ")
+                )));
+            }
         }
         Ok(())
     }

@@ -66,7 +66,7 @@ fn the_demo_runs_every_stage_of_a_pick() {
         "Plan → Approach",
         "Approach → Grasp",
         "Grasp → Lift",
-        "Idle: pick of 2 ended",
+        "Idle: pick of 1 ended",
     ] {
         assert!(stderr.contains(stage), "no {stage} in\n{stderr}");
     }

@@ -136,7 +136,7 @@ fn look_then_pick_runs_every_stage() {
         "Plan → Approach [object 1]",
         "Approach → Grasp [object 1]",
         "Grasp → Lift [object 1]",
-        "→ Idle: pick of 2 ended",
+        "→ Idle: pick of 1 ended",
     ] {
         assert!(log.contains(stage), "no {stage} in\n{log}");
     }
@@ -181,9 +181,9 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
         log.contains("RankBlockers [object 1]: every grasp"),
         "{log}"
     );
-    // Label 3 is instance 2, the −x box: first in the ranking, and the object removed.
-    assert!(log.contains("removing object label 3 first"), "{log}");
-    assert!(log.contains("ranking 3 α"), "{log}");
+    // Instance 2 is the −x box: first in the ranking, and the object removed.
+    assert!(log.contains("removing object 2 first"), "{log}");
+    assert!(log.contains("ranking 2 α"), "{log}");
     assert!(log.contains("Observe [object 2]: attempt 1"), "{log}");
 }
 

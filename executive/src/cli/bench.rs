@@ -1,4 +1,5 @@
-//! `clutch bench hw`: the two-process control loop measured. It starts `clutch-hw`, streams
+//! `clutch bench hw`: the two-process control loop measured (`clutch bench clear` is in
+//! `bench_clear`). It starts `clutch-hw`, streams
 //! jerk-limited motions to it for the given time answering every robot state with the next
 //! setpoint (Franka's pattern), optionally with the other cores kept busy, and reports the
 //! round trip (state published → setpoint received by the adapter), the loop's period
@@ -25,6 +26,8 @@ use super::CliError;
 pub enum BenchCommand {
     /// Round trip and jitter of the 1 kHz loop between two processes over iceoryx2.
     Hw(HwBenchArgs),
+    /// Clutter clearing over the simulated robot: success rate over picks, planning time.
+    Clear(super::bench_clear::ClearBenchArgs),
 }
 
 /// Which driver the benchmarked adapter runs.
@@ -60,6 +63,7 @@ impl BenchCommand {
     pub fn json(&self) -> bool {
         match self {
             BenchCommand::Hw(a) => a.json,
+            BenchCommand::Clear(a) => a.json,
         }
     }
 }
@@ -280,8 +284,9 @@ fn print_report(r: &HwBenchReport) {
 }
 
 /// Runs `clutch bench …`.
-pub fn run(command: &BenchCommand) -> Result<(), CliError> {
+pub fn run(urdf: Option<&std::path::Path>, command: &BenchCommand) -> Result<(), CliError> {
     match command {
         BenchCommand::Hw(args) => run_hw(args),
+        BenchCommand::Clear(args) => super::bench_clear::run_clear(urdf, args),
     }
 }

@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch of the `clutch` subcommands.
 
 mod bench;
+mod bench_clear;
 mod dataset;
 mod demo;
 mod eval;
@@ -122,7 +123,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
         Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
         Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
-        Command::Bench { command } => bench::run(command),
+        Command::Bench { command } => bench::run(cli.urdf.as_deref(), command),
         Command::Demo(args) => demo::run(cli.urdf.as_deref(), args),
         Command::Serve(args) => operator::run_serve(cli.urdf.as_deref(), args),
         Command::Look => operator::run_operator(operator::OperatorCommand::Look),

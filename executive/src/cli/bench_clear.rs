@@ -1,0 +1,163 @@
+//! `clutch bench clear`: clutter clearing in the spirit of the paper's real-robot test —
+//! several seeded scenes, every other one packed so that about half of the targets are
+//! occluded, each cleared over the simulated robot in a fixed random order of its objects.
+//! Reports the success rate over picks, the attempts per pick and the planning time per pick.
+
+use std::path::Path;
+use std::time::Duration;
+
+use clap::Args;
+use kinematics::camera::LabelImage;
+use planner::grasp::pipeline::Method;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use sim::scene::generate::{GenerateConfig, generate};
+
+use super::CliError;
+use crate::adapter_process::AdapterProcess;
+use crate::clear::clear;
+use crate::pick::{Executive, PickResult, Stage};
+use crate::robot::Robot;
+
+#[derive(Debug, Args)]
+pub struct ClearBenchArgs {
+    /// Scenes to clear (2 or 3 objects each; odd ones packed).
+    #[arg(long, default_value_t = 9)]
+    scenes: usize,
+    /// Seed of the scenes and of the order of the picks.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Grasp planner: surface-normal, voxel, voxel-target.
+    #[arg(long, default_value = "voxel")]
+    method: String,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One scene's clearing.
+#[derive(Debug, Serialize)]
+struct SceneResult {
+    seed: u64,
+    packed: bool,
+    objects: usize,
+    picks: usize,
+    picked: usize,
+    attempts: u32,
+    blockers_removed: usize,
+    left: usize,
+    plan_seconds: Vec<f64>,
+    seconds: f64,
+}
+
+/// The whole benchmark.
+#[derive(Debug, Serialize)]
+struct ClearBench {
+    method: String,
+    scenes: Vec<SceneResult>,
+    objects: usize,
+    picks: usize,
+    picked: usize,
+    success_rate: f64,
+    attempts_per_pick: f64,
+    plan_seconds_median: f64,
+}
+
+/// Runs `clutch bench clear`.
+pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliError> {
+    let method = Method::from_name(&args.method)?;
+    let mut scenes = Vec::with_capacity(args.scenes);
+    for i in 0..args.scenes {
+        let seed = args.seed + i as u64;
+        let mut config = GenerateConfig::new(seed, 2 + i % 2);
+        config.packed = i % 2 == 1;
+        let scene = generate(&config)?;
+        let path = std::env::temp_dir().join(format!(
+            "clutch-bench-clear-{}-{seed}.json",
+            std::process::id()
+        ));
+        scene.save(&path)?;
+        let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
+        let args_hw = ["--driver", "sim", "--scene", path_str].map(String::from);
+        let _adapter = AdapterProcess::start(&args_hw, true)?;
+        let robot = Robot::connect(Duration::from_secs(60))?;
+        let model = super::kin::load(urdf)?;
+        let mut executive = Executive::new(robot, model, &scene.table, method)?;
+        let mut order: Vec<u16> = (0..scene.objects.len())
+            .map(LabelImage::object_label)
+            .collect();
+        order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
+        let started = std::time::Instant::now();
+        let report = clear(&mut executive, &order, 2 * scene.objects.len(), |_| {})?;
+        if let Some(PickResult::Fault(e)) = report.picks.last().map(|p| &p.result) {
+            return Err(format!("scene {seed}: the robot faulted: {e}").into());
+        }
+        let r = SceneResult {
+            seed,
+            packed: config.packed,
+            objects: scene.objects.len(),
+            picks: report.picks.len(),
+            picked: report.picked(),
+            attempts: report.picks.iter().map(|p| p.attempts).sum(),
+            blockers_removed: report.picks.iter().map(|p| p.blockers.len()).sum(),
+            left: report.left.unwrap_or(0),
+            plan_seconds: report
+                .picks
+                .iter()
+                .map(|p| {
+                    p.stage_seconds
+                        .iter()
+                        .filter(|(s, _)| *s == Stage::Plan)
+                        .map(|(_, t)| t)
+                        .sum()
+                })
+                .collect(),
+            seconds: started.elapsed().as_secs_f64(),
+        };
+        if !args.json {
+            eprintln!(
+                "scene {seed} ({}, {} objects): {} of {} picks succeeded, {} left, {:.0} s",
+                if r.packed { "packed" } else { "loose" },
+                r.objects,
+                r.picked,
+                r.picks,
+                r.left,
+                r.seconds
+            );
+        }
+        scenes.push(r);
+    }
+    let picks: usize = scenes.iter().map(|s| s.picks).sum();
+    let picked: usize = scenes.iter().map(|s| s.picked).sum();
+    let attempts: u32 = scenes.iter().map(|s| s.attempts).sum();
+    let mut plan: Vec<f64> = scenes.iter().flat_map(|s| s.plan_seconds.clone()).collect();
+    plan.sort_by(f64::total_cmp);
+    let bench = ClearBench {
+        method: method.name().into(),
+        objects: scenes.iter().map(|s| s.objects).sum(),
+        picks,
+        picked,
+        success_rate: picked as f64 / picks.max(1) as f64,
+        attempts_per_pick: f64::from(attempts) / picks.max(1) as f64,
+        plan_seconds_median: plan.get(plan.len() / 2).copied().unwrap_or(0.0),
+        scenes,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&bench)?);
+    } else {
+        println!(
+            "{} scenes, {} objects, {} picks: {} succeeded ({:.1} %), {:.2} attempts per pick, planning {:.3} s per pick (median), grasps by {}",
+            bench.scenes.len(),
+            bench.objects,
+            bench.picks,
+            bench.picked,
+            100.0 * bench.success_rate,
+            bench.attempts_per_pick,
+            bench.plan_seconds_median,
+            bench.method
+        );
+    }
+    Ok(())
+}
