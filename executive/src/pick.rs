@@ -7,12 +7,14 @@
 use std::time::Instant;
 
 use kinematics::camera::LabelImage;
+use kinematics::collision::mesh::DecompositionParams;
 use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::Gripper;
-use kinematics::{IkConfig, IkSolver, JointVector, PandaModel};
+use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use planner::motion::path_check::{PathChecker, SceneObstacles};
 use planner::motion::pick::{PickRequest, plan_pick};
 use planner::motion::{
     JointTrajectory, LineSampling, Motion, MotionLimits, Segment, SegmentKind, SegmentPath,
@@ -138,6 +140,8 @@ const GRASP_FORCE: f64 = 20.0;
 const CANDIDATES: usize = 30;
 /// Lowest score of a grasp worth trying (quality × (1 − collision)).
 const MIN_SCORE: f64 = 0.1;
+/// Voxel size of the observed scene that pick motions are swept through (m).
+const PATH_VOXEL: f64 = 0.01;
 /// Fewest pixels of an object that count it as visible.
 const MIN_VISIBLE_PIXELS: usize = 150;
 /// Most blocking objects removed for one target.
@@ -153,6 +157,7 @@ type Watcher = Box<dyn FnMut(&Transition)>;
 pub struct Executive {
     robot: Robot,
     ik: IkSolver,
+    arm: ArmCollision,
     gripper: Gripper,
     limits: MotionLimits,
     sampling: LineSampling,
@@ -176,7 +181,8 @@ impl Executive {
         method: Method,
     ) -> Result<Self, Box<dyn std::error::Error>> {
         let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
-        let gripper = Gripper::load(&model)?;
+        let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
+        let gripper = Gripper::new(&model, &arm);
         let intrinsics = kinematics::camera::Intrinsics::d415();
         let observe_q = observation_configuration(
             &ik,
@@ -200,6 +206,7 @@ impl Executive {
         Ok(Self {
             robot,
             ik,
+            arm,
             gripper,
             limits: MotionLimits::new(Default::default(), 0.1)?,
             sampling: LineSampling::default(),
@@ -509,6 +516,17 @@ impl Executive {
             Ok(p) => p,
             Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
         };
+        let scene = match SceneObstacles::observed(
+            &plan.clouds.cloud,
+            &plan.clouds.plane,
+            target,
+            PATH_VOXEL,
+        ) {
+            Ok(scene) => scene,
+            Err(e) => return Planned::NoGrasp(format!("no scene for the path check: {e}")),
+        };
+        let checker = PathChecker::new(self.ik.model(), &self.arm);
+        let mut colliding = Vec::new();
         for s in plan
             .ranked
             .iter()
@@ -517,8 +535,17 @@ impl Executive {
         {
             let request = PickRequest::new(self.observe_q, s.grasp.pose);
             if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
-                return Planned::Pick(s.score, s.grasp.width, pick.motion);
+                match checker.check(&pick.motion, &scene) {
+                    Ok(()) => return Planned::Pick(s.score, s.grasp.width, pick.motion),
+                    Err(e) => colliding.push(e.to_string()),
+                }
             }
+        }
+        if let Some(first) = colliding.first() {
+            return Planned::NoGrasp(format!(
+                "{} reachable grasps run the arm into the scene (first: {first})",
+                colliding.len()
+            ));
         }
         // Good grasps exist, and the clutter is what rules each of them out.
         let mut good = plan.ranked.iter().filter(|s| s.quality >= MIN_SCORE);

@@ -155,3 +155,45 @@ fn clutter_in_the_approach_corridor_is_a_collision() {
         other => panic!("{other}"),
     }
 }
+
+/// The observed scene: the same pick passes with the target's points touching the fingers and
+/// fails once those points are labelled as another object, or sit under the table's plane.
+#[test]
+fn an_observed_cloud_is_swept_with_its_target_allowed_between_the_fingers() {
+    use kinematics::camera::LabelImage;
+    use perception::cloud::LabeledCloud;
+    use perception::plane::Plane;
+
+    let s = setup();
+    let checker = PathChecker::new(&s.model, &s.arm);
+    // Wider than the open hand: the fingers brush it on the way in.
+    let cube = box_points(
+        Vector3::new(s.tcp.x, s.tcp.y, 0.04),
+        Vector3::new(0.06, 0.06, 0.04),
+    );
+    let cloud = |label: u16| LabeledCloud {
+        points: cube.iter().map(|p| p.cast::<f32>()).collect(),
+        labels: vec![label; cube.len()],
+    };
+    let target = LabelImage::object_label(0);
+    let table = Plane {
+        normal: nalgebra::Vector3::z(),
+        d: 0.0,
+    };
+    let as_target = SceneObstacles::observed(&cloud(target), &table, target, 0.01).unwrap();
+    checker.check(&s.pick.motion, &as_target).unwrap();
+    let as_other = SceneObstacles::observed(&cloud(target + 1), &table, target, 0.01).unwrap();
+    let e = checker.check(&s.pick.motion, &as_other).unwrap_err();
+    assert!(e.to_string().contains("the clutter"), "{e}");
+    let raised = Plane {
+        normal: nalgebra::Vector3::z(),
+        d: 0.1,
+    };
+    let e = checker
+        .check(
+            &s.pick.motion,
+            &SceneObstacles::observed(&cloud(target), &raised, target, 0.01).unwrap(),
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("the table"), "{e}");
+}

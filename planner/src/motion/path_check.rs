@@ -2,11 +2,16 @@
 //! (the table, the clutter's voxel grid, the target), with the target allowed to touch the
 //! fingers while they close in on it and carry it.
 
+use kinematics::camera::LabelImage;
 use kinematics::collision::{Obstacle, ShapeObstacles, VoxelGrid};
 use kinematics::{ArmCollision, Link, LinkSet, PandaModel};
+use nalgebra::Point3;
+use perception::cloud::LabeledCloud;
+use perception::plane::Plane;
 
 use super::{Motion, SegmentKind};
 use crate::error::{PlannerError, Result};
+use crate::grasp::collision::voxel::push_table;
 
 /// What the arm may not touch.
 #[derive(Debug, Clone)]
@@ -17,6 +22,30 @@ pub struct SceneObstacles {
     pub clutter: VoxelGrid,
     /// Occupied voxels of the target, if there is one.
     pub target: Option<VoxelGrid>,
+}
+
+impl SceneObstacles {
+    /// The scene as one observation shows it: the table under `plane`, and voxels of
+    /// `voxel` metres over the observed points of the other objects and of `target`.
+    pub fn observed(cloud: &LabeledCloud, plane: &Plane, target: u16, voxel: f64) -> Result<Self> {
+        let points = |keep: &dyn Fn(u16) -> bool| -> Vec<Point3<f64>> {
+            cloud
+                .points
+                .iter()
+                .zip(&cloud.labels)
+                .filter(|(_, l)| keep(**l))
+                .map(|(p, _)| p.cast::<f64>())
+                .collect()
+        };
+        let mut table = ShapeObstacles::new();
+        push_table(&mut table, plane, 0.0);
+        let others = points(&|l| l != target && LabelImage::object_index(l).is_some());
+        Ok(Self {
+            table,
+            clutter: VoxelGrid::from_points(&others, voxel)?,
+            target: Some(VoxelGrid::from_points(&points(&|l| l == target), voxel)?),
+        })
+    }
 }
 
 /// Sweeps a motion through the scene.

@@ -49,16 +49,7 @@ impl VoxelChecker {
     pub fn new(cloud: &LabeledCloud, target: u16, plane: &Plane, config: &VoxelConfig) -> Self {
         let mut clutter = ShapeObstacles::new();
         let mut target_cubes = ShapeObstacles::new();
-        let n = plane.normal.cast::<f64>();
-        let on_plane = n * (plane.d as f64 + config.table_clearance);
-        // parry's half-space keeps its inside below the plane (normal pointing out of it).
-        clutter.push(
-            Isometry3::from_parts(
-                Translation3::from(on_plane),
-                nalgebra::UnitQuaternion::identity(),
-            ),
-            SharedShape::new(HalfSpace::new(Unit::new_normalize(n))),
-        );
+        push_table(&mut clutter, plane, config.table_clearance);
         let mut labels: Vec<u16> = cloud
             .labels
             .iter()
@@ -98,4 +89,19 @@ impl VoxelChecker {
             || (include_target && gripper.collides(grasp, &self.target));
         if hit { 1.0 } else { 0.0 }
     }
+}
+
+/// Adds the table under `plane`, its top raised by `clearance` (m), to `obstacles` as a
+/// half-space.
+pub fn push_table(obstacles: &mut ShapeObstacles, plane: &Plane, clearance: f64) {
+    let n = plane.normal.cast::<f64>();
+    let on_plane = n * (plane.d as f64 + clearance);
+    // parry's half-space keeps its inside below the plane (normal pointing out of it).
+    obstacles.push(
+        Isometry3::from_parts(
+            Translation3::from(on_plane),
+            nalgebra::UnitQuaternion::identity(),
+        ),
+        SharedShape::new(HalfSpace::new(Unit::new_normalize(n))),
+    );
 }
