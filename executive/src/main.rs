@@ -9,6 +9,7 @@ mod operator;
 mod parallel;
 mod pick;
 mod picture;
+mod plan_pictures;
 mod robot;
 
 use std::process::ExitCode;

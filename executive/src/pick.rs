@@ -4,16 +4,17 @@
 //! Verify. Every transition is logged with its reason. A grasp that closes on nothing is
 //! retried once from a new observation (the paper's two-attempt protocol).
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use kinematics::camera::LabelImage;
 use kinematics::collision::mesh::DecompositionParams;
 use kinematics::frames::grasp_from_hand;
-use kinematics::gripper::Gripper;
+use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use planner::grasp::blockers::{Blocker, rank_blockers};
-use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
 use planner::motion::path_check::{PathChecker, SceneObstacles};
 use planner::motion::pick::{PickRequest, plan_pick};
 use planner::motion::{
@@ -23,6 +24,7 @@ use sim::camera::observation::observation_configuration;
 use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
+use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::robot::{CameraView, Robot, RobotError};
 
 /// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
@@ -126,8 +128,8 @@ pub struct PickReport {
 
 /// What planning found for the target.
 enum Planned {
-    /// The best grasp the arm reaches: its score, opening and the pick motion.
-    Pick(f64, f64, Motion),
+    /// The best grasp the arm reaches: its score, opening, the pick motion and the grasp.
+    Pick(f64, f64, Motion, Grasp),
     /// No grasp, and why.
     NoGrasp(String),
     /// Every grasp of positive quality collides with the clutter: the objects in the way.
@@ -169,6 +171,8 @@ pub struct Executive {
     log: Vec<Transition>,
     watcher: Option<Watcher>,
     target: Option<u16>,
+    pictures: Option<PathBuf>,
+    plans: usize,
     started: Instant,
 }
 
@@ -218,6 +222,8 @@ impl Executive {
             log: Vec::new(),
             watcher: None,
             target: None,
+            pictures: None,
+            plans: 0,
             started: Instant::now(),
         })
     }
@@ -393,7 +399,7 @@ impl Executive {
                 .stage_seconds
                 .push((Stage::Plan, t.elapsed().as_secs_f64()));
             let (score, width, pick) = match planned {
-                Planned::Pick(score, width, pick) => (score, width, pick),
+                Planned::Pick(score, width, pick, _) => (score, width, pick),
                 Planned::NoGrasp(why) => {
                     self.go(Stage::Idle, why);
                     return Ok(PickResult::NoGrasp);
@@ -497,6 +503,14 @@ impl Executive {
         Ok(PickResult::Missed)
     }
 
+    /// Writes a picture of each planning from now on into `dir` (created if missing): the
+    /// grasps by score with the chosen one, and the blocker ranking when there is one.
+    pub fn write_pictures_to(&mut self, dir: PathBuf) -> std::io::Result<()> {
+        std::fs::create_dir_all(&dir)?;
+        self.pictures = Some(dir);
+        Ok(())
+    }
+
     /// The best grasp of `target` the arm reaches with a planned pick motion from the
     /// observation pose; or the objects in the way when every grasp collides.
     fn plan(&mut self, view: &CameraView, target: u16) -> Planned {
@@ -516,6 +530,42 @@ impl Executive {
             Ok(p) => p,
             Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
         };
+        let planned = self.choose(&plan, target);
+        if let Some(dir) = &self.pictures {
+            self.plans += 1;
+            let name = format!("plan-{:03}-object-{}", self.plans, id_of_label(target));
+            let cloud = &plan.clouds.cloud;
+            let chosen = match &planned {
+                Planned::Pick(_, _, _, g) => Some(g),
+                _ => None,
+            };
+            let tcp = self.gripper.tcp_depth;
+            let mut written = write_grasps(
+                &dir.join(format!("{name}-grasps.png")),
+                cloud,
+                target,
+                &plan.ranked,
+                chosen,
+                tcp,
+            );
+            if let Planned::Blocked(blockers) = &planned {
+                written = written.and(write_blockers(
+                    &dir.join(format!("{name}-blockers.png")),
+                    cloud,
+                    target,
+                    blockers,
+                ));
+            }
+            if let Err(e) = written {
+                eprintln!("warning: planning picture not written: {e}");
+            }
+        }
+        planned
+    }
+
+    /// The best candidate of `plan` the arm reaches without running into the scene, or why
+    /// there is none.
+    fn choose(&self, plan: &GraspPlan, target: u16) -> Planned {
         let scene = match SceneObstacles::observed(
             &plan.clouds.cloud,
             &plan.clouds.plane,
@@ -536,7 +586,9 @@ impl Executive {
             let request = PickRequest::new(self.observe_q, s.grasp.pose);
             if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
                 match checker.check(&pick.motion, &scene) {
-                    Ok(()) => return Planned::Pick(s.score, s.grasp.width, pick.motion),
+                    Ok(()) => {
+                        return Planned::Pick(s.score, s.grasp.width, pick.motion, s.grasp);
+                    }
                     Err(e) => colliding.push(e.to_string()),
                 }
             }
@@ -550,7 +602,7 @@ impl Executive {
         // Good grasps exist, and the clutter is what rules each of them out.
         let mut good = plan.ranked.iter().filter(|s| s.quality >= MIN_SCORE);
         if good.clone().next().is_some() && good.all(|s| s.collision > 0.0) {
-            return Planned::Blocked(rank_blockers(&plan, target, &self.gripper, &self.config));
+            return Planned::Blocked(rank_blockers(plan, target, &self.gripper, &self.config));
         }
         Planned::NoGrasp(format!(
             "none of {} grasps is collision-free and reachable",

@@ -1,5 +1,7 @@
 //! Pictures drawn pixel by pixel: lines and text in a built-in 5×7 font (no font files),
-//! for the evaluation's chart and the operator's annotated views.
+//! for the evaluation's chart and the operator's annotated views, written as PNG files.
+
+use std::path::Path;
 
 /// 5×7 glyphs, each row's five pixels in the low bits.
 fn glyph(c: char) -> [u8; 7] {
@@ -114,5 +116,16 @@ impl Canvas {
                 }
             }
         }
+    }
+}
+
+impl Canvas {
+    /// Writes the canvas to `path` as a PNG: to a temporary file first, then renamed, so that
+    /// no half-written picture is left.
+    pub fn write_png(&self, path: &Path) -> Result<(), String> {
+        let png = sim::camera::files::png_rgb8(self.width as u32, self.height as u32, &self.px);
+        let tmp = path.with_extension("png.part");
+        std::fs::write(&tmp, png).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
     }
 }

@@ -17,10 +17,13 @@ fn the_demo_over_real_processes() {
 /// The robot stops with a reflex mid-pick: the executive stops in Fault and names it.
 fn a_reflex_brings_the_executive_to_fault_with_its_name() {
     let path = one_box_file("reflex");
+    let pictures = path.with_file_name("pictures");
     let out = clutch(&[
         "demo",
         "--scene",
         path.to_str().unwrap(),
+        "--pictures",
+        pictures.to_str().unwrap(),
         "--max-picks",
         "1",
         "--fault",
@@ -48,10 +51,13 @@ fn one_box_file(what: &str) -> std::path::PathBuf {
 fn the_demo_runs_every_stage_of_a_pick() {
     bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
     let path = one_box_file("stages");
+    let pictures = path.with_file_name("pictures");
     let out = clutch(&[
         "demo",
         "--scene",
         path.to_str().unwrap(),
+        "--pictures",
+        pictures.to_str().unwrap(),
         "--max-picks",
         "2",
     ]);
@@ -70,6 +76,9 @@ fn the_demo_runs_every_stage_of_a_pick() {
     ] {
         assert!(stderr.contains(stage), "no {stage} in\n{stderr}");
     }
+    // Each planning left its grasps picture.
+    let png = std::fs::read(pictures.join("plan-001-object-1-grasps.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
 }
 
 /// The adapter dies mid-pick: the executive stops with a fault that says why, and exits
@@ -86,6 +95,8 @@ fn a_killed_adapter_brings_the_executive_to_fault_without_hanging() {
             "demo",
             "--scene",
             path.to_str().unwrap(),
+            "--pictures",
+            path.with_file_name("pictures").to_str().unwrap(),
             "--max-picks",
             "1",
         ])

@@ -73,6 +73,9 @@ pub struct DemoArgs {
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]
     max_picks: Option<usize>,
+    /// Folder of the planning pictures (grasps by score, blocker ranking), one per planning.
+    #[arg(long, default_value = "clutch-pictures")]
+    pictures: PathBuf,
 }
 
 /// Runs `clutch demo`.
@@ -88,6 +91,7 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
     let robot = Robot::connect(Duration::from_secs(60))?;
     let model = super::kin::load(urdf)?;
     let mut executive = Executive::new(robot, model, &scene.table, method)?;
+    executive.write_pictures_to(args.pictures.clone())?;
     let max_picks = args.max_picks.unwrap_or(2 * scene.objects.len());
     let started = Instant::now();
     println!("pick  object  attempts  score  blockers  result    seconds per stage");
@@ -101,13 +105,14 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         return Err(format!("the robot faulted: {e}").into());
     }
     println!(
-        "cleared {} of {} objects in {} picks, {} still on the table, {:.0} s, {} transitions",
+        "cleared {} of {} objects in {} picks, {} still on the table, {:.0} s, {} transitions; planning pictures in {}",
         report.picked(),
         scene.objects.len(),
         report.picks.len(),
         report.left.unwrap_or(0),
         started.elapsed().as_secs_f64(),
-        executive.log().len()
+        executive.log().len(),
+        args.pictures.display()
     );
     Ok(())
 }

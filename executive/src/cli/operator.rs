@@ -31,7 +31,7 @@ pub struct ServeArgs {
     /// Most picks of one clear order.
     #[arg(long, default_value_t = 20)]
     max_picks: usize,
-    /// Folder of the look pictures.
+    /// Folder of the look and planning pictures.
     #[arg(long, default_value = "clutch-pictures")]
     pictures: PathBuf,
 }
@@ -51,11 +51,17 @@ pub fn run_serve(urdf: Option<&Path>, args: &ServeArgs) -> Result<(), CliError> 
         (scene.table, Some(adapter))
     };
     let model = super::kin::load(urdf)?;
+    let pictures = std::path::absolute(&args.pictures)?;
+    let plan_pictures = pictures.clone();
     let make = move || {
         let robot = Robot::connect(Duration::from_secs(60)).map_err(|e| e.to_string())?;
-        Executive::new(robot, model, &table, method).map_err(|e| e.to_string())
+        let mut executive =
+            Executive::new(robot, model, &table, method).map_err(|e| e.to_string())?;
+        executive
+            .write_pictures_to(plan_pictures)
+            .map_err(|e| format!("pictures folder: {e}"))?;
+        Ok(executive)
     };
-    let pictures = std::path::absolute(&args.pictures)?;
     serve(make, pictures, args.max_picks)?;
     Ok(())
 }

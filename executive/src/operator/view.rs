@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use perception::cloud::depth_to_cloud;
-use sim::camera::files::{mask_overlay, png_rgb8};
+use sim::camera::files::mask_overlay;
 
 use super::messages::{MAX_OBJECTS, SeenObject, id_of_label};
 use crate::pick::Executive;
@@ -52,8 +52,7 @@ pub fn seen_objects(view: &CameraView) -> Result<Vec<SeenObject>, String> {
 }
 
 /// Writes `view` to `path` as a PNG: objects coloured over the depth, each labelled with its
-/// instance id at the centre of its pixels. Written to a temporary file first and renamed, so
-/// that no half-written picture is left.
+/// instance id at the centre of its pixels.
 pub fn write_picture(view: &CameraView, path: &Path) -> Result<(), String> {
     let (w, h) = (view.depth.width as usize, view.depth.height as usize);
     let mut canvas = Canvas {
@@ -84,8 +83,5 @@ pub fn write_picture(view: &CameraView, path: &Path) -> Result<(), String> {
         }
         canvas.text(x - tw / 2, y - th / 2, &id, 2, [0, 0, 0]);
     }
-    let png = png_rgb8(w as u32, h as u32, &canvas.px);
-    let tmp = path.with_extension("png.part");
-    std::fs::write(&tmp, png).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    canvas.write_png(path)
 }

@@ -56,7 +56,7 @@ pub fn png_rgb8(width: u32, height: u32, rgb: &[[u8; 3]]) -> Vec<u8> {
 }
 
 /// A colour ramp from dark blue through green to yellow-red for t ∈ [0, 1].
-fn ramp(t: f64) -> [u8; 3] {
+pub fn ramp(t: f64) -> [u8; 3] {
     let t = t.clamp(0.0, 1.0);
     let r = (1.5 - (4.0 * t - 3.0).abs()).clamp(0.0, 1.0);
     let g = (1.5 - (4.0 * t - 2.0).abs()).clamp(0.0, 1.0);
