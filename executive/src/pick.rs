@@ -11,7 +11,7 @@ use kinematics::camera::LabelImage;
 use kinematics::collision::mesh::DecompositionParams;
 use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
+use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel, SafetyScale};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
@@ -142,6 +142,11 @@ const GRASP_FORCE: f64 = 20.0;
 const CANDIDATES: usize = 30;
 /// Lowest score of a grasp worth trying (quality × (1 − collision)).
 const MIN_SCORE: f64 = 0.1;
+/// Share of Franka's jerk limits the executive's motions use. When setpoints come late the
+/// robot extrapolates at constant acceleration and checks the jerk the next one implies: at
+/// a quarter (the default scale) three late cycles in a row at full jerk already read as
+/// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
+const MOTION_JERK_SCALE: f64 = 0.1;
 /// Voxel size of the observed scene that pick motions are swept through (m).
 const PATH_VOXEL: f64 = 0.01;
 /// Fewest pixels of an object that count it as visible.
@@ -212,7 +217,13 @@ impl Executive {
             ik,
             arm,
             gripper,
-            limits: MotionLimits::new(Default::default(), 0.1)?,
+            limits: MotionLimits::new(
+                SafetyScale {
+                    jerk: MOTION_JERK_SCALE,
+                    ..Default::default()
+                },
+                0.1,
+            )?,
             sampling: LineSampling::default(),
             observe_q,
             drop_q,

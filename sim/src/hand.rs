@@ -153,3 +153,63 @@ impl PhysicalHand {
         (b.linvel() - a.linvel()).dot(&axis)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::Pipeline;
+    use kinematics::PandaModel;
+
+    /// The physical fingers stand where the gripper model puts them, open and half closed.
+    #[test]
+    fn the_fingers_sit_where_the_gripper_model_puts_them() {
+        let model = PandaModel::load_default().unwrap();
+        let gripper = Gripper::load(&model).unwrap();
+        let (mut bodies, mut colliders, mut joints) = (
+            RigidBodySet::new(),
+            ColliderSet::new(),
+            ImpulseJointSet::new(),
+        );
+        let hand_pose = Isometry3::translation(0.5, 0.0, 0.5)
+            * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.3);
+        let hand = PhysicalHand::build(
+            &mut bodies,
+            &mut colliders,
+            &mut joints,
+            &gripper,
+            &hand_pose,
+            FingerSetup {
+                width: 0.08,
+                friction: 1.0,
+                force: 20.0,
+            },
+        );
+        let params = IntegrationParameters {
+            dt: 0.004,
+            ..Default::default()
+        };
+        let mut world = Pipeline::default();
+        for width in [0.08, 0.05] {
+            hand.drive(&mut joints, width, 20.0);
+            for _ in 0..250 {
+                hand.place(&mut bodies, &hand_pose);
+                world.step(&params, -9.81, &mut bodies, &mut colliders, &mut joints);
+            }
+            let expected = gripper.link_poses(&Grasp {
+                pose: grasp_from_hand(&hand_pose),
+                width,
+            });
+            for (k, body) in hand.fingers.iter().enumerate() {
+                let at = bodies[*body].position();
+                let (link, want) = expected[k + 1];
+                let off = (at.translation.vector - want.translation.vector).norm();
+                let turn = at.rotation.angle_to(&want.rotation);
+                assert!(
+                    off < 1e-3 && turn < 1e-3,
+                    "{link:?} at width {width}: {off:.4} m, {turn:.4} rad from the model"
+                );
+            }
+            assert!((hand.width(&bodies) - width).abs() < 1e-3);
+        }
+    }
+}
