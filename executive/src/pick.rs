@@ -128,7 +128,8 @@ pub struct PickReport {
 
 /// What planning found for the target.
 enum Planned {
-    /// The best grasp the arm reaches: its score, opening, the pick motion and the grasp.
+    /// The best grasp the arm reaches: its score, the object's width between the fingers
+    /// (where they should stop), the pick motion and the grasp.
     Pick(f64, f64, Motion, Grasp),
     /// No grasp, and why.
     NoGrasp(String),
@@ -467,7 +468,7 @@ impl Executive {
             let segments = pick.segments();
             self.go(
                 Stage::Approach,
-                format!("grasp score {score:.3}, width {width:.3} m"),
+                format!("grasp score {score:.3}, object {width:.3} m wide between the fingers"),
             );
             self.timed(Stage::Approach, report, |s| {
                 s.execute_segments(&segments[..2], pick.start())
@@ -482,7 +483,10 @@ impl Executive {
                 s.execute_segments(&segments[2..], segments[1].goal())
             })?;
             if closed.grasped == 0 {
-                self.go(Stage::Retreat, "closed on nothing");
+                self.go(
+                    Stage::Retreat,
+                    format!("the fingers did not stop on the object ({width:.3} m)"),
+                );
                 self.timed(Stage::Retreat, report, |s| {
                     s.robot.move_fingers(0.08).map(|_| ())
                 })?;
@@ -598,7 +602,12 @@ impl Executive {
             if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
                 match checker.check(&pick.motion, &scene) {
                     Ok(()) => {
-                        return Planned::Pick(s.score, s.grasp.width, pick.motion, s.grasp);
+                        let width = self
+                            .config
+                            .quality
+                            .object_width(&s.grasp, &plan.clouds.object)
+                            .unwrap_or(s.grasp.width);
+                        return Planned::Pick(s.score, width, pick.motion, s.grasp);
                     }
                     Err(e) => colliding.push(e.to_string()),
                 }

@@ -64,6 +64,10 @@ pub struct Robot {
     abort: Arc<AtomicBool>,
 }
 
+/// How far from the expected width the fingers may stop for a grasp to count (m): the
+/// observed width is off by the depth noise and by the squeeze.
+pub const GRASP_EPSILON: f64 = 0.015;
+
 /// How long a gripper action may take.
 const GRIPPER_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -170,16 +174,16 @@ impl Robot {
         })
     }
 
-    /// Closes on an object expected `width` wide with `force` newtons; grasped when the
-    /// fingers stop 3 mm apart or more.
+    /// Closes on an object expected `width` wide with `force` newtons; grasped (Franka's
+    /// rule) when the fingers stop within [`GRASP_EPSILON`] of that width.
     pub fn grasp(&self, width: f64, force: f64) -> Result<GripperResponse, RobotError> {
         self.gripper(GripperRequest {
             action: GripperAction::Grasp as u32,
             width,
             speed: 0.05,
             force,
-            epsilon_inner: (width - 0.003).max(0.0),
-            epsilon_outer: 0.08,
+            epsilon_inner: GRASP_EPSILON.min(width),
+            epsilon_outer: GRASP_EPSILON,
         })
     }
 

@@ -47,40 +47,71 @@ impl BetweenFingers {
     /// `edge_tolerance`), and zero when the points between span the whole opening or a point
     /// lies inside a finger or the palm.
     pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
+        let Some(m) = self.measure(grasp, object) else {
+            return 0.0;
+        };
+        if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 {
+            return 0.0;
+        }
+        let half = 0.5 * grasp.width;
+        let count = (m.between as f64 / self.full_at as f64).min(1.0);
+        let reach = ((self.pad_depth[1] - m.first) / self.tip_reach).clamp(0.0, 1.0);
+        // Off-centre grasps push the object aside before both pads touch it.
+        let centring = (1.0 - (0.5 * (m.x_lo + m.x_hi)).abs() / half).clamp(0.0, 1.0);
+        let flatness = (1.0 - m.edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
+        count * reach * centring * flatness
+    }
+
+    /// How wide the object is between the pads of `grasp` along the closing axis, as its
+    /// points show it (m): where the fingers should stop. None when no point lies between
+    /// the pads or one lies inside a finger or the palm.
+    pub fn object_width(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Option<f64> {
+        self.measure(grasp, object)
+            .filter(|m| m.between > 0)
+            .map(|m| m.x_hi - m.x_lo)
+    }
+
+    /// The points between the pads of `grasp`, or None when one lies inside a finger or the
+    /// palm.
+    fn measure(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Option<PadContents> {
         let inv = grasp.pose.inverse();
         let half = 0.5 * grasp.width;
-        let mut between = 0usize;
-        let mut first = f64::INFINITY;
-        let (mut x_lo, mut x_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut edges = PadEdges::new(self.pad_half_width);
+        let mut m = PadContents {
+            between: 0,
+            first: f64::INFINITY,
+            x_lo: f64::INFINITY,
+            x_hi: f64::NEG_INFINITY,
+            edges: PadEdges::new(self.pad_half_width),
+        };
         for p in object {
             let q = inv * p.cast::<f64>();
             let (ax, ay) = (q.x.abs(), q.y.abs());
             let in_pads =
                 q.z >= self.pad_depth[0] && q.z <= self.pad_depth[1] && ay <= self.pad_half_width;
             if in_pads && ax < half - 0.002 {
-                between += 1;
-                first = first.min(q.z);
-                x_lo = x_lo.min(q.x);
-                x_hi = x_hi.max(q.x);
-                edges.add(q.x, q.y);
+                m.between += 1;
+                m.first = m.first.min(q.z);
+                m.x_lo = m.x_lo.min(q.x);
+                m.x_hi = m.x_hi.max(q.x);
+                m.edges.add(q.x, q.y);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
-                // Inside a finger or the palm.
-                return 0.0;
+                return None;
             }
         }
-        if between == 0 || x_hi - x_lo > grasp.width - 0.01 {
-            return 0.0;
-        }
-        let count = (between as f64 / self.full_at as f64).min(1.0);
-        let reach = ((self.pad_depth[1] - first) / self.tip_reach).clamp(0.0, 1.0);
-        // Off-centre grasps push the object aside before both pads touch it.
-        let centring = (1.0 - (0.5 * (x_lo + x_hi)).abs() / half).clamp(0.0, 1.0);
-        let flatness = (1.0 - edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
-        count * reach * centring * flatness
+        Some(m)
     }
+}
+
+/// What lies between the pads: how many points, the first met along the approach, their
+/// extent along the closing axis, and the edges facing the pads.
+struct PadContents {
+    between: usize,
+    first: f64,
+    x_lo: f64,
+    x_hi: f64,
+    edges: PadEdges,
 }
 
 /// The object's nearest points to each pad in strips across the pads' width, each pad's
@@ -168,6 +199,11 @@ mod tests {
         let (q, pts) = (BetweenFingers::default(), box_points());
         let aligned = q.score(&top_down(0.0), &pts);
         assert!(aligned > 0.5, "aligned {aligned}");
+        let width = q.object_width(&top_down(0.0), &pts).unwrap();
+        assert!(
+            (width - 0.04).abs() < 0.003,
+            "width between the pads {width}"
+        );
         let slanted = q.score(&top_down(0.6), &pts);
         assert!(slanted < 0.05, "slanted {slanted}");
         let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
