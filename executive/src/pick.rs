@@ -109,6 +109,18 @@ pub enum PickResult {
     Aborted,
 }
 
+impl std::fmt::Display for PickResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PickResult::Picked => f.write_str("picked"),
+            PickResult::NoGrasp => f.write_str("no grasp"),
+            PickResult::Missed => f.write_str("missed"),
+            PickResult::Fault(e) => write!(f, "fault: {e}"),
+            PickResult::Aborted => f.write_str("aborted by the operator"),
+        }
+    }
+}
+
 /// What one pick did.
 #[derive(Debug, Clone)]
 pub struct PickReport {

@@ -31,22 +31,13 @@ const HALF_VIEW: f64 = 0.2;
 
 impl TopView {
     fn around(cloud: &LabeledCloud, target: u16) -> Self {
-        let (mut sum, mut n) = ([0.0f64; 2], 0usize);
-        for (p, _) in cloud
-            .points
-            .iter()
-            .zip(&cloud.labels)
-            .filter(|(_, l)| **l == target)
-        {
-            sum[0] += f64::from(p.x);
-            sum[1] += f64::from(p.y);
-            n += 1;
-        }
-        let n = n.max(1) as f64;
+        let c = cloud
+            .extent_of(target)
+            .map_or_else(Point3::origin, |e| e.centroid);
         let scale = H as f64 / (2.0 * HALF_VIEW);
         Self {
-            x_max: sum[0] / n + HALF_VIEW,
-            y_max: sum[1] / n + 0.5 * W as f64 / scale,
+            x_max: c.x + HALF_VIEW,
+            y_max: c.y + 0.5 * W as f64 / scale,
             scale,
         }
     }

@@ -14,6 +14,17 @@ pub struct LabeledCloud {
     pub labels: Vec<u16>,
 }
 
+/// Where one label's points lie.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LabelExtent {
+    /// Their mean (m).
+    pub centroid: Point3<f64>,
+    /// Smallest coordinates (m).
+    pub min: Point3<f64>,
+    /// Largest coordinates (m).
+    pub max: Point3<f64>,
+}
+
 impl LabeledCloud {
     /// Number of points.
     pub fn len(&self) -> usize {
@@ -33,6 +44,30 @@ impl LabeledCloud {
             .filter(|(_, l)| **l == label)
             .map(|(p, _)| *p)
             .collect()
+    }
+
+    /// Centroid and axis-aligned bounds (min, max) of the points carrying `label`, or None
+    /// when there is none.
+    pub fn extent_of(&self, label: u16) -> Option<LabelExtent> {
+        let mut it = self
+            .points
+            .iter()
+            .zip(&self.labels)
+            .filter(|(_, l)| **l == label)
+            .map(|(p, _)| p.cast::<f64>());
+        let first = it.next()?;
+        let (mut sum, mut lo, mut hi, mut n) = (first.coords, first, first, 1usize);
+        for p in it {
+            sum += p.coords;
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+            n += 1;
+        }
+        Some(LabelExtent {
+            centroid: Point3::from(sum / n as f64),
+            min: lo,
+            max: hi,
+        })
     }
 
     /// The subset at `indices`.
@@ -106,4 +141,25 @@ pub fn depth_to_cloud(
             .push(labels.map_or(LabelImage::NONE, |l| l.data[i]));
     }
     Ok(cloud)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_labels_extent_is_its_points_mean_and_bounds() {
+        let cloud = LabeledCloud {
+            points: vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(0.2, 0.4, 0.1),
+                Point3::new(9.0, 9.0, 9.0),
+            ],
+            labels: vec![2, 2, 3],
+        };
+        let e = cloud.extent_of(2).unwrap();
+        assert!((e.centroid - Point3::new(0.1, 0.2, 0.05)).norm() < 1e-6);
+        assert!((e.max - e.min - nalgebra::Vector3::new(0.2, 0.4, 0.1)).norm() < 1e-6);
+        assert!(cloud.extent_of(4).is_none());
+    }
 }

@@ -103,3 +103,19 @@ pub fn one_box_scene(size: [f64; 3], x: f64, y: f64) -> sim::Scene {
     );
     sim::Scene::from_json(&text, std::path::Path::new("."), "one-box").expect("valid scene")
 }
+
+/// Writes `scene` as `scene.json` into a fresh folder `clutch-<name>-<pid>` of the temporary
+/// directory; its path (pictures and other outputs can go beside it).
+pub fn scene_file(name: &str, scene: &sim::Scene) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clutch-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary folder");
+    let path = dir.join("scene.json");
+    std::fs::write(&path, serde_json::to_string(scene).expect("scene as JSON"))
+        .expect("scene file written");
+    path
+}
+
+/// [`scene_file`] of the 5 × 5 × 8 cm box at (0.5, 0) that the end-to-end tests pick.
+pub fn one_box_file(name: &str) -> PathBuf {
+    scene_file(name, &one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0))
+}

@@ -3,7 +3,7 @@
 //! succeeds is not asserted yet: with the geometric grasp planner most grasps close on the
 //! object without carrying it (issue 7's notes), and the outcome varies with timing.
 
-use clutch_tests::{bin, clutch};
+use clutch_tests::{bin, clutch, one_box_file};
 
 /// The scenarios share the contract's service names (one simulated robot at a time), so
 /// they run one after the other.
@@ -14,21 +14,21 @@ fn the_demo_over_real_processes() {
     a_reflex_brings_the_executive_to_fault_with_its_name();
 }
 
+/// `clutch demo` on the scene at `path`, its pictures beside it, with `extra` flags.
+fn demo_args<'a>(path: &'a std::path::Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["demo", "--scene", path.to_str().unwrap()];
+    args.extend(["--pictures", path.parent().unwrap().to_str().unwrap()]);
+    args.extend(extra);
+    args
+}
+
 /// The robot stops with a reflex mid-pick: the executive stops in Fault and names it.
 fn a_reflex_brings_the_executive_to_fault_with_its_name() {
-    let path = one_box_file("reflex");
-    let pictures = path.with_file_name("pictures");
-    let out = clutch(&[
-        "demo",
-        "--scene",
-        path.to_str().unwrap(),
-        "--pictures",
-        pictures.to_str().unwrap(),
-        "--max-picks",
-        "1",
-        "--fault",
-        "2500:reflex",
-    ]);
+    let path = one_box_file("demo-reflex");
+    let out = clutch(&demo_args(
+        &path,
+        &["--max-picks", "1", "--fault", "2500:reflex"],
+    ));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
     assert!(stderr.contains("→ Fault"), "{stderr}");
@@ -38,29 +38,11 @@ fn a_reflex_brings_the_executive_to_fault_with_its_name() {
     );
 }
 
-/// A one-box scene file in a fresh folder named for `what`.
-fn one_box_file(what: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("clutch-demo-{what}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("one-box.json");
-    let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
-    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
-    path
-}
-
 fn the_demo_runs_every_stage_of_a_pick() {
     bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
-    let path = one_box_file("stages");
-    let pictures = path.with_file_name("pictures");
-    let out = clutch(&[
-        "demo",
-        "--scene",
-        path.to_str().unwrap(),
-        "--pictures",
-        pictures.to_str().unwrap(),
-        "--max-picks",
-        "2",
-    ]);
+    let path = one_box_file("demo-stages");
+    let pictures = path.parent().unwrap();
+    let out = clutch(&demo_args(&path, &["--max-picks", "2"]));
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
@@ -89,17 +71,9 @@ fn a_killed_adapter_brings_the_executive_to_fault_without_hanging() {
     use std::time::{Duration, Instant};
 
     bin("hw", "clutch-hw");
-    let path = one_box_file("killed");
+    let path = one_box_file("demo-killed");
     let mut demo = Command::new(bin("executive", "clutch"))
-        .args([
-            "demo",
-            "--scene",
-            path.to_str().unwrap(),
-            "--pictures",
-            path.with_file_name("pictures").to_str().unwrap(),
-            "--max-picks",
-            "1",
-        ])
+        .args(demo_args(&path, &["--max-picks", "1"]))
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

@@ -7,7 +7,7 @@ use std::process::{Child, ChildStderr, Command, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use clutch_tests::{bin, clutch};
+use clutch_tests::{bin, clutch, one_box_file};
 
 /// The scenarios share the services' names (one executive at a time): one after the other.
 #[test]
@@ -84,15 +84,6 @@ fn serve(scene: &std::path::Path, pictures: &std::path::Path) -> Running {
     s
 }
 
-fn one_box_file(what: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("clutch-operator-{what}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("one-box.json");
-    let scene = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
-    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
-    path
-}
-
 fn text(out: &std::process::Output) -> String {
     format!(
         "{}{}",
@@ -108,7 +99,7 @@ fn without_an_executive_a_command_says_to_start_one() {
 }
 
 fn look_then_pick_runs_every_stage() {
-    let scene = one_box_file("pick");
+    let scene = one_box_file("operator-pick");
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures);
     let out = clutch(&["status"]);
@@ -158,9 +149,6 @@ fn look_then_pick_runs_every_stage() {
 /// away, so that every grasp of it collides; removing the −x box frees the grasps that close
 /// along x, removing either other box frees none. The executive must remove the −x box first.
 fn a_blocked_target_has_its_known_blocker_removed_first() {
-    let dir = std::env::temp_dir().join(format!("clutch-operator-blocked-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("blocked.json");
     let mut s = clutch_tests::one_box_scene([0.04, 0.04, 0.06], 0.5, 0.0);
     for (id, size, x, y) in [
         (2, [0.04, 0.06, 0.05], 0.455, 0.0),
@@ -173,8 +161,8 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
         o.pose.position = [x, y, 0.0];
         s.objects.push(o);
     }
-    std::fs::write(&scene, serde_json::to_string(&s).unwrap()).unwrap();
-    let _serve = serve(&scene, &dir.join("pictures"));
+    let scene = clutch_tests::scene_file("operator-blocked", &s);
+    let _serve = serve(&scene, &scene.with_file_name("pictures"));
     let out = clutch(&["pick", "1"]);
     let log = text(&out);
     assert!(
@@ -188,7 +176,7 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
 }
 
 fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
-    let scene = one_box_file("abort");
+    let scene = one_box_file("operator-abort");
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures);
     let mut clear = Command::new(bin("executive", "clutch"))

@@ -130,13 +130,7 @@ pub fn pick_row(row: usize, id: u32, pick: &PickReport) -> String {
         pick.attempts,
         pick.score,
         pick.blockers.len(),
-        match &pick.result {
-            PickResult::Picked => "picked".to_string(),
-            PickResult::NoGrasp => "no grasp".to_string(),
-            PickResult::Missed => "missed".to_string(),
-            PickResult::Fault(e) => format!("fault: {e}"),
-            PickResult::Aborted => "aborted".to_string(),
-        },
+        pick.result.to_string(),
         times.join(", ")
     )
 }

@@ -308,7 +308,7 @@ impl Worker {
                 Err(e) => format!("pick of {} not started: {e}", id_of_label(label)),
                 Ok(()) => {
                     let r = self.executive.pick(label);
-                    format!("pick of {}: {}", id_of_label(label), outcome_of(&r.result))
+                    format!("pick of {}: {}", id_of_label(label), r.result)
                 }
             },
             Order::Clear(order) => match resumed {
@@ -318,7 +318,7 @@ impl Worker {
                     match report {
                         Ok(r) => match r.picks.last().map(|p| &p.result) {
                             Some(res @ (PickResult::Fault(_) | PickResult::Aborted)) => {
-                                format!("clear stopped: {}", outcome_of(res))
+                                format!("clear stopped: {}", res)
                             }
                             _ => format!(
                                 "cleared: {} picked in {} picks, {} still on the table",
@@ -347,16 +347,5 @@ impl Worker {
             target: None,
         };
         self.progress.borrow_mut().publish(&end, true);
-    }
-}
-
-/// A pick's outcome in words.
-fn outcome_of(result: &PickResult) -> String {
-    match result {
-        PickResult::Picked => "picked".into(),
-        PickResult::NoGrasp => "no grasp".into(),
-        PickResult::Missed => "missed".into(),
-        PickResult::Fault(e) => format!("fault: {e}"),
-        PickResult::Aborted => "aborted by the operator".into(),
     }
 }

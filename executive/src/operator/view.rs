@@ -24,28 +24,12 @@ pub fn seen_objects(view: &CameraView) -> Result<Vec<SeenObject>, String> {
         .into_iter()
         .take(MAX_OBJECTS)
         .map(|(label, pixels)| {
-            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-            let (mut sum, mut n) = ([0.0; 3], 0usize);
-            for (p, _) in cloud
-                .points
-                .iter()
-                .zip(&cloud.labels)
-                .filter(|(_, l)| **l == label)
-            {
-                for k in 0..3 {
-                    let v = f64::from(p[k]);
-                    lo[k] = lo[k].min(v);
-                    hi[k] = hi[k].max(v);
-                    sum[k] += v;
-                }
-                n += 1;
-            }
-            let n = n.max(1) as f64;
+            let e = cloud.extent_of(label);
             SeenObject {
                 id: id_of_label(label),
                 pixels: pixels as u32,
-                centroid: sum.map(|s| s / n),
-                size: std::array::from_fn(|k| (hi[k] - lo[k]).max(0.0)),
+                centroid: e.map_or([0.0; 3], |e| e.centroid.coords.into()),
+                size: e.map_or([0.0; 3], |e| (e.max - e.min).into()),
             }
         })
         .collect())
