@@ -160,6 +160,9 @@ const MIN_SCORE: f64 = 0.1;
 /// a quarter (the default scale) three late cycles in a row at full jerk already read as
 /// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
 const MOTION_JERK_SCALE: f64 = 0.1;
+
+/// How many times one motion goes on after the link to the robot failed.
+const LINK_RETRIES: u32 = 3;
 /// Voxel size of the observed scene that pick motions are swept through (m).
 const PATH_VOXEL: f64 = 0.01;
 /// Fewest pixels of an object that count it as visible.
@@ -292,7 +295,31 @@ impl Executive {
                 path: SegmentPath::Joint(path),
             })
             .map_err(|e| RobotError::Unfinished(e.to_string()))?;
-        self.robot.execute(&motion).map(|_| ())
+        self.run(motion)
+    }
+
+    /// Streams `motion`; when the link to the robot fails part-way (the arm stops and is
+    /// recovered), goes on from where the arm came to rest, [`LINK_RETRIES`] times at most.
+    fn run(&self, mut motion: Motion) -> Result<(), RobotError> {
+        let mut retry = 0;
+        loop {
+            match self.robot.execute(&motion) {
+                Err(RobotError::LinkLost { faults, at }) if retry < LINK_RETRIES => {
+                    retry += 1;
+                    eprintln!(
+                        "[{:8.3} s] {:?}: the link failed {at:.3} s into the motion ({faults}); \
+                         recovered, going on from where the arm stopped ({retry} of {LINK_RETRIES})",
+                        self.started.elapsed().as_secs_f64(),
+                        self.stage
+                    );
+                    let q = self.robot.q()?;
+                    motion = motion
+                        .resumed(at, &q, &self.ik, &self.limits, &self.sampling)
+                        .map_err(|e| RobotError::Unfinished(format!("going on: {e}")))?;
+                }
+                other => return other.map(|_| ()),
+            }
+        }
     }
 
     /// Goes to the observation pose and takes one frame; a robot error on the way brings the
@@ -653,6 +680,6 @@ impl Executive {
                 .push(s.clone())
                 .map_err(|e| RobotError::Unfinished(e.to_string()))?;
         }
-        self.robot.execute(&motion).map(|_| ())
+        self.run(motion)
     }
 }

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use hw::HwError;
 use hw::client::Client;
@@ -13,6 +13,7 @@ use hw::messages::{
 };
 use kinematics::JointVector;
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use kinematics::franka_rules::CONTROL_PERIOD;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use planner::motion::{Motion, Setpoint};
 
@@ -25,6 +26,15 @@ pub enum RobotError {
     /// The robot stopped with a fault.
     #[error("the robot stopped: {0}")]
     Fault(String),
+    /// The link to the robot failed part-way (`faults`), `at` seconds into the motion: the
+    /// arm stopped and was recovered at rest, ready to go on.
+    #[error("the link to the robot failed {at:.3} s into the motion ({faults}); recovered")]
+    LinkLost {
+        /// The link faults' names.
+        faults: String,
+        /// Time into the motion of the last setpoint the robot applied (s).
+        at: f64,
+    },
     /// The motion did not end where it should.
     #[error("the motion did not finish: {0}")]
     Unfinished(String),
@@ -68,6 +78,14 @@ pub struct Robot {
 /// observed width is off by the depth noise and by the squeeze.
 pub const GRASP_EPSILON: f64 = 0.015;
 
+/// How long a stopped arm may take to come to rest before it is recovered.
+const REST_TIMEOUT: Duration = Duration::from_secs(3);
+
+/// True when no joint of `state` moves.
+fn at_rest(state: &RobotState) -> bool {
+    state.dq.iter().all(|v| v.abs() < 1e-9)
+}
+
 /// How long a gripper action may take.
 const GRIPPER_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -89,12 +107,25 @@ impl Robot {
         Arc::clone(&self.abort)
     }
 
-    /// Before a new order: clears an abort, and recovers a stopped or reflexed arm (as
-    /// Franka's error recovery does, once the arm is at rest).
+    /// Before a new order: clears an abort, and recovers a stopped or reflexed arm.
     pub fn resume(&self) -> Result<(), RobotError> {
         self.abort.store(false, Ordering::SeqCst);
-        let mode = RobotMode::from_wire(self.state()?.mode);
-        if matches!(mode, Some(RobotMode::Stopped | RobotMode::Reflex)) {
+        self.recover()
+    }
+
+    /// Recovers a stopped or reflexed arm once it has come to rest (as Franka's error
+    /// recovery does).
+    fn recover(&self) -> Result<(), RobotError> {
+        let deadline = Instant::now() + REST_TIMEOUT;
+        let mut state = self.state()?;
+        while !at_rest(&state) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(5));
+            state = self.state()?;
+        }
+        if matches!(
+            RobotMode::from_wire(state.mode),
+            Some(RobotMode::Stopped | RobotMode::Reflex)
+        ) {
             let r = self
                 .client
                 .request(AdapterAction::Recover, Duration::from_secs(1))?;
@@ -130,9 +161,10 @@ impl Robot {
     pub fn execute(&self, motion: &Motion) -> Result<RobotState, RobotError> {
         self.check_abort()?;
         let commands: Vec<JointCommand> = motion.stream().map(|s| command_of(&s)).collect();
-        let report = self
-            .client
-            .stream(&commands, |_| !self.abort.load(Ordering::SeqCst))?;
+        // The stream ends at the first state with a fault: the arm ignores what follows.
+        let report = self.client.stream(&commands, |s| {
+            s.errors == 0 && !self.abort.load(Ordering::SeqCst)
+        })?;
         if self.abort.load(Ordering::SeqCst) {
             self.stop()?;
             return Err(RobotError::Aborted);
@@ -141,11 +173,18 @@ impl Robot {
             .states
             .last()
             .ok_or_else(|| RobotError::Unfinished("no state came back".into()))?;
-        let faults = report.states.iter().fold(0, |e, s| e | s.errors);
+        let faults = report.states.iter().fold(0, |e, s| e | s.errors) | last.errors;
+        if faults != 0 && faults & !errors::LINK == 0 {
+            // Setpoints stopped reaching the robot: nothing wrong with the motion itself.
+            let applied = last.last_command.min(report.sent.saturating_sub(1));
+            self.recover()?;
+            return Err(RobotError::LinkLost {
+                faults: errors::names(faults).join(", "),
+                at: applied as f64 * CONTROL_PERIOD,
+            });
+        }
         if faults != 0 || RobotMode::from_wire(last.mode) == Some(RobotMode::Reflex) {
-            return Err(RobotError::Fault(
-                errors::names(faults | last.errors).join(", "),
-            ));
+            return Err(RobotError::Fault(errors::names(faults).join(", ")));
         }
         let goal = motion.goal();
         let off = last

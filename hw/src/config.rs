@@ -30,7 +30,7 @@ pub enum DriverKind {
 pub struct FaultEntry {
     /// The cycle it happens at.
     pub cycle: u64,
-    /// `estop`, `reflex` or `frozen`.
+    /// `estop`, `reflex`, `link` or `frozen`.
     pub fault: FaultName,
 }
 
@@ -42,18 +42,23 @@ pub enum FaultName {
     Estop,
     /// A reflex.
     Reflex,
+    /// The link to the controller drops.
+    Link,
     /// The driver freezes.
     Frozen,
 }
 
 impl FaultName {
-    /// Parses `estop`, `reflex` or `frozen`.
+    /// Parses `estop`, `reflex`, `link` or `frozen`.
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "estop" => Ok(Self::Estop),
             "reflex" => Ok(Self::Reflex),
+            "link" => Ok(Self::Link),
             "frozen" => Ok(Self::Frozen),
-            other => Err(format!("unknown fault {other}; estop, reflex or frozen")),
+            other => Err(format!(
+                "unknown fault {other}; estop, reflex, link or frozen"
+            )),
         }
     }
 
@@ -61,6 +66,7 @@ impl FaultName {
         match self {
             Self::Estop => Fault::EmergencyStop,
             Self::Reflex => Fault::Reflex,
+            Self::Link => Fault::LinkLost,
             Self::Frozen => Fault::Frozen,
         }
     }

@@ -98,6 +98,10 @@ pub mod errors {
     /// The driver stopped answering.
     pub const DRIVER_FROZEN: u64 = 1 << 9;
 
+    /// The flags that say the link to the controller failed, not the motion: the arm
+    /// stopped because setpoints did not arrive, and may go on once recovered.
+    pub const LINK: u64 = COMMUNICATION_CONSTRAINTS | WATCHDOG;
+
     /// Every flag with its name.
     pub const NAMES: [(u64, &str); 10] = [
         (

@@ -142,3 +142,53 @@ fn unreachable_lines_are_errors() {
         Err(PlannerError::InvalidInput { .. })
     ));
 }
+
+#[test]
+fn a_motion_stopped_part_way_goes_on_from_where_the_arm_came_to_rest() {
+    let ik = solver();
+    let limits = MotionLimits::default();
+    let sampling = LineSampling::default();
+    let grasp = Isometry3::from_parts(
+        Translation3::new(0.5, 0.0, 0.2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let request = PickRequest::new(READY, grasp);
+    let m = plan_pick(&ik, &limits, &sampling, &request).unwrap().motion;
+    let starts = m.segment_starts().to_vec();
+    // Stopped in the transit, in the middle of the approach, and at the end.
+    for (t, kinds) in [
+        (
+            starts[1] * 0.5,
+            vec![
+                SegmentKind::Transit,
+                SegmentKind::Approach,
+                SegmentKind::Lift,
+            ],
+        ),
+        (
+            starts[1] + 0.5 * m.segments()[1].duration(),
+            vec![SegmentKind::Approach, SegmentKind::Lift],
+        ),
+        (m.duration() + 0.01, vec![]),
+    ] {
+        // Where the arm came to rest after braking: a little beyond the last setpoint.
+        let s = m.sample(t);
+        let q: JointVector = std::array::from_fn(|j| s.q[j] + 0.01 * s.dq[j]);
+        let rest = m.resumed(t, &q, &ik, &limits, &sampling).unwrap();
+        let got: Vec<SegmentKind> = rest.segments().iter().map(|s| s.kind).collect();
+        assert_eq!(got, kinds, "stopped at {t:.3} s");
+        assert_eq!(rest.start(), &q);
+        assert_eq!(rest.goal(), m.goal());
+        assert_passes_checker(&rest, &limits);
+        if kinds.first() == Some(&SegmentKind::Approach) {
+            // The approach goes on along its line to the grasp.
+            let (d, r) = deviation_from_line(&ik, &rest, 0, &request.pregrasp(), &grasp);
+            assert!(
+                d <= 1e-3 && r <= 0.5f64.to_radians(),
+                "off the line {d} m {r} rad"
+            );
+            let (dp, _) = pose_error(&ik.model().grasp_pose(rest.segments()[0].goal()), &grasp);
+            assert!(dp < 1e-5, "approach ends {dp} m from the grasp");
+        }
+    }
+}

@@ -12,6 +12,7 @@ fn the_demo_over_real_processes() {
     the_demo_runs_every_stage_of_a_pick();
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
     a_reflex_brings_the_executive_to_fault_with_its_name();
+    a_dropped_link_is_recovered_and_the_pick_goes_on();
 }
 
 /// `clutch demo` on the scene at `path`, its pictures beside it, with `extra` flags.
@@ -36,6 +37,27 @@ fn a_reflex_brings_the_executive_to_fault_with_its_name() {
         stderr.contains("joint_motion_generator_acceleration_discontinuity"),
         "{stderr}"
     );
+}
+
+/// The link to the robot drops mid-pick (`communication_constraints_violation`, as when
+/// setpoints stop arriving): the executive recovers the arm at rest and goes on with the
+/// motion from where it stopped, and the pick runs to its end.
+fn a_dropped_link_is_recovered_and_the_pick_goes_on() {
+    let path = one_box_file("demo-link");
+    let out = clutch(&demo_args(
+        &path,
+        &["--max-picks", "1", "--fault", "3000:link"],
+    ));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(!stdout.contains("fault"), "{stdout}\n{stderr}");
+    assert!(
+        stderr.contains("the link failed")
+            && stderr.contains("communication_constraints_violation"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("Idle: pick of 1 ended"), "{stderr}");
 }
 
 fn the_demo_runs_every_stage_of_a_pick() {

@@ -29,7 +29,7 @@ pub struct SimArgs {
     /// Objects in the generated scene.
     #[arg(long, default_value_t = 5)]
     objects: usize,
-    /// A fault the simulated robot plays (estop, reflex or frozen at a cycle), for fault drills.
+    /// A fault the simulated robot plays (estop, reflex, link or frozen at a cycle), for fault drills.
     #[arg(long = "fault", value_name = "CYCLE:KIND")]
     faults: Vec<String>,
 }

@@ -12,7 +12,7 @@ use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
 const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] \
-[--fault CYCLE:estop|reflex|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
+[--fault CYCLE:estop|reflex|link|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -1,5 +1,5 @@
 //! The fault schedule both drivers play for the executive's fault tests: an emergency stop,
-//! a reflex or a frozen driver at a given cycle.
+//! a reflex, a lost link or a frozen driver at a given cycle.
 
 use super::arm::FollowingArm;
 use crate::messages::errors;
@@ -11,6 +11,9 @@ pub enum Fault {
     EmergencyStop,
     /// A reflex (as on an external collision).
     Reflex,
+    /// The link to the controller drops (`communication_constraints_violation`, as after
+    /// 20 lost packets in a row).
+    LinkLost,
     /// The driver stops producing new states.
     Frozen,
 }
@@ -42,6 +45,7 @@ impl FaultSchedule {
             match fault {
                 Fault::EmergencyStop => arm.stop(errors::EMERGENCY_STOP),
                 Fault::Reflex => arm.reflex(errors::ACCELERATION_DISCONTINUITY),
+                Fault::LinkLost => arm.reflex(errors::COMMUNICATION_CONSTRAINTS),
                 Fault::Frozen => self.frozen = true,
             }
         }

@@ -1,7 +1,7 @@
 //! The mock Franka driver for hardware-in-the-loop tests without a robot: the arm follows the
 //! commands as a Panda does ([`FollowingArm`]), with Franka-like link timing (latency, jitter
 //! and packet loss, seeded), a gripper that takes the time its speed allows, and a fault
-//! schedule (emergency stop, reflex, frozen driver) for the executive's tests.
+//! schedule (emergency stop, reflex, lost link, frozen driver) for the executive's tests.
 
 use kinematics::JointVector;
 use kinematics::franka_rules::CONTROL_PERIOD;

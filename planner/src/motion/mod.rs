@@ -6,6 +6,7 @@ pub mod joint;
 pub mod limits;
 pub mod path_check;
 pub mod pick;
+mod resume;
 pub mod spline;
 
 use kinematics::franka_rules::CONTROL_PERIOD;
