@@ -6,7 +6,7 @@
 use kinematics::Link;
 use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Translation3, Unit, Vector3};
 use rapier3d::prelude::*;
 
 /// Stiffness and damping of the finger motors.
@@ -32,6 +32,10 @@ pub struct PhysicalHand {
     /// Left and right finger bodies.
     pub fingers: [RigidBodyHandle; 2],
     joints: [ImpulseJointHandle; 2],
+    /// Each finger's pose at zero travel in the palm frame and its opening axis.
+    slides: [(Isometry3<f64>, Unit<Vector3<f64>>); 2],
+    /// Largest travel of a finger (m).
+    max_travel: f64,
     /// Finger separation of the bodies' origins when fully closed (m).
     closed_gap: f64,
 }
@@ -113,6 +117,11 @@ impl PhysicalHand {
             palm,
             fingers,
             joints: [handles[0], handles[1]],
+            slides: [
+                gripper.finger_axis(Link::LeftFinger),
+                gripper.finger_axis(Link::RightFinger),
+            ],
+            max_travel: 0.5 * gripper.max_width,
             closed_gap: (closed[1].1.translation.vector - closed[2].1.translation.vector).norm(),
         }
     }
@@ -134,8 +143,21 @@ impl PhysicalHand {
         }
     }
 
-    /// Moves the palm to `hand_pose` over the next step.
+    /// Moves the palm to `hand_pose` over the next step. First each finger is put back
+    /// on its slide, at its travel along it: rapier's joints correct a finger's drift softly,
+    /// and not at all once it lags half a turn behind a turning wrist (the angular error
+    /// vanishes there), so the fingers' constrained coordinates are set, not corrected.
     pub fn place(&self, bodies: &mut RigidBodySet, hand_pose: &Isometry3<f64>) {
+        let palm = *bodies[self.palm].position();
+        for (k, finger) in self.fingers.iter().enumerate() {
+            let (origin, axis) = self.slides[k];
+            let zero = palm * origin;
+            let travel = (bodies[*finger].translation() - zero.translation.vector)
+                .dot(&(zero.rotation * axis.into_inner()))
+                .clamp(0.0, self.max_travel);
+            let on_slide = zero * Translation3::from(axis.into_inner() * travel);
+            bodies[*finger].set_position(on_slide, true);
+        }
         bodies[self.palm].set_next_kinematic_position(*hand_pose);
     }
 
@@ -189,14 +211,24 @@ mod tests {
             ..Default::default()
         };
         let mut world = Pipeline::default();
-        for width in [0.08, 0.05] {
+        // Still at two openings, then the wrist turning half a turn about the approach axis
+        // in one second at the second (as a transit to a grasp often does).
+        for (width, turn) in [(0.08, 0.0), (0.05, 0.0), (0.05, std::f64::consts::PI)] {
             hand.drive(&mut joints, width, 20.0);
-            for _ in 0..250 {
-                hand.place(&mut bodies, &hand_pose);
+            let mut pose = hand_pose;
+            for k in 1..=250 {
+                let wrist =
+                    nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, turn * k as f64 / 250.0);
+                pose = hand_pose * wrist;
+                hand.place(&mut bodies, &pose);
+                world.step(&params, -9.81, &mut bodies, &mut colliders, &mut joints);
+            }
+            for _ in 0..50 {
+                hand.place(&mut bodies, &pose);
                 world.step(&params, -9.81, &mut bodies, &mut colliders, &mut joints);
             }
             let expected = gripper.link_poses(&Grasp {
-                pose: grasp_from_hand(&hand_pose),
+                pose: grasp_from_hand(&pose),
                 width,
             });
             for (k, body) in hand.fingers.iter().enumerate() {
