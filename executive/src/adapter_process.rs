@@ -1,6 +1,7 @@
 //! `clutch-hw` as a child process of `clutch` (the demo and the benchmarks start one): found
-//! next to the `clutch` executable, ended with SIGTERM when dropped.
+//! next to the `clutch` executable, ended with SIGTERM when dropped or when `clutch` dies.
 
+use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
 
 /// A running `clutch-hw`; terminated and reaped on drop.
@@ -15,8 +16,16 @@ impl Drop for AdapterProcess {
 }
 
 impl AdapterProcess {
-    /// Starts `clutch-hw` with `args`; its stderr is kept unless `quiet`.
+    /// Starts `clutch-hw` with `args`; its stderr is kept unless `quiet`. Refused while
+    /// another adapter runs: the executive would drive that one instead.
     pub fn start(args: &[String], quiet: bool) -> Result<Self, Box<dyn std::error::Error>> {
+        if hw::client::Client::adapter_running()? {
+            return Err(
+                "a clutch-hw is already running (another demo or serve?): stop it, \
+                        or order that one with `clutch serve --connect`"
+                    .into(),
+            );
+        }
         let exe = std::env::current_exe()?;
         let path = exe.with_file_name(format!("clutch-hw{}", std::env::consts::EXE_SUFFIX));
         if !path.is_file() {
@@ -30,6 +39,17 @@ impl AdapterProcess {
         command.args(args).stdout(Stdio::null());
         if quiet {
             command.stderr(Stdio::null());
+        }
+        // SAFETY: prctl is async-signal-safe; it only asks the kernel to send SIGTERM to
+        // the child when this process ends, so that no adapter outlives a killed `clutch`.
+        unsafe {
+            command.pre_exec(|| {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) == 0 {
+                    Ok(())
+                } else {
+                    Err(std::io::Error::last_os_error())
+                }
+            });
         }
         Ok(Self(command.spawn()?))
     }

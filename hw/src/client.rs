@@ -43,12 +43,21 @@ pub struct StreamReport {
 }
 
 impl Client {
+    /// True when a `clutch-hw` drives the robot now (before starting one).
+    pub fn adapter_running() -> Result<bool, HwError> {
+        service::adapter_running(&Self::node()?)
+    }
+
+    fn node() -> Result<Node<ipc::Service>, HwError> {
+        service::quiet_iceoryx2();
+        NodeBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(ipc("create node"))
+    }
+
     /// Opens every service of the contract (creating those the adapter has not yet).
     pub fn connect() -> Result<Self, HwError> {
-        service::quiet_iceoryx2();
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(ipc("create node"))?;
+        let node = Self::node()?;
         let commands = service::commands(&node)?
             .publisher_builder()
             .create()

@@ -14,6 +14,11 @@ pub enum HwError {
     /// A bad argument or configuration.
     #[error("{0}")]
     Config(String),
+    /// Another adapter already drives the robot (its robot state service has a publisher).
+    #[error(
+        "another clutch-hw is already running (the robot state service has its publisher); stop it first"
+    )]
+    AdapterRunning,
     /// The other process did not answer in time.
     #[error("timeout: {0}")]
     Timeout(String),

@@ -50,6 +50,13 @@ pub fn states(
         .map_err(ipc("robot state service"))
 }
 
+/// True when an adapter publishes robot states now. Nodes of dead processes are removed
+/// first, so that an adapter killed before does not count.
+pub fn adapter_running(node: &Node<ipc::Service>) -> Result<bool, HwError> {
+    node.try_cleanup_dead_nodes();
+    Ok(states(node)?.dynamic_config().number_of_publishers() > 0)
+}
+
 /// An event service (`services::*_EVENT`).
 pub fn events(
     node: &Node<ipc::Service>,

@@ -327,13 +327,23 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
     unsafe { libc::kill(old.0.id() as i32, libc::SIGKILL) };
     std::thread::sleep(Duration::from_millis(100));
     drop(old);
-    let _new = start_adapter(&["--driver", "mock"]);
+    let mut new = start_adapter(&["--driver", "mock"]);
     // Fresh states flow again from the new process, and it follows a motion.
     c.wait_state(START_TIMEOUT).unwrap();
     let report = c.stream(&there_and_back(1.0), |_| true).unwrap();
     let last = report.states.last().unwrap();
     assert_eq!(last.errors, 0, "{:?}", errors::names(last.errors));
     assert_eq!(last.q, READY);
+    // A second adapter next to a live one is refused, and the live one goes on.
+    let second = Command::new(bin("hw", "clutch-hw"))
+        .args(["--driver", "mock"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&second.stderr);
+    assert!(!second.status.success(), "{said}");
+    assert!(said.contains("another clutch-hw is already running"), "{said}");
+    assert!(new.0.try_wait().unwrap().is_none(), "the live adapter exited");
+    c.wait_state(START_TIMEOUT).unwrap();
 }
 
 /// Bad settings stop `clutch-hw` before it opens anything, saying what is wrong.

@@ -99,19 +99,28 @@ impl Counters {
     }
 }
 
-/// Runs the adapter around `driver` until terminated (SIGINT/SIGTERM) or `max_cycles`.
-pub fn run<D: Driver>(mut driver: D, config: &AdapterConfig) -> Result<AdapterReport, HwError> {
+/// Runs the adapter around `driver` until terminated (SIGINT/SIGTERM) or `max_cycles`;
+/// `ready` is called once the contract's services are open, before the first cycle.
+pub fn run<D: Driver>(
+    mut driver: D,
+    config: &AdapterConfig,
+    ready: impl FnOnce(),
+) -> Result<AdapterReport, HwError> {
     quiet_iceoryx2();
     let node = NodeBuilder::new()
         .create::<ipc::Service>()
         .map_err(ipc("create node"))?;
     let cleaned = node.try_cleanup_dead_nodes();
+    if crate::service::adapter_running(&node)? {
+        return Err(HwError::AdapterRunning);
+    }
     tighten_timer_slack();
     if let Some(priority) = config.realtime_priority {
         make_realtime(priority)?;
     }
     let ports = AdapterPorts::open(&node)?;
     let timer = WindowTimer::start(config.realtime_priority.map(|p| (p + 1).min(99)))?;
+    ready();
     let mut report = AdapterReport {
         stale_nodes_removed: cleaned.cleanups,
         ..AdapterReport::default()

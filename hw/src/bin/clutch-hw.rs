@@ -74,10 +74,11 @@ fn parse() -> Result<HwConfig, String> {
 
 fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
     match config.driver.expect("checked") {
-        DriverKind::Mock => {
-            eprintln!("clutch-hw: mock robot ready");
-            run(MockDriver::new(config.mock_config()), &config.adapter())
-        }
+        DriverKind::Mock => run(
+            MockDriver::new(config.mock_config()),
+            &config.adapter(),
+            || eprintln!("clutch-hw: mock robot ready"),
+        ),
         DriverKind::Sim => {
             let scene = match &config.sim.scene {
                 Some(path) => Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?,
@@ -91,8 +92,9 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
                 mount: Default::default(),
                 faults: config.fault_schedule(),
             })?;
-            eprintln!("clutch-hw: simulated robot ready");
-            run(driver, &config.adapter())
+            run(driver, &config.adapter(), || {
+                eprintln!("clutch-hw: simulated robot ready")
+            })
         }
     }
 }
