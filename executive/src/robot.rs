@@ -26,11 +26,12 @@ pub enum RobotError {
     /// The robot stopped with a fault.
     #[error("the robot stopped: {0}")]
     Fault(String),
-    /// The link to the robot failed part-way (`faults`), `at` seconds into the motion: the
-    /// arm stopped and was recovered at rest, ready to go on.
+    /// The link to the robot failed part-way (setpoints stopped, or came late and the robot
+    /// reflexed on the next), `at` seconds into the motion: the arm stopped and was
+    /// recovered at rest, ready to go on.
     #[error("the link to the robot failed {at:.3} s into the motion ({faults}); recovered")]
     LinkLost {
-        /// The link faults' names.
+        /// The faults' names.
         faults: String,
         /// Time into the motion of the last setpoint the robot applied (s).
         at: f64,
@@ -84,6 +85,27 @@ const REST_TIMEOUT: Duration = Duration::from_secs(3);
 /// True when no joint of `state` moves.
 fn at_rest(state: &RobotState) -> bool {
     state.dq.iter().all(|v| v.abs() < 1e-9)
+}
+
+/// How many cycles before a discontinuity reflex a late setpoint counts as its cause.
+const LATE_WINDOW: usize = 8;
+
+/// True when the faults `faults` of a stream that reported `states` come from the link, not
+/// from the motion: only link faults, or a discontinuity reflex within [`LATE_WINDOW`]
+/// cycles of a setpoint that came late (the robot extrapolated the cycle and the next
+/// setpoint no longer matched, as libfranka's rate limiter would have smoothed).
+fn link_caused(states: &[RobotState], faults: u64) -> bool {
+    if faults == 0 || faults & !(errors::LINK | errors::DISCONTINUITY) != 0 {
+        return false;
+    }
+    if faults & errors::DISCONTINUITY == 0 {
+        return true;
+    }
+    let Some(first) = states.iter().position(|s| s.errors != 0) else {
+        return false;
+    };
+    let before = &states[first.saturating_sub(LATE_WINDOW)];
+    states[first].extrapolated > before.extrapolated
 }
 
 /// How long a gripper action may take.
@@ -174,8 +196,8 @@ impl Robot {
             .last()
             .ok_or_else(|| RobotError::Unfinished("no state came back".into()))?;
         let faults = report.states.iter().fold(0, |e, s| e | s.errors) | last.errors;
-        if faults != 0 && faults & !errors::LINK == 0 {
-            // Setpoints stopped reaching the robot: nothing wrong with the motion itself.
+        if link_caused(&report.states, faults) {
+            // Setpoints did not reach the robot in time: nothing wrong with the motion itself.
             let applied = last.last_command.min(report.sent.saturating_sub(1));
             self.recover()?;
             return Err(RobotError::LinkLost {
@@ -270,5 +292,43 @@ impl Robot {
                 ),
             }
         })?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(errors: u64, extrapolated: u64) -> RobotState {
+        RobotState {
+            errors,
+            extrapolated,
+            ..RobotState::zeroed()
+        }
+    }
+
+    #[test]
+    fn reflexes_count_as_the_links_only_after_late_setpoints() {
+        let stream = |late_at: Option<usize>, fault: u64| -> Vec<RobotState> {
+            (0..40)
+                .map(|k| {
+                    let late = late_at.map_or(0, |l| u64::from(k >= l));
+                    state(if k >= 30 { fault } else { 0 }, late)
+                })
+                .collect()
+        };
+        let acc = errors::ACCELERATION_DISCONTINUITY;
+        // Setpoints stopped: always the link's.
+        let stopped = stream(None, errors::WATCHDOG);
+        assert!(link_caused(&stopped, errors::WATCHDOG));
+        // A discontinuity two cycles after a late setpoint: the link's.
+        assert!(link_caused(&stream(Some(28), acc), acc));
+        // With no late setpoint, or one long before: the motion's.
+        assert!(!link_caused(&stream(None, acc), acc));
+        assert!(!link_caused(&stream(Some(5), acc), acc));
+        // Other reflexes are never the link's.
+        let v = errors::VELOCITY_LIMITS;
+        assert!(!link_caused(&stream(Some(28), v), v));
+        assert!(!link_caused(&stream(None, 0), 0));
     }
 }

@@ -97,13 +97,19 @@ pub mod errors {
     pub const EMERGENCY_STOP: u64 = 1 << 8;
     /// The driver stopped answering.
     pub const DRIVER_FROZEN: u64 = 1 << 9;
+    /// `joint_reflex`: a joint's torque passed its collision threshold (an external
+    /// collision).
+    pub const JOINT_REFLEX: u64 = 1 << 10;
 
     /// The flags that say the link to the controller failed, not the motion: the arm
     /// stopped because setpoints did not arrive, and may go on once recovered.
     pub const LINK: u64 = COMMUNICATION_CONSTRAINTS | WATCHDOG;
 
+    /// The motion generator's discontinuity reflexes.
+    pub const DISCONTINUITY: u64 = VELOCITY_DISCONTINUITY | ACCELERATION_DISCONTINUITY;
+
     /// Every flag with its name.
-    pub const NAMES: [(u64, &str); 10] = [
+    pub const NAMES: [(u64, &str); 11] = [
         (
             START_POSE_INVALID,
             "joint_position_motion_generator_start_pose_invalid",
@@ -132,6 +138,7 @@ pub mod errors {
         (INVALID_COMMAND, "invalid_command"),
         (EMERGENCY_STOP, "emergency_stop"),
         (DRIVER_FROZEN, "driver_frozen"),
+        (JOINT_REFLEX, "joint_reflex"),
     ];
 
     /// The names of the flags set in `bits`.

@@ -34,7 +34,7 @@ fn a_reflex_brings_the_executive_to_fault_with_its_name() {
     assert!(!out.status.success(), "{stderr}");
     assert!(stderr.contains("→ Fault"), "{stderr}");
     assert!(
-        stderr.contains("joint_motion_generator_acceleration_discontinuity"),
+        stderr.contains("joint_reflex"),
         "{stderr}"
     );
 }

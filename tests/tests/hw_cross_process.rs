@@ -341,8 +341,14 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
         .unwrap();
     let said = String::from_utf8_lossy(&second.stderr);
     assert!(!second.status.success(), "{said}");
-    assert!(said.contains("another clutch-hw is already running"), "{said}");
-    assert!(new.0.try_wait().unwrap().is_none(), "the live adapter exited");
+    assert!(
+        said.contains("another clutch-hw is already running"),
+        "{said}"
+    );
+    assert!(
+        new.0.try_wait().unwrap().is_none(),
+        "the live adapter exited"
+    );
     c.wait_state(START_TIMEOUT).unwrap();
 }
 

@@ -227,7 +227,7 @@ fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
     let said = text(&out);
     assert!(!out.status.success(), "{said}");
     assert!(
-        said.contains("joint_motion_generator_acceleration_discontinuity"),
+        said.contains("joint_reflex"),
         "{said}"
     );
     let out = clutch(&["status"]);

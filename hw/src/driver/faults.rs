@@ -44,7 +44,7 @@ impl FaultSchedule {
             }
             match fault {
                 Fault::EmergencyStop => arm.stop(errors::EMERGENCY_STOP),
-                Fault::Reflex => arm.reflex(errors::ACCELERATION_DISCONTINUITY),
+                Fault::Reflex => arm.reflex(errors::JOINT_REFLEX),
                 Fault::LinkLost => arm.reflex(errors::COMMUNICATION_CONSTRAINTS),
                 Fault::Frozen => self.frozen = true,
             }
