@@ -449,8 +449,8 @@ impl Executive {
             report
                 .stage_seconds
                 .push((Stage::Plan, t.elapsed().as_secs_f64()));
-            let (score, width, pick) = match planned {
-                Planned::Pick(score, width, pick, _) => (score, width, pick),
+            let (score, width, pick, grasp) = match planned {
+                Planned::Pick(score, width, pick, grasp) => (score, width, pick, grasp),
                 Planned::NoGrasp(why) => {
                     self.go(Stage::Idle, why);
                     return Ok(PickResult::NoGrasp);
@@ -507,9 +507,14 @@ impl Executive {
             let segments = pick.segments();
             self.go(
                 Stage::Approach,
-                format!("grasp score {score:.3}, object {width:.3} m wide between the fingers"),
+                format!(
+                    "grasp score {score:.3}, object {width:.3} m wide between the fingers \
+                     opened to {:.3} m",
+                    grasp.width
+                ),
             );
             self.timed(Stage::Approach, report, |s| {
+                s.robot.move_fingers(grasp.width)?;
                 s.execute_segments(&segments[..2], pick.start())
             })?;
             self.go(Stage::Grasp, "at the grasp");
@@ -637,7 +642,10 @@ impl Executive {
             .filter(|s| s.score >= MIN_SCORE)
             .take(CANDIDATES)
         {
-            let request = PickRequest::new(self.observe_q, s.grasp.pose);
+            let request = PickRequest {
+                opening: s.grasp.width,
+                ..PickRequest::new(self.observe_q, s.grasp.pose)
+            };
             if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
                 match checker.check(&pick.motion, &scene) {
                     Ok(()) => {

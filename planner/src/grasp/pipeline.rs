@@ -116,7 +116,12 @@ pub fn plan_grasps(
         }
     })?;
     let eye: Point3<f32> = Point3::from(observation.camera.translation.vector.cast::<f32>());
-    let grasps = config.sampler.sample(&clouds.object, &eye);
+    let grasps: Vec<_> = config
+        .sampler
+        .sample(&clouds.object, &eye)
+        .iter()
+        .map(|g| config.quality.preshape(g, &clouds.object))
+        .collect();
     let quality = |g: &_| config.quality.score(g, &clouds.object);
     let ranked = match method {
         Method::SurfaceNormal => rank(&grasps, quality, |_| 0.0),

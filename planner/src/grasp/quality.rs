@@ -23,6 +23,13 @@ pub struct BetweenFingers {
     /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
     /// the object instead of squeezing it.
     pub edge_tolerance: f64,
+    /// Openings a grasp may be pre-shaped to, widest first (m): a thin wall (a mug's or a
+    /// bowl's rim) is only pinched with the fingers opened little more than the wall, so
+    /// that the inner finger fits inside.
+    pub openings: [f64; 4],
+    /// How much less than the best opening's score a wider opening may score and still be
+    /// taken (a wider opening forgives more of the perception's error).
+    pub wider_slack: f64,
 }
 
 impl Default for BetweenFingers {
@@ -35,6 +42,8 @@ impl Default for BetweenFingers {
             palm_depth: 0.066,
             tip_reach: 0.04,
             edge_tolerance: 0.006,
+            openings: [0.08, 0.06, 0.045, 0.03],
+            wider_slack: 0.05,
         }
     }
 }
@@ -60,6 +69,23 @@ impl BetweenFingers {
         let centring = (1.0 - (0.5 * (m.x_lo + m.x_hi)).abs() / half).clamp(0.0, 1.0);
         let flatness = (1.0 - m.edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
         count * reach * centring * flatness
+    }
+
+    /// `grasp` opened to the opening of [`BetweenFingers::openings`] (none wider than its
+    /// own) that scores best on `object`, or the widest within `wider_slack` of the best.
+    pub fn preshape(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Grasp {
+        let at = |width: f64| Grasp { width, ..*grasp };
+        let scored: Vec<(f64, f64)> = self
+            .openings
+            .iter()
+            .filter(|w| **w <= grasp.width)
+            .map(|w| (*w, self.score(&at(*w), object)))
+            .collect();
+        let best = scored.iter().map(|(_, s)| *s).fold(0.0, f64::max);
+        scored
+            .iter()
+            .find(|(_, s)| best > 0.0 && *s >= best - self.wider_slack)
+            .map_or(*grasp, |(w, _)| at(*w))
     }
 
     /// How wide the object is between the pads of `grasp` along the closing axis, as its
@@ -208,6 +234,37 @@ mod tests {
         assert!(slanted < 0.05, "slanted {slanted}");
         let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
         assert!(across_a_corner < 0.05, "across a corner {across_a_corner}");
+    }
+
+    #[test]
+    fn a_thin_wall_is_pinched_with_the_fingers_opened_little_more_than_the_wall() {
+        // A 6 mm wall (a mug's, x from 0 to 6 mm), 6 cm tall and 4 cm long, seen from above
+        // and from both sides, and the far wall of the mug's inside 5 cm beyond it.
+        let mut pts = Vec::new();
+        for j in 0..=20 {
+            let y = -0.02 + 0.002 * j as f32;
+            for i in 0..=3 {
+                pts.push(Point3::new(0.002 * i as f32, y, 0.1));
+            }
+            for k in 0..30 {
+                let z = 0.04 + 0.002 * k as f32;
+                pts.extend([
+                    Point3::new(0.0, y, z),
+                    Point3::new(0.006, y, z),
+                    Point3::new(0.055, y, z),
+                ]);
+            }
+        }
+        let q = BetweenFingers::default();
+        let mut grasp = top_down(0.0);
+        grasp.pose.translation.x = 0.003;
+        assert_eq!(q.score(&grasp, &pts), 0.0, "the open hand's finger hits the far wall");
+        let pinch = q.preshape(&grasp, &pts);
+        assert!(pinch.width <= 0.06, "opened to {}", pinch.width);
+        assert!(q.score(&pinch, &pts) > 0.3, "{}", q.score(&pinch, &pts));
+        // A box that the open hand grasps well keeps the open hand.
+        let b = box_points();
+        assert_eq!(q.preshape(&top_down(0.0), &b).width, 0.08);
     }
 
     #[test]
