@@ -216,7 +216,7 @@ impl Client {
                 action: action as u32,
             })
             .map_err(ipc("adapter request"))?;
-        poll_until(timeout, &format!("no answer to {action:?}"), || {
+        self.poll_until(timeout, &format!("no answer to {action:?}"), || {
             Ok(pending
                 .receive()
                 .map_err(ipc("adapter response"))?
@@ -234,7 +234,7 @@ impl Client {
             .gripper
             .send_copy(*request)
             .map_err(ipc("gripper request"))?;
-        poll_until(timeout, "the gripper did not finish", || {
+        self.poll_until(timeout, "the gripper did not finish", || {
             Ok(pending
                 .receive()
                 .map_err(ipc("gripper response"))?
@@ -255,7 +255,7 @@ impl Client {
             ));
         }
         let mut read = Some(read);
-        poll_until(
+        self.poll_until(
             timeout,
             &format!("frame {} did not arrive", response.frame_sequence),
             || {
@@ -272,24 +272,42 @@ impl Client {
     }
 }
 
-/// Calls `poll` every millisecond until it yields or `timeout` passes (then a timeout error
-/// saying `what`).
-fn poll_until<T>(
-    timeout: Duration,
-    what: &str,
-    mut poll: impl FnMut() -> Result<Option<T>, HwError>,
-) -> Result<T, HwError> {
-    let deadline = Instant::now() + timeout;
-    loop {
-        if let Some(v) = poll()? {
-            return Ok(v);
+/// How long the robot may send no state while the client waits for an answer before the
+/// adapter counts as gone.
+const STATE_SILENCE: Duration = Duration::from_secs(1);
+
+impl Client {
+    /// Calls `poll` every millisecond until it yields or `timeout` passes (then a timeout
+    /// error saying `what`); while waiting, the robot's states must keep coming, or the
+    /// adapter is taken for dead after [`STATE_SILENCE`].
+    fn poll_until<T>(
+        &self,
+        timeout: Duration,
+        what: &str,
+        mut poll: impl FnMut() -> Result<Option<T>, HwError>,
+    ) -> Result<T, HwError> {
+        let deadline = Instant::now() + timeout;
+        let mut last_state = Instant::now();
+        loop {
+            if let Some(v) = poll()? {
+                return Ok(v);
+            }
+            let now = Instant::now();
+            if self.receive_states(|_| {})? > 0 {
+                last_state = now;
+            } else if now.duration_since(last_state) >= STATE_SILENCE {
+                return Err(HwError::Timeout(format!(
+                    "no robot state within {} ms: is clutch-hw running?",
+                    STATE_SILENCE.as_millis()
+                )));
+            }
+            if now >= deadline {
+                return Err(HwError::Timeout(format!(
+                    "{what} within {} ms",
+                    timeout.as_millis()
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(1));
         }
-        if Instant::now() >= deadline {
-            return Err(HwError::Timeout(format!(
-                "{what} within {} ms",
-                timeout.as_millis()
-            )));
-        }
-        std::thread::sleep(Duration::from_millis(1));
     }
 }

@@ -1,7 +1,6 @@
 //! `clutch demo` end to end with real processes: the executive starts the simulated robot
-//! (`clutch-hw --driver sim`) and works through a table over iceoryx2. Whether a pick
-//! succeeds is not asserted yet: with the geometric grasp planner most grasps close on the
-//! object without carrying it (issue 7's notes), and the outcome varies with timing.
+//! (`clutch-hw --driver sim`) and works through a table over iceoryx2: a single pick that
+//! succeeds, the quick start clearing the demo table, and the fault drills.
 
 use clutch_tests::{bin, clutch, one_box_file};
 
@@ -10,6 +9,7 @@ use clutch_tests::{bin, clutch, one_box_file};
 #[test]
 fn the_demo_over_real_processes() {
     the_demo_runs_every_stage_of_a_pick();
+    the_quick_start_clears_the_demo_table();
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
     a_reflex_brings_the_executive_to_fault_with_its_name();
     a_dropped_link_is_recovered_and_the_pick_goes_on();
@@ -33,10 +33,7 @@ fn a_reflex_brings_the_executive_to_fault_with_its_name() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
     assert!(stderr.contains("→ Fault"), "{stderr}");
-    assert!(
-        stderr.contains("joint_reflex"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("joint_reflex"), "{stderr}");
 }
 
 /// The link to the robot drops mid-pick (`communication_constraints_violation`, as when
@@ -68,7 +65,15 @@ fn the_demo_runs_every_stage_of_a_pick() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
-    assert!(stdout.contains(" of 1 objects in "), "{stdout}\n{stderr}");
+    // The box is picked, within the two attempts, and gone from the table.
+    assert!(
+        stdout.contains("cleared 1 of 1 objects in 1 picks"),
+        "{stdout}\n{stderr}"
+    );
+    assert!(
+        stderr.contains("Verify → Done: object 1 is gone from the table"),
+        "{stderr}"
+    );
     assert!(!stdout.contains("fault"), "{stdout}\n{stderr}");
     // Every stage of a pick shows in the transition log, with its reason.
     for stage in [
@@ -83,6 +88,19 @@ fn the_demo_runs_every_stage_of_a_pick() {
     // Each planning left its grasps picture.
     let png = std::fs::read(pictures.join("plan-001-object-1-grasps.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+}
+
+/// `clutch demo` as the README's quick start runs it: the demo table, every object gone.
+fn the_quick_start_clears_the_demo_table() {
+    let dir = std::env::temp_dir().join(format!("clutch-quick-start-{}", std::process::id()));
+    let out = clutch(&["demo", "--pictures", dir.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("cleared 5 of 5 objects") && stdout.contains(", 0 still on the table"),
+        "{stdout}\n{stderr}"
+    );
 }
 
 /// The adapter dies mid-pick: the executive stops with a fault that says why, and exits

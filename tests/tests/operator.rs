@@ -226,10 +226,7 @@ fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
     let out = clutch(&["look"]);
     let said = text(&out);
     assert!(!out.status.success(), "{said}");
-    assert!(
-        said.contains("joint_reflex"),
-        "{said}"
-    );
+    assert!(said.contains("joint_reflex"), "{said}");
     let out = clutch(&["status"]);
     assert!(text(&out).contains("Fault (idle)"), "{}", text(&out));
 }

@@ -17,15 +17,18 @@ use crate::clear::clear;
 use crate::pick::{Executive, PickReport, PickResult};
 use crate::robot::Robot;
 
+/// The demo table (scenes/demo.json, built in): five boxes and cylinders, two of them close.
+const DEMO_SCENE: &str = include_str!("../../../scenes/demo.json");
+
 /// The simulated cell of `clutch demo` and `clutch serve`: a scene and its robot.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// The scene to clear (default: a generated one).
+    /// The scene to clear (default: the demo table, scenes/demo.json).
     #[arg(long, value_name = "FILE", conflicts_with = "seed")]
     scene: Option<PathBuf>,
-    /// Seed of the generated scene.
-    #[arg(long, default_value_t = 3)]
-    seed: u64,
+    /// Clear a generated scene of this seed instead.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Objects in the generated scene.
     #[arg(long, default_value_t = 5)]
     objects: usize,
@@ -38,18 +41,21 @@ impl SimArgs {
     /// The scene (written to a temporary file when generated) and `clutch-hw --driver sim`
     /// started on it as a child process.
     pub fn start(&self) -> Result<(Scene, PathBuf, AdapterProcess), CliError> {
-        let (scene, path) = match &self.scene {
-            Some(p) => (Scene::load(p)?, p.clone()),
-            None => {
-                let scene = generate(&GenerateConfig::new(self.seed, self.objects))?;
-                let path = std::env::temp_dir().join(format!(
-                    "clutch-scene-{}-seed{}.json",
-                    std::process::id(),
-                    self.seed
-                ));
-                scene.save(&path)?;
-                (scene, path)
-            }
+        let temporary = |name: String, scene: Scene| -> Result<(Scene, PathBuf), CliError> {
+            let path = std::env::temp_dir().join(format!("clutch-{}-{name}", std::process::id()));
+            scene.save(&path)?;
+            Ok((scene, path))
+        };
+        let (scene, path) = match (&self.scene, self.seed) {
+            (Some(p), _) => (Scene::load(p)?, p.clone()),
+            (None, Some(seed)) => temporary(
+                format!("scene-seed{seed}.json"),
+                generate(&GenerateConfig::new(seed, self.objects))?,
+            )?,
+            (None, None) => temporary(
+                "demo.json".into(),
+                Scene::from_json(DEMO_SCENE, Path::new("."), "scenes/demo.json")?,
+            )?,
         };
         let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
         let mut adapter_args = ["--driver", "sim", "--scene", path_str]

@@ -258,7 +258,11 @@ mod tests {
         let q = BetweenFingers::default();
         let mut grasp = top_down(0.0);
         grasp.pose.translation.x = 0.003;
-        assert_eq!(q.score(&grasp, &pts), 0.0, "the open hand's finger hits the far wall");
+        assert_eq!(
+            q.score(&grasp, &pts),
+            0.0,
+            "the open hand's finger hits the far wall"
+        );
         let pinch = q.preshape(&grasp, &pts);
         assert!(pinch.width <= 0.06, "opened to {}", pinch.width);
         assert!(q.score(&pinch, &pts) > 0.3, "{}", q.score(&pinch, &pts));
