@@ -10,6 +10,7 @@ mod parallel;
 mod pick;
 mod picture;
 mod plan_pictures;
+mod recording;
 mod robot;
 
 use std::process::ExitCode;

@@ -4,7 +4,7 @@
 //! Verify. Every transition is logged with its reason. A grasp that closes on nothing is
 //! retried once from a new observation (the paper's two-attempt protocol).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use kinematics::camera::LabelImage;
@@ -25,6 +25,7 @@ use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
 use crate::plan_pictures::{write_blockers, write_grasps};
+use crate::recording::{Recording, RecordingError};
 use crate::robot::{CameraView, Robot, RobotError};
 
 /// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
@@ -193,6 +194,7 @@ pub struct Executive {
     watcher: Option<Watcher>,
     target: Option<u16>,
     pictures: Option<PathBuf>,
+    recording: Option<Recording>,
     plans: usize,
     started: Instant,
 }
@@ -250,6 +252,7 @@ impl Executive {
             watcher: None,
             target: None,
             pictures: None,
+            recording: None,
             plans: 0,
             started: Instant::now(),
         })
@@ -278,12 +281,15 @@ impl Executive {
         if let Some(w) = self.watcher.as_mut() {
             w(&t);
         }
+        if let Some(r) = self.recording.as_mut() {
+            r.transition(&t);
+        }
         self.stage = to;
         self.log.push(t);
     }
 
     /// A joint move from where the arm is to `q`.
-    fn move_to(&self, q: &JointVector) -> Result<(), RobotError> {
+    fn move_to(&mut self, q: &JointVector) -> Result<(), RobotError> {
         let from = self.robot.q()?;
         let path = JointTrajectory::plan(&from, q, &self.limits)
             .map_err(|e| RobotError::Unfinished(e.to_string()))?;
@@ -300,10 +306,16 @@ impl Executive {
 
     /// Streams `motion`; when the link to the robot fails part-way (the arm stops and is
     /// recovered), goes on from where the arm came to rest, [`LINK_RETRIES`] times at most.
-    fn run(&self, mut motion: Motion) -> Result<(), RobotError> {
+    fn run(&mut self, mut motion: Motion) -> Result<(), RobotError> {
         let mut retry = 0;
         loop {
-            match self.robot.execute(&motion) {
+            let at = self.started.elapsed().as_secs_f64();
+            let result = self.robot.execute(&motion);
+            if let (Ok(states), Some(r)) = (&result, self.recording.as_mut()) {
+                let opening = motion.segments().first().map_or(0.08, |s| s.opening);
+                r.motion(at, states, self.ik.model(), opening);
+            }
+            match result {
                 Err(RobotError::LinkLost { faults, at }) if retry < LINK_RETRIES => {
                     retry += 1;
                     eprintln!(
@@ -562,6 +574,18 @@ impl Executive {
         Ok(PickResult::Missed)
     }
 
+    /// Records the run from now on into a Rerun file at `path` (see [`Recording`]);
+    /// [`Executive::finish_recording`] completes it.
+    pub fn record_to(&mut self, path: &Path) -> Result<(), RecordingError> {
+        self.recording = Some(Recording::create(path)?);
+        Ok(())
+    }
+
+    /// Completes the Rerun recording, if one was started: the file it left.
+    pub fn finish_recording(&mut self) -> Result<Option<PathBuf>, RecordingError> {
+        self.recording.take().map(Recording::finish).transpose()
+    }
+
     /// Writes a picture of each planning from now on into `dir` (created if missing): the
     /// grasps by score with the chosen one, and the blocker ranking when there is one.
     pub fn write_pictures_to(&mut self, dir: PathBuf) -> std::io::Result<()> {
@@ -590,14 +614,19 @@ impl Executive {
             Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
         };
         let planned = self.choose(&plan, target);
+        let chosen = match &planned {
+            Planned::Pick(_, _, _, g) => Some(g),
+            _ => None,
+        };
+        if let Some(r) = self.recording.as_mut() {
+            let at = self.started.elapsed().as_secs_f64();
+            let tcp = self.gripper.tcp_depth;
+            r.planning(at, &plan.clouds.cloud, target, &plan.ranked, chosen, tcp);
+        }
         if let Some(dir) = &self.pictures {
             self.plans += 1;
             let name = format!("plan-{:03}-object-{}", self.plans, id_of_label(target));
             let cloud = &plan.clouds.cloud;
-            let chosen = match &planned {
-                Planned::Pick(_, _, _, g) => Some(g),
-                _ => None,
-            };
             let tcp = self.gripper.tcp_depth;
             let mut written = write_grasps(
                 &dir.join(format!("{name}-grasps.png")),
@@ -678,7 +707,7 @@ impl Executive {
     }
 
     fn execute_segments(
-        &self,
+        &mut self,
         segments: &[Segment],
         start: &JointVector,
     ) -> Result<(), RobotError> {

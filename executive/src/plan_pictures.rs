@@ -75,8 +75,8 @@ fn grey(z: f32) -> [u8; 3] {
     [g, g, g]
 }
 
-/// The two fingertip centres of `grasp`.
-fn fingertips(grasp: &Grasp, tcp_depth: f64) -> [Point3<f64>; 2] {
+/// The two fingertip centres of `grasp`, `tcp_depth` along its approach.
+pub fn fingertips(grasp: &Grasp, tcp_depth: f64) -> [Point3<f64>; 2] {
     let half = Vector3::new(0.5 * grasp.width, 0.0, tcp_depth);
     [
         grasp.pose * Point3::from(half),

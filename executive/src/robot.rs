@@ -179,8 +179,9 @@ impl Robot {
         Ok(self.state()?.q)
     }
 
-    /// Streams `motion` at 1 kHz and checks that the robot followed it to its goal.
-    pub fn execute(&self, motion: &Motion) -> Result<RobotState, RobotError> {
+    /// Streams `motion` at 1 kHz and checks that the robot followed it to its goal; the
+    /// robot's states while it did, one per cycle.
+    pub fn execute(&self, motion: &Motion) -> Result<Vec<RobotState>, RobotError> {
         self.check_abort()?;
         let commands: Vec<JointCommand> = motion.stream().map(|s| command_of(&s)).collect();
         // The stream ends at the first state with a fault: the arm ignores what follows.
@@ -220,7 +221,7 @@ impl Robot {
                 "ended {off:.2e} rad from the goal"
             )));
         }
-        Ok(last)
+        Ok(report.states)
     }
 
     /// Opens (or closes) the fingers to `width` at 5 cm/s.

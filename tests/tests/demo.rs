@@ -61,10 +61,20 @@ fn the_demo_runs_every_stage_of_a_pick() {
     bin("hw", "clutch-hw"); // `clutch demo` starts the clutch-hw next to it.
     let path = one_box_file("demo-stages");
     let pictures = path.parent().unwrap();
-    let out = clutch(&demo_args(&path, &["--max-picks", "2"]));
+    let recording = pictures.join("run.rrd");
+    let rrd = recording.to_str().unwrap();
+    let out = clutch(&demo_args(&path, &["--max-picks", "2", "--rerun", rrd]));
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
+    // The Rerun recording of the run is complete, under its name.
+    assert!(
+        stdout.contains(&format!("rerun recording: {rrd}")),
+        "{stdout}"
+    );
+    let bytes = std::fs::read(&recording).unwrap();
+    assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
+    assert!(!pictures.join("run.rrd.part").exists());
     // The box is picked, within the two attempts, and gone from the table.
     assert!(
         stdout.contains("cleared 1 of 1 objects in 1 picks"),

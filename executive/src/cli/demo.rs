@@ -82,6 +82,9 @@ pub struct DemoArgs {
     /// Folder of the planning pictures (grasps by score, blocker ranking), one per planning.
     #[arg(long, default_value = "clutch-pictures")]
     pictures: PathBuf,
+    /// Write a Rerun recording of the whole run to this file (.rrd).
+    #[arg(long, value_name = "FILE")]
+    rerun: Option<PathBuf>,
 }
 
 /// Runs `clutch demo`.
@@ -98,6 +101,9 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
     let model = super::kin::load(urdf)?;
     let mut executive = Executive::new(robot, model, &scene.table, method)?;
     executive.write_pictures_to(args.pictures.clone())?;
+    if let Some(file) = &args.rerun {
+        executive.record_to(file)?;
+    }
     let max_picks = args.max_picks.unwrap_or(2 * scene.objects.len());
     let started = Instant::now();
     println!("pick  object  attempts  score  blockers  result    seconds per stage");
@@ -107,6 +113,9 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         let id = scene.objects[usize::from(pick.target - 2)].id;
         println!("{}", pick_row(row, id, pick));
     })?;
+    if let Some(file) = executive.finish_recording()? {
+        println!("rerun recording: {}", file.display());
+    }
     if let Some(PickResult::Fault(e)) = report.picks.last().map(|p| &p.result) {
         return Err(format!("the robot faulted: {e}").into());
     }
