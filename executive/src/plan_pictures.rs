@@ -75,6 +75,15 @@ fn grey(z: f32) -> [u8; 3] {
     [g, g, g]
 }
 
+/// A grasp's colour by its score in [0, 1]: red at 0, green at 1.
+pub fn score_colour(score: f64) -> [u8; 3] {
+    [
+        (230.0 * (1.0 - score)) as u8 + 25,
+        (230.0 * score) as u8 + 25,
+        40,
+    ]
+}
+
 /// The two fingertip centres of `grasp`, `tcp_depth` along its approach.
 pub fn fingertips(grasp: &Grasp, tcp_depth: f64) -> [Point3<f64>; 2] {
     let half = Vector3::new(0.5 * grasp.width, 0.0, tcp_depth);
@@ -102,12 +111,12 @@ pub fn write_grasps(
     shown.sort_by(|a, b| a.score.total_cmp(&b.score));
     for s in shown {
         let [a, b] = fingertips(&s.grasp, tcp_depth);
-        let c = [
-            (230.0 * (1.0 - s.score)) as u8 + 25,
-            (230.0 * s.score) as u8 + 25,
-            40,
-        ];
-        canvas.line(view.px(a.x, a.y), view.px(b.x, b.y), c, 1);
+        canvas.line(
+            view.px(a.x, a.y),
+            view.px(b.x, b.y),
+            score_colour(s.score),
+            1,
+        );
     }
     if let Some(g) = chosen {
         let [a, b] = fingertips(g, tcp_depth);

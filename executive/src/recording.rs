@@ -16,7 +16,7 @@ use planner::grasp::ranking::ScoredGrasp;
 use rerun::{Color, LineStrips3D, Points3D, RecordingStream, RecordingStreamBuilder, TextLog};
 
 use crate::pick::Transition;
-use crate::plan_pictures::fingertips;
+use crate::plan_pictures::{fingertips, score_colour};
 
 /// The timeline every entry is logged on.
 const TIMELINE: &str = "run";
@@ -114,11 +114,8 @@ impl Recording {
         let shown: Vec<&ScoredGrasp> = ranked.iter().filter(|s| s.quality > 0.0).collect();
         let strips = LineStrips3D::new(shown.iter().map(|s| tips(&s.grasp, tcp_depth)))
             .with_colors(shown.iter().map(|s| {
-                Color::from_rgb(
-                    (230.0 * (1.0 - s.score)) as u8 + 25,
-                    (230.0 * s.score) as u8 + 25,
-                    40,
-                )
+                let [r, g, b] = score_colour(s.score);
+                Color::from_rgb(r, g, b)
             }));
         self.log(at, "world/grasps", &strips);
         let chosen = LineStrips3D::new(chosen.map(|g| tips(g, tcp_depth)))

@@ -23,13 +23,15 @@ fn demo_args<'a>(path: &'a std::path::Path, extra: &[&'a str]) -> Vec<&'a str> {
     args
 }
 
+/// One pick of `clutch demo` on a one-box scene named `name` with the robot playing `fault`.
+fn drill(name: &str, fault: &str) -> std::process::Output {
+    let path = one_box_file(name);
+    clutch(&demo_args(&path, &["--max-picks", "1", "--fault", fault]))
+}
+
 /// The robot stops with a reflex mid-pick: the executive stops in Fault and names it.
 fn a_reflex_brings_the_executive_to_fault_with_its_name() {
-    let path = one_box_file("demo-reflex");
-    let out = clutch(&demo_args(
-        &path,
-        &["--max-picks", "1", "--fault", "2500:reflex"],
-    ));
+    let out = drill("demo-reflex", "2500:reflex");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
     assert!(stderr.contains("→ Fault"), "{stderr}");
@@ -40,11 +42,7 @@ fn a_reflex_brings_the_executive_to_fault_with_its_name() {
 /// setpoints stop arriving): the executive recovers the arm at rest and goes on with the
 /// motion from where it stopped, and the pick runs to its end.
 fn a_dropped_link_is_recovered_and_the_pick_goes_on() {
-    let path = one_box_file("demo-link");
-    let out = clutch(&demo_args(
-        &path,
-        &["--max-picks", "1", "--fault", "3000:link"],
-    ));
+    let out = drill("demo-link", "3000:link");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
