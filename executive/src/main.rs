@@ -8,6 +8,7 @@ mod eval;
 mod operator;
 mod parallel;
 mod pick;
+mod pick_motion;
 mod picture;
 mod plan_pictures;
 mod recording;

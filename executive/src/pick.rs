@@ -14,9 +14,8 @@ use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel, SafetyScale};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use planner::grasp::blockers::{Blocker, rank_blockers};
+use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
-use planner::motion::path_check::{PathChecker, SceneObstacles};
-use planner::motion::pick::{PickRequest, plan_pick};
 use planner::motion::{
     JointTrajectory, LineSampling, Motion, MotionLimits, Segment, SegmentKind, SegmentPath,
 };
@@ -24,6 +23,7 @@ use sim::camera::observation::observation_configuration;
 use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
+use crate::pick_motion::{ArmPlanning, Candidate, MIN_SCORE, first_pick};
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
 use crate::robot::{CameraView, Robot, RobotError};
@@ -152,20 +152,16 @@ enum Planned {
 
 /// Force of the grasps (N).
 const GRASP_FORCE: f64 = 20.0;
-/// How many of the best-scored grasps get a motion planned before giving up.
-const CANDIDATES: usize = 30;
-/// Lowest score of a grasp worth trying (quality × (1 − collision)).
-const MIN_SCORE: f64 = 0.1;
+/// A grasp whose collision score reaches this runs into the clutter.
+const COLLIDES: f64 = 0.5;
 /// Share of Franka's jerk limits the executive's motions use. When setpoints come late the
 /// robot extrapolates at constant acceleration and checks the jerk the next one implies: at
 /// a quarter (the default scale) three late cycles in a row at full jerk already read as
 /// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
-const MOTION_JERK_SCALE: f64 = 0.1;
+pub(crate) const MOTION_JERK_SCALE: f64 = 0.1;
 
 /// How many times one motion goes on after the link to the robot failed.
 const LINK_RETRIES: u32 = 3;
-/// Voxel size of the observed scene that pick motions are swept through (m).
-const PATH_VOXEL: f64 = 0.01;
 /// Fewest pixels of an object that count it as visible.
 const MIN_VISIBLE_PIXELS: usize = 150;
 /// Most blocking objects removed for one target.
@@ -188,6 +184,7 @@ pub struct Executive {
     observe_q: JointVector,
     drop_q: JointVector,
     method: Method,
+    models: Models,
     config: GraspPlanConfig,
     stage: Stage,
     log: Vec<Transition>,
@@ -230,6 +227,7 @@ impl Executive {
             )),
         );
         let drop_q = ik.solve_nearest(&grasp_from_hand(&drop), &observe_q)?.q;
+        let models = Method::load_models(&[method], &default_models_dir())?;
         Ok(Self {
             robot,
             ik,
@@ -246,6 +244,7 @@ impl Executive {
             observe_q,
             drop_q,
             method,
+            models,
             config: GraspPlanConfig::default(),
             stage: Stage::Idle,
             log: Vec::new(),
@@ -609,6 +608,7 @@ impl Executive {
             self.method,
             &self.gripper,
             &self.config,
+            &self.models,
         ) {
             Ok(p) => p,
             Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
@@ -654,51 +654,38 @@ impl Executive {
     /// The best candidate of `plan` the arm reaches without running into the scene, or why
     /// there is none.
     fn choose(&self, plan: &GraspPlan, target: u16) -> Planned {
-        let scene = match SceneObstacles::observed(
-            &plan.clouds.cloud,
-            &plan.clouds.plane,
-            target,
-            PATH_VOXEL,
-        ) {
-            Ok(scene) => scene,
-            Err(e) => return Planned::NoGrasp(format!("no scene for the path check: {e}")),
+        let arm = ArmPlanning {
+            ik: &self.ik,
+            arm: &self.arm,
+            limits: &self.limits,
+            sampling: &self.sampling,
+            start: self.observe_q,
+            quality: &self.config.quality,
         };
-        let checker = PathChecker::new(self.ik.model(), &self.arm);
-        let mut colliding = Vec::new();
-        for s in plan
-            .ranked
-            .iter()
-            .filter(|s| s.score >= MIN_SCORE)
-            .take(CANDIDATES)
-        {
-            let request = PickRequest {
-                opening: s.grasp.width,
-                ..PickRequest::new(self.observe_q, s.grasp.pose)
-            };
-            if let Ok(pick) = plan_pick(&self.ik, &self.limits, &self.sampling, &request) {
-                match checker.check(&pick.motion, &scene) {
-                    Ok(()) => {
-                        let width = self
-                            .config
-                            .quality
-                            .object_width(&s.grasp, &plan.clouds.object)
-                            .unwrap_or(s.grasp.width);
-                        return Planned::Pick(s.score, width, pick.motion, s.grasp);
-                    }
-                    Err(e) => colliding.push(e.to_string()),
-                }
+        match first_pick(plan, target, &arm) {
+            Candidate::Found(score, width, motion, grasp) => {
+                return Planned::Pick(score, width, motion, grasp);
             }
-        }
-        if let Some(first) = colliding.first() {
-            return Planned::NoGrasp(format!(
-                "{} reachable grasps run the arm into the scene (first: {first})",
-                colliding.len()
-            ));
+            Candidate::NoScene(e) => {
+                return Planned::NoGrasp(format!("no scene for the path check: {e}"));
+            }
+            Candidate::Colliding(colliding) => {
+                return Planned::NoGrasp(format!(
+                    "{} reachable grasps run the arm into the scene (first: {})",
+                    colliding.len(),
+                    colliding[0]
+                ));
+            }
+            Candidate::Unreachable => {}
         }
         // Good grasps exist, and the clutter is what rules each of them out.
         let mut good = plan.ranked.iter().filter(|s| s.quality >= MIN_SCORE);
-        if good.clone().next().is_some() && good.all(|s| s.collision > 0.0) {
-            return Planned::Blocked(rank_blockers(plan, target, &self.gripper, &self.config));
+        if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
+            let net = self.models.collision_net.as_ref();
+            return match rank_blockers(plan, target, &self.gripper, &self.config, net) {
+                Ok(blockers) => Planned::Blocked(blockers),
+                Err(e) => Planned::NoGrasp(format!("blockers not ranked: {e}")),
+            };
         }
         Planned::NoGrasp(format!(
             "none of {} grasps is collision-free and reachable",

@@ -34,6 +34,14 @@ pub enum PlannerError {
         /// What touches what.
         what: String,
     },
+    /// A network file is missing, damaged or does not match its manifest.
+    #[error("model {path}: {reason}")]
+    Model {
+        /// The file (or graph) concerned.
+        path: String,
+        /// What is wrong, and how to regenerate it.
+        reason: String,
+    },
     /// An input outside its valid range.
     #[error("{what}: {reason}")]
     InvalidInput {

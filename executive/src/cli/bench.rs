@@ -28,6 +28,8 @@ pub enum BenchCommand {
     Hw(HwBenchArgs),
     /// Clutter clearing over the simulated robot: success rate over picks, planning time.
     Clear(super::bench_clear::ClearBenchArgs),
+    /// One target's whole planning, stage by stage (medians).
+    Plan(super::bench_plan::PlanBenchArgs),
 }
 
 /// Which driver the benchmarked adapter runs.
@@ -64,6 +66,7 @@ impl BenchCommand {
         match self {
             BenchCommand::Hw(a) => a.json,
             BenchCommand::Clear(a) => a.json,
+            BenchCommand::Plan(a) => a.json,
         }
     }
 }
@@ -288,5 +291,6 @@ pub fn run(urdf: Option<&std::path::Path>, command: &BenchCommand) -> Result<(),
     match command {
         BenchCommand::Hw(args) => run_hw(args),
         BenchCommand::Clear(args) => super::bench_clear::run_clear(urdf, args),
+        BenchCommand::Plan(args) => super::bench_plan::run(urdf, args),
     }
 }

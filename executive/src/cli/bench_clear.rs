@@ -29,8 +29,10 @@ pub struct ClearBenchArgs {
     /// Seed of the scenes and of the order of the picks.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Grasp planner: surface-normal, voxel, voxel-target.
-    #[arg(long, default_value = "voxel")]
+    /// Grasp planner: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
+    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
+    /// geometric-free).
+    #[arg(long, default_value = "cascaded")]
     method: String,
     /// Print JSON.
     #[arg(long)]

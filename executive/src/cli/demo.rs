@@ -73,8 +73,10 @@ impl SimArgs {
 pub struct DemoArgs {
     #[command(flatten)]
     sim: SimArgs,
-    /// Grasp planner: surface-normal, voxel, voxel-target.
-    #[arg(long, default_value = "voxel")]
+    /// Grasp planner: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
+    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
+    /// geometric-free).
+    #[arg(long, default_value = "cascaded")]
     method: String,
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]

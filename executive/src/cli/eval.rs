@@ -22,8 +22,9 @@ pub struct EvalArgs {
     /// Objects per scene.
     #[arg(long, default_value_t = 6)]
     objects: usize,
-    /// Comma-separated methods: surface-normal, voxel, voxel-target.
-    #[arg(long, default_value = "surface-normal,voxel")]
+    /// Comma-separated methods: cascaded, voxel, surface-normal, single-stage,
+    /// instance-agnostic, geometric, geometric-target, geometric-free.
+    #[arg(long, default_value = "cascaded,geometric")]
     methods: String,
     /// Offset of the scene seeds within the held-out range.
     #[arg(long, default_value_t = 0)]

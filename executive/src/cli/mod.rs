@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_clear;
+mod bench_plan;
 mod dataset;
 mod demo;
 mod eval;

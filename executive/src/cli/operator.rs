@@ -25,8 +25,10 @@ pub struct ServeArgs {
     /// the simulated robot; the table is the default one.
     #[arg(long)]
     connect: bool,
-    /// Grasp planner: surface-normal, voxel, voxel-target.
-    #[arg(long, default_value = "voxel")]
+    /// Grasp planner: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
+    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
+    /// geometric-free).
+    #[arg(long, default_value = "cascaded")]
     method: String,
     /// Most picks of one clear order.
     #[arg(long, default_value_t = 20)]

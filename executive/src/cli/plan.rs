@@ -8,6 +8,7 @@ use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{CameraMount, IkConfig, IkSolver};
 use nalgebra::Translation3;
+use planner::grasp::learned::default_models_dir;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use serde::Serialize;
 use sim::Scene;
@@ -30,8 +31,10 @@ pub struct PlanArgs {
     /// Id of the object to grasp.
     #[arg(long)]
     target: u32,
-    /// Planning method: surface-normal, voxel, voxel-target.
-    #[arg(long, default_value = "voxel")]
+    /// Planning method: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
+    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
+    /// geometric-free).
+    #[arg(long, default_value = "cascaded")]
     method: String,
     /// Arm configuration to observe from (default: the observation pose).
     #[arg(long, num_args = 1.., value_name = "Q")]
@@ -128,6 +131,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
         method,
         &gripper,
         &config,
+        &Method::load_models(&[method], &default_models_dir())?,
     )?;
     // The chosen grasp: the best-scoring one the arm reaches, with its pre-grasp 10 cm back.
     let chosen = plan.ranked.iter().enumerate().find(|(_, s)| {

@@ -12,6 +12,7 @@ use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::gripper::Gripper;
 use metrics::{Evaluated, TargetResult};
 use nalgebra::Point3;
+use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
@@ -64,6 +65,7 @@ fn eval_scene(
     config: &EvalConfig,
     model: &PandaModel,
     gripper: &Gripper,
+    models: &Models,
 ) -> Result<Vec<Vec<TargetResult>>, CliError> {
     let seed = EVAL_SEED_BASE + config.seed * 100_000 + index as u64;
     let scene = generate(&GenerateConfig::new(seed, config.objects))?;
@@ -94,7 +96,7 @@ fn eval_scene(
         for (m, method) in config.methods.iter().enumerate() {
             let mut plan_cfg = GraspPlanConfig::default();
             plan_cfg.sampler.seed = seed;
-            let plan = match plan_grasps(&observation, label, *method, gripper, &plan_cfg) {
+            let plan = match plan_grasps(&observation, label, *method, gripper, &plan_cfg, models) {
                 Ok(p) => p,
                 Err(_) => {
                     per_method[m].push(TargetResult {
@@ -129,9 +131,10 @@ pub fn evaluate(
     gripper: &Gripper,
     progress: impl FnMut(usize, usize) + Send,
 ) -> Result<EvalResults, CliError> {
+    let models = Method::load_models(&config.methods, &default_models_dir())?;
     let scenes = crate::parallel::map_indexed(
         config.scenes,
-        |i| eval_scene(i, config, model, gripper),
+        |i| eval_scene(i, config, model, gripper, &models),
         progress,
     )?;
     Ok(config

@@ -1,15 +1,20 @@
 //! Blocking objects: when every good grasp of the target collides with the clutter, each
 //! other object j is scored by how much removing it lowers the collision score of the
 //! target's grasps, α_j = Σ_g q(g) · (C(X, g) − C(X̂_j, g)) / Σ_g q(g), where X̂_j is the scene
-//! with j's points flattened onto the table and q the grasp's quality. The voxel checker
-//! gives C until the learned CollisionNet exists; the most blocking object is removed first.
+//! with j's points flattened onto the table and q the grasp's quality. CollisionNet gives C
+//! on the scene crop when it is loaded (the learned methods), else the voxel checker on the
+//! whole cloud; the most blocking object is removed first.
 
 use kinematics::camera::LabelImage;
 use kinematics::gripper::Gripper;
 use perception::removal::without_object;
 
 use super::collision::voxel::VoxelChecker;
+use super::learned::Clouds;
+use super::learned::scorer::Scorer;
 use super::pipeline::{GraspPlan, GraspPlanConfig};
+use super::ranking::ScoredGrasp;
+use crate::error::Result;
 
 /// One object's blocking score.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,28 +23,56 @@ pub struct Blocker {
     pub label: u16,
     /// α: the quality-weighted drop of the collision score when it is gone, in [−1, 1].
     pub alpha: f64,
-    /// Grasps of the target that collide now and are free without it.
+    /// Grasps of the target that collide now and are free without it (collision score
+    /// ≥ 0.5 with it, < 0.5 without).
     pub freed: usize,
 }
 
 /// The objects of `plan`'s scene other than `target`, most blocking first (ties by label),
-/// scored over the target's grasps of positive quality.
+/// scored over the target's grasps of positive quality — with `collision_net` when given.
 pub fn rank_blockers(
     plan: &GraspPlan,
     target: u16,
     gripper: &Gripper,
     config: &GraspPlanConfig,
-) -> Vec<Blocker> {
-    let grasps: Vec<_> = plan.ranked.iter().filter(|s| s.quality > 0.0).collect();
+    collision_net: Option<&Scorer>,
+) -> Result<Vec<Blocker>> {
+    let grasps: Vec<&ScoredGrasp> = plan.ranked.iter().filter(|s| s.quality > 0.0).collect();
+    let poses: Vec<_> = grasps.iter().map(|s| s.grasp).collect();
+    let clouds = &plan.clouds;
+    let plane = &clouds.plane;
+    // C(X', g) for every grasp, X' the observed scene without `removed`.
+    let collisions = |removed: Option<u16>| -> Result<Vec<f64>> {
+        match collision_net {
+            Some(net) => {
+                let scene = match removed {
+                    Some(label) => without_object(&clouds.scene, label, plane),
+                    None => clouds.scene.clone(),
+                };
+                net.context(&Clouds::with_scene(clouds, &scene, target))?
+                    .score(&poses)
+            }
+            None => {
+                let cloud = match removed {
+                    Some(label) => without_object(&clouds.cloud, label, plane),
+                    None => clouds.cloud.clone(),
+                };
+                let checker = VoxelChecker::new(&cloud, target, plane, &config.voxel);
+                Ok(poses
+                    .iter()
+                    .map(|g| checker.collision(gripper, g, false))
+                    .collect())
+            }
+        }
+    };
     let total: f64 = grasps.iter().map(|s| s.quality).sum();
-    let cloud = &plan.clouds.cloud;
-    let plane = &plan.clouds.plane;
-    let now = VoxelChecker::new(cloud, target, plane, &config.voxel);
-    let before: Vec<f64> = grasps
-        .iter()
-        .map(|s| now.collision(gripper, &s.grasp, false))
-        .collect();
-    let mut labels: Vec<u16> = cloud
+    let before = collisions(None)?;
+    let searched = if collision_net.is_some() {
+        &clouds.scene
+    } else {
+        &clouds.cloud
+    };
+    let mut labels: Vec<u16> = searched
         .labels
         .iter()
         .copied()
@@ -47,26 +80,22 @@ pub fn rank_blockers(
         .collect();
     labels.sort_unstable();
     labels.dedup();
-    let mut out: Vec<Blocker> = labels
-        .into_iter()
-        .map(|label| {
-            let without = without_object(cloud, label, plane);
-            let checker = VoxelChecker::new(&without, target, plane, &config.voxel);
-            let (mut drop, mut freed) = (0.0, 0);
-            for (s, c) in grasps.iter().zip(&before) {
-                let after = checker.collision(gripper, &s.grasp, false);
-                drop += s.quality * (c - after);
-                if *c > after {
-                    freed += 1;
-                }
+    let mut out = Vec::with_capacity(labels.len());
+    for label in labels {
+        let after = collisions(Some(label))?;
+        let (mut drop, mut freed) = (0.0, 0);
+        for ((s, c), a) in grasps.iter().zip(&before).zip(&after) {
+            drop += s.quality * (c - a);
+            if *c >= 0.5 && *a < 0.5 {
+                freed += 1;
             }
-            Blocker {
-                label,
-                alpha: if total > 0.0 { drop / total } else { 0.0 },
-                freed,
-            }
-        })
-        .collect();
+        }
+        out.push(Blocker {
+            label,
+            alpha: if total > 0.0 { drop / total } else { 0.0 },
+            freed,
+        });
+    }
     out.sort_by(|a, b| b.alpha.total_cmp(&a.alpha).then(a.label.cmp(&b.label)));
-    out
+    Ok(out)
 }

@@ -4,6 +4,7 @@
 
 pub mod blockers;
 pub mod collision;
+pub mod learned;
 pub mod normals;
 pub mod pipeline;
 pub mod quality;

@@ -1,13 +1,19 @@
 //! One target's grasp planning from one observation: clouds, proposals, scores, ranking.
-//! The methods are the paper's baselines until the learned cascade exists.
+//! The learned cascade is the default; the geometric baselines stay for comparison.
 
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
 use kinematics::gripper::Gripper;
+use std::time::Instant;
+
+use kinematics::gripper::Grasp;
 use nalgebra::{Isometry3, Point3};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetClouds, TargetConfig, perceive_target};
 
 use super::collision::voxel::{VoxelChecker, VoxelConfig};
+use super::learned::refine::Refinement;
+use super::learned::sampler::OPEN;
+use super::learned::{Clouds, Models, Need};
 use super::quality::BetweenFingers;
 use super::ranking::{ScoredGrasp, rank};
 use super::sampler::SurfaceNormalSampler;
@@ -16,28 +22,49 @@ use crate::error::{PlannerError, Result};
 /// A grasp-planning method: sampler + scorers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// Surface-normal sampler, points-between-fingers quality, no collision check.
-    SurfaceNormal,
-    /// Surface-normal sampler and quality, voxel checker on the clutter (target excluded).
-    Voxel,
-    /// As `Voxel`, with the target's own cubes in the checker too.
-    VoxelWithTarget,
+    /// The paper's cascade: VAE sampler, evaluator, Metropolis–Hastings, CollisionNet.
+    Cascaded,
+    /// The cascade with the voxel checker in place of CollisionNet.
+    CascadedVoxel,
+    /// The cascade with the surface-normal sampler in place of the VAE.
+    SurfaceNormalCollisionNet,
+    /// VAE sampler, one evaluator P(S, ¬C | X, g) with the target mask, refinement.
+    SingleStage,
+    /// A VAE on the whole scene crop and P(S, ¬C | X, g) without the mask, refinement.
+    InstanceAgnostic,
+    /// Geometric baseline: surface-normal sampler, points-between-fingers quality, voxel
+    /// checker on the clutter (target excluded).
+    Geometric,
+    /// As `Geometric`, with the target's own cubes in the checker too.
+    GeometricWithTarget,
+    /// Surface-normal sampler and quality, no collision check.
+    GeometricFree,
 }
 
 impl Method {
     /// Every method, in the order of the command line.
-    pub const ALL: [Method; 3] = [
-        Method::SurfaceNormal,
-        Method::Voxel,
-        Method::VoxelWithTarget,
+    pub const ALL: [Method; 8] = [
+        Method::Cascaded,
+        Method::CascadedVoxel,
+        Method::SurfaceNormalCollisionNet,
+        Method::SingleStage,
+        Method::InstanceAgnostic,
+        Method::Geometric,
+        Method::GeometricWithTarget,
+        Method::GeometricFree,
     ];
 
     /// The method's command-line name.
     pub fn name(self) -> &'static str {
         match self {
-            Method::SurfaceNormal => "surface-normal",
-            Method::Voxel => "voxel",
-            Method::VoxelWithTarget => "voxel-target",
+            Method::Cascaded => "cascaded",
+            Method::CascadedVoxel => "voxel",
+            Method::SurfaceNormalCollisionNet => "surface-normal",
+            Method::SingleStage => "single-stage",
+            Method::InstanceAgnostic => "instance-agnostic",
+            Method::Geometric => "geometric",
+            Method::GeometricWithTarget => "geometric-target",
+            Method::GeometricFree => "geometric-free",
         }
     }
 
@@ -53,6 +80,53 @@ impl Method {
                     Self::ALL.map(|m| m.name()).join(", ")
                 ),
             })
+    }
+
+    /// The networks the method runs.
+    pub fn needs(self) -> &'static [Need] {
+        match self {
+            Method::Cascaded => &[Need::Sampler, Need::Evaluator, Need::CollisionNet],
+            Method::CascadedVoxel => &[Need::Sampler, Need::Evaluator],
+            Method::SurfaceNormalCollisionNet => &[Need::Evaluator, Need::CollisionNet],
+            Method::SingleStage => &[Need::Sampler, Need::SingleStage],
+            Method::InstanceAgnostic => &[Need::SamplerAgnostic, Need::SingleStageAgnostic],
+            Method::Geometric | Method::GeometricWithTarget | Method::GeometricFree => &[],
+        }
+    }
+
+    /// Loads the networks of every method in `methods` from `dir` (none for geometric ones).
+    pub fn load_models(methods: &[Method], dir: &std::path::Path) -> Result<Models> {
+        let mut needs: Vec<Need> = methods.iter().flat_map(|m| m.needs()).copied().collect();
+        needs.dedup();
+        let mut unique = Vec::new();
+        for n in needs {
+            if !unique.contains(&n) {
+                unique.push(n);
+            }
+        }
+        Models::load(dir, &unique)
+    }
+}
+
+/// Settings of the learned cascade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LearnedConfig {
+    /// Latents sampled (one batch).
+    pub samples: usize,
+    /// Metropolis–Hastings refinement.
+    pub refinement: Refinement,
+    /// Grasps whose evaluator probability is below this are dropped before the collision
+    /// scorer.
+    pub quality_threshold: f64,
+}
+
+impl Default for LearnedConfig {
+    fn default() -> Self {
+        LearnedConfig {
+            samples: 200,
+            refinement: Refinement::default(),
+            quality_threshold: 0.5,
+        }
     }
 }
 
@@ -80,6 +154,21 @@ pub struct GraspPlanConfig {
     pub quality: BetweenFingers,
     /// The voxel checker.
     pub voxel: VoxelConfig,
+    /// The learned cascade.
+    pub learned: LearnedConfig,
+}
+
+/// Where planning time went (s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanTiming {
+    /// Depth image → cloud → table plane, target cloud and scene crop.
+    pub perception: f64,
+    /// Proposals (the sampler's encoder and decoder, or the surface-normal sampler).
+    pub sampling: f64,
+    /// The evaluator: encoding, first scores and the refinement's iterations.
+    pub evaluation: f64,
+    /// The collision scorer on the surviving grasps, and the final ranking.
+    pub collision: f64,
 }
 
 /// What grasp planning produced.
@@ -89,16 +178,21 @@ pub struct GraspPlan {
     pub clouds: TargetClouds,
     /// Every proposal with its scores, best first.
     pub ranked: Vec<ScoredGrasp>,
+    /// Where the time went.
+    pub timing: PlanTiming,
 }
 
-/// Plans grasps for the object labelled `target` in `observation` with `method`.
+/// Plans grasps for the object labelled `target` in `observation` with `method`, whose
+/// networks `models` holds (see [`Method::load_models`]).
 pub fn plan_grasps(
     observation: &Observation<'_>,
     target: u16,
     method: Method,
     gripper: &Gripper,
     config: &GraspPlanConfig,
+    models: &Models,
 ) -> Result<GraspPlan> {
+    let started = Instant::now();
     let cloud = depth_to_cloud(
         observation.depth,
         Some(observation.labels),
@@ -116,22 +210,163 @@ pub fn plan_grasps(
         }
     })?;
     let eye: Point3<f32> = Point3::from(observation.camera.translation.vector.cast::<f32>());
+    let mut timing = PlanTiming {
+        perception: started.elapsed().as_secs_f64(),
+        ..PlanTiming::default()
+    };
+    let ranked = match method {
+        Method::Geometric | Method::GeometricWithTarget | Method::GeometricFree => {
+            plan_geometric(&clouds, target, method, gripper, config, &eye, &mut timing)
+        }
+        _ => plan_learned(
+            &clouds,
+            target,
+            method,
+            gripper,
+            config,
+            models,
+            &eye,
+            &mut timing,
+        )?,
+    };
+    Ok(GraspPlan {
+        clouds,
+        ranked,
+        timing,
+    })
+}
+
+/// The geometric baselines.
+fn plan_geometric(
+    clouds: &TargetClouds,
+    target: u16,
+    method: Method,
+    gripper: &Gripper,
+    config: &GraspPlanConfig,
+    eye: &Point3<f32>,
+    timing: &mut PlanTiming,
+) -> Vec<ScoredGrasp> {
+    let mut clock = Instant::now();
     let grasps: Vec<_> = config
         .sampler
-        .sample(&clouds.object, &eye)
+        .sample(&clouds.object, eye)
         .iter()
         .map(|g| config.quality.preshape(g, &clouds.object))
         .collect();
-    let quality = |g: &_| config.quality.score(g, &clouds.object);
-    let ranked = match method {
-        Method::SurfaceNormal => rank(&grasps, quality, |_| 0.0),
-        Method::Voxel | Method::VoxelWithTarget => {
+    timing.sampling = lap(&mut clock);
+    let quality: Vec<f64> = grasps
+        .iter()
+        .map(|g| config.quality.score(g, &clouds.object))
+        .collect();
+    timing.evaluation = lap(&mut clock);
+    let collision: Vec<f64> = match method {
+        Method::GeometricFree => vec![0.0; grasps.len()],
+        _ => {
             let checker = VoxelChecker::new(&clouds.cloud, target, &clouds.plane, &config.voxel);
-            let with_target = method == Method::VoxelWithTarget;
-            rank(&grasps, quality, |g| {
-                checker.collision(gripper, g, with_target)
-            })
+            let with_target = method == Method::GeometricWithTarget;
+            grasps
+                .iter()
+                .map(|g| checker.collision(gripper, g, with_target))
+                .collect()
         }
     };
-    Ok(GraspPlan { clouds, ranked })
+    let ranked = rank(&grasps, &quality, &collision);
+    timing.collision = lap(&mut clock);
+    ranked
+}
+
+/// Seconds since `clock`, which restarts.
+fn lap(clock: &mut Instant) -> f64 {
+    let s = clock.elapsed().as_secs_f64();
+    *clock = Instant::now();
+    s
+}
+
+/// The network `need` of `models`, or an error that says how to get it.
+fn loaded<T>(model: &Option<T>, need: Need, method: Method) -> Result<&T> {
+    model.as_ref().ok_or_else(|| PlannerError::Model {
+        path: need.name().into(),
+        reason: format!(
+            "method {} needs this network and it was not loaded (Method::load_models)",
+            method.name()
+        ),
+    })
+}
+
+/// The learned cascade and its ablations.
+#[allow(clippy::too_many_arguments)]
+fn plan_learned(
+    clouds: &TargetClouds,
+    target: u16,
+    method: Method,
+    gripper: &Gripper,
+    config: &GraspPlanConfig,
+    models: &Models,
+    eye: &Point3<f32>,
+    timing: &mut PlanTiming,
+) -> Result<Vec<ScoredGrasp>> {
+    let mut clock = Instant::now();
+    let view = Clouds::of(clouds, target);
+    let lc = &config.learned;
+    let seed = config.sampler.seed;
+    let proposals = match method {
+        Method::SurfaceNormalCollisionNet => config
+            .sampler
+            .sample(&clouds.object, eye)
+            .into_iter()
+            .map(|g| Grasp { width: OPEN, ..g })
+            .collect(),
+        Method::InstanceAgnostic => {
+            loaded(&models.sampler_agnostic, Need::SamplerAgnostic, method)?
+                .sample(&view, lc.samples, seed)?
+        }
+        _ => loaded(&models.sampler, Need::Sampler, method)?.sample(&view, lc.samples, seed)?,
+    };
+    timing.sampling = lap(&mut clock);
+    let evaluator = match method {
+        Method::SingleStage => loaded(&models.single_stage, Need::SingleStage, method)?,
+        Method::InstanceAgnostic => loaded(
+            &models.single_stage_agnostic,
+            Need::SingleStageAgnostic,
+            method,
+        )?,
+        _ => loaded(&models.evaluator, Need::Evaluator, method)?,
+    };
+    let context = evaluator.context(&view)?;
+    let initial = context.score(&proposals)?;
+    let refinement = Refinement {
+        seed,
+        ..lc.refinement
+    };
+    let (refined, quality, _) = refinement.run(&proposals, &initial, |g| context.score(g))?;
+    let grasps: Vec<Grasp> = refined
+        .iter()
+        .map(|g| config.quality.preshape(g, &clouds.object))
+        .collect();
+    timing.evaluation = lap(&mut clock);
+    let survivors: Vec<usize> = (0..grasps.len())
+        .filter(|&i| quality[i] >= lc.quality_threshold)
+        .collect();
+    let mut collision = vec![1.0; grasps.len()];
+    let kept: Vec<Grasp> = survivors.iter().map(|&i| grasps[i]).collect();
+    let scores: Vec<f64> = match method {
+        Method::Cascaded | Method::SurfaceNormalCollisionNet => {
+            loaded(&models.collision_net, Need::CollisionNet, method)?
+                .context(&view)?
+                .score(&kept)?
+        }
+        Method::CascadedVoxel => {
+            let checker = VoxelChecker::new(&clouds.cloud, target, &clouds.plane, &config.voxel);
+            kept.iter()
+                .map(|g| checker.collision(gripper, g, false))
+                .collect()
+        }
+        _ => vec![0.0; kept.len()],
+    };
+    for (&i, c) in survivors.iter().zip(scores) {
+        collision[i] = c;
+    }
+    let ranked = rank(&grasps, &quality, &collision);
+    timing.collision = lap(&mut clock);
+    Ok(ranked)
 }

@@ -15,24 +15,17 @@ pub struct ScoredGrasp {
     pub score: f64,
 }
 
-/// Scores `grasps` with `quality` and `collision` and sorts them, best first (ties keep the
+/// Combines each grasp's `quality` and `collision` and sorts them, best first (ties keep the
 /// sampling order).
-pub fn rank(
-    grasps: &[Grasp],
-    mut quality: impl FnMut(&Grasp) -> f64,
-    mut collision: impl FnMut(&Grasp) -> f64,
-) -> Vec<ScoredGrasp> {
+pub fn rank(grasps: &[Grasp], quality: &[f64], collision: &[f64]) -> Vec<ScoredGrasp> {
     let mut out: Vec<ScoredGrasp> = grasps
         .iter()
-        .map(|g| {
-            let q = quality(g);
-            let c = collision(g);
-            ScoredGrasp {
-                grasp: *g,
-                quality: q,
-                collision: c,
-                score: q * (1.0 - c),
-            }
+        .zip(quality.iter().zip(collision))
+        .map(|(g, (&q, &c))| ScoredGrasp {
+            grasp: *g,
+            quality: q,
+            collision: c,
+            score: q * (1.0 - c),
         })
         .collect();
     out.sort_by(|a, b| b.score.total_cmp(&a.score));

@@ -1,0 +1,252 @@
+//! `clutch bench plan`: one target's whole planning timed, stage by stage — observation →
+//! clouds → proposals → evaluator and refinement → collision scorer → IK and the pick
+//! motion for the best candidates — over repeated runs on one held-out scene; medians.
+//! With the learned models it also times the paper's merged-cloud evaluator form (one pass
+//! over the same number of grasps) beside the fast head.
+
+use std::path::Path;
+use std::time::Instant;
+
+use clap::Args;
+use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::collision::mesh::DecompositionParams;
+use kinematics::gripper::Gripper;
+use kinematics::{ArmCollision, IkConfig, IkSolver, SafetyScale};
+use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
+use planner::grasp::learned::default_models_dir;
+use planner::grasp::learned::manifest::Manifest;
+use planner::grasp::learned::network::{Input, Network};
+use planner::grasp::learned::{Clouds, Models};
+use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use planner::motion::{LineSampling, MotionLimits};
+use serde::Serialize;
+use sim::camera::noise::DepthNoise;
+use sim::camera::observation::default_observation;
+use sim::camera::render::RenderScene;
+use sim::scene::generate::{GenerateConfig, generate};
+
+use super::CliError;
+use crate::pick_motion::{ArmPlanning, Candidate, first_pick};
+
+/// `clutch bench plan` arguments.
+#[derive(Debug, Args)]
+pub struct PlanBenchArgs {
+    /// Planning method (see `clutch plan --help`).
+    #[arg(long, default_value = "cascaded")]
+    method: String,
+    /// Timed runs (each with its own sampling seed), after one warm-up run.
+    #[arg(long, default_value_t = 20)]
+    runs: usize,
+    /// Seed of the held-out scene (6 objects); the most visible object is the target.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Medians of one stage (ms).
+#[derive(Debug, Serialize)]
+struct Stage {
+    name: &'static str,
+    median_ms: f64,
+    p90_ms: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct PlanBench {
+    method: &'static str,
+    runs: usize,
+    target_pixels: usize,
+    load_ms: f64,
+    stages: Vec<Stage>,
+    picks_found: usize,
+    merged_form_ms: Option<f64>,
+    fast_head_ms: Option<f64>,
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s.get(((s.len() as f64 - 1.0) * q).round() as usize)
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+/// The paper's form and the fast head, one pass each over `n` grasps of `clouds` (ms).
+fn forms(
+    dir: &Path,
+    models: &Models,
+    clouds: &Clouds<'_>,
+    grasps: &[kinematics::gripper::Grasp],
+) -> Result<(f64, f64), CliError> {
+    let manifest = Manifest::load(dir)?;
+    let entry = manifest.model("evaluator_merged")?;
+    let graph = entry
+        .files
+        .get("merged")
+        .ok_or("evaluator_merged has no merged graph")?;
+    let merged = Network::load(dir, graph)?;
+    let n_points = graph.inputs[0].shape[0].as_u64().unwrap_or(512) as usize;
+    let c = centre_of(clouds.object);
+    let points: Vec<f32> = clouds
+        .object
+        .iter()
+        .take(n_points)
+        .flat_map(|p| [p.x - c.x, p.y - c.y, p.z - c.z])
+        .collect();
+    let poses = centred_poses(grasps, &c);
+    let started = Instant::now();
+    merged.run(&[
+        Input::F32(&[points.len() / 3, 3], &points),
+        Input::F32(&[grasps.len(), 4, 4], &poses),
+    ])?;
+    let merged_ms = started.elapsed().as_secs_f64() * 1e3;
+    let evaluator = models.evaluator.as_ref().ok_or("no evaluator loaded")?;
+    let context = evaluator.context(clouds)?;
+    let started = Instant::now();
+    context.score(grasps)?;
+    Ok((merged_ms, started.elapsed().as_secs_f64() * 1e3))
+}
+
+/// Runs `clutch bench plan`.
+pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
+    let method = Method::from_name(&args.method)?;
+    if args.runs == 0 {
+        return Err("--runs must be at least 1".into());
+    }
+    let model = super::kin::load(urdf)?;
+    let scene = generate(&GenerateConfig::new(
+        crate::eval::EVAL_SEED_BASE + args.seed,
+        6,
+    ))?;
+    let intrinsics = Intrinsics::d415();
+    let (observe_q, camera) = default_observation(&model, &scene.table)?;
+    let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
+    DepthNoise::default().apply(&mut frame.depth, args.seed);
+    let (target, target_pixels) = (0..scene.objects.len())
+        .map(|i| {
+            let l = LabelImage::object_label(i);
+            (l, frame.labels.data.iter().filter(|x| **x == l).count())
+        })
+        .max_by_key(|(_, n)| *n)
+        .ok_or("the scene has no objects")?;
+    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
+    let gripper = Gripper::new(&model, &arm);
+    let limits = MotionLimits::new(
+        SafetyScale {
+            jerk: crate::pick::MOTION_JERK_SCALE,
+            ..Default::default()
+        },
+        0.1,
+    )?;
+    let sampling = LineSampling::default();
+    let dir = default_models_dir();
+    let started = Instant::now();
+    let models = Method::load_models(&[method], &dir)?;
+    let load_ms = started.elapsed().as_secs_f64() * 1e3;
+    let observation = Observation {
+        depth: &frame.depth,
+        labels: &frame.labels,
+        intrinsics: &intrinsics,
+        camera,
+    };
+    let mut config = GraspPlanConfig::default();
+    let planning = ArmPlanning {
+        ik: &ik,
+        arm: &arm,
+        limits: &limits,
+        sampling: &sampling,
+        start: observe_q,
+        quality: &config.quality,
+    };
+    let names = [
+        "perception",
+        "sampling",
+        "evaluation",
+        "collision",
+        "IK + motion",
+        "total",
+    ];
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut found = 0;
+    let mut last = None;
+    for run in 0..=args.runs {
+        config.sampler.seed = run as u64;
+        let started = Instant::now();
+        let plan = plan_grasps(&observation, target, method, &gripper, &config, &models)?;
+        let planned = Instant::now();
+        let pick = first_pick(&plan, target, &planning);
+        let total = started.elapsed().as_secs_f64();
+        if run == 0 {
+            continue; // warm-up
+        }
+        found += matches!(pick, Candidate::Found(..)) as usize;
+        let t = plan.timing;
+        let stages = [
+            t.perception,
+            t.sampling,
+            t.evaluation,
+            t.collision,
+            total - (planned - started).as_secs_f64(),
+            total,
+        ];
+        for (v, s) in times.iter_mut().zip(stages) {
+            v.push(s * 1e3);
+        }
+        last = Some(plan);
+    }
+    let (merged_form_ms, fast_head_ms) = match (&last, method.needs().is_empty()) {
+        (Some(plan), false) => {
+            let clouds = Clouds::of(&plan.clouds, target);
+            let grasps: Vec<_> = plan.ranked.iter().map(|s| s.grasp).collect();
+            match forms(&dir, &models, &clouds, &grasps) {
+                Ok((m, f)) => (Some(m), Some(f)),
+                Err(_) => (None, None),
+            }
+        }
+        _ => (None, None),
+    };
+    let out = PlanBench {
+        method: method.name(),
+        runs: args.runs,
+        target_pixels,
+        load_ms,
+        stages: names
+            .iter()
+            .zip(&times)
+            .map(|(name, v)| Stage {
+                name,
+                median_ms: quantile(v, 0.5),
+                p90_ms: quantile(v, 0.9),
+            })
+            .collect(),
+        picks_found: found,
+        merged_form_ms,
+        fast_head_ms,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!(
+        "planning one target ({} px seen) with {}, {} runs after a warm-up; models loaded in {:.0} ms",
+        out.target_pixels, out.method, out.runs, out.load_ms
+    );
+    println!("{:<14} {:>10} {:>10}", "stage", "median ms", "p90 ms");
+    for s in &out.stages {
+        println!("{:<14} {:>10.1} {:>10.1}", s.name, s.median_ms, s.p90_ms);
+    }
+    println!(
+        "a collision-free pick motion found in {found} of {} runs",
+        out.runs
+    );
+    if let (Some(m), Some(f)) = (out.merged_form_ms, out.fast_head_ms) {
+        println!(
+            "evaluator, one pass over {} grasps: fast head {f:.1} ms, the paper's merged-cloud form {m:.1} ms",
+            last.map_or(0, |p| p.ranked.len())
+        );
+    }
+    Ok(())
+}

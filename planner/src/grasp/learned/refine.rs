@@ -1,0 +1,144 @@
+//! Metropolis–Hastings refinement of sampled grasps: each grasp is a chain; a proposal moves
+//! it by a uniform translation (±`translation` per axis) and a rotation about the point
+//! between the fingertips (uniform ±`rotation` per axis); it is accepted with probability
+//! P(g')/max(P(g), `floor`), all chains scored in one batch per iteration.
+
+use kinematics::gripper::Grasp;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::Result;
+
+/// Refinement settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refinement {
+    /// Iterations.
+    pub iterations: usize,
+    /// Largest translation step per axis (m).
+    pub translation: f64,
+    /// Largest rotation step per axis (rad).
+    pub rotation: f64,
+    /// Floor of the current probability in the acceptance ratio.
+    pub floor: f64,
+    /// Depth of the rotation centre along the approach (m): between the fingertips.
+    pub pivot: f64,
+    /// Seed of the proposals and acceptances.
+    pub seed: u64,
+}
+
+impl Default for Refinement {
+    fn default() -> Self {
+        Refinement {
+            iterations: 20,
+            translation: 0.02,
+            rotation: 0.1,
+            floor: 1e-4,
+            pivot: 0.1,
+            seed: 0,
+        }
+    }
+}
+
+/// `g` moved by `dt` (world) and turned by `dr` (grasp frame) about its pivot.
+fn moved(g: &Grasp, dt: Vector3<f64>, dr: UnitQuaternion<f64>, pivot: f64) -> Grasp {
+    let p = Translation3::new(0.0, 0.0, pivot);
+    let turn = Isometry3::from_parts(p, UnitQuaternion::identity())
+        * Isometry3::from_parts(Translation3::identity(), dr)
+        * Isometry3::from_parts(p.inverse(), UnitQuaternion::identity());
+    Grasp {
+        pose: Translation3::from(dt) * g.pose * turn,
+        ..*g
+    }
+}
+
+impl Refinement {
+    /// Refines `grasps` under `score` (a batch of grasps → probabilities); returns the chains'
+    /// final grasps and their probabilities, and how many proposals were accepted.
+    pub fn run(
+        &self,
+        grasps: &[Grasp],
+        initial: &[f64],
+        mut score: impl FnMut(&[Grasp]) -> Result<Vec<f64>>,
+    ) -> Result<(Vec<Grasp>, Vec<f64>, usize)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut current = grasps.to_vec();
+        let mut p = initial.to_vec();
+        let mut accepted = 0;
+        for _ in 0..self.iterations {
+            let proposals: Vec<Grasp> = current
+                .iter()
+                .map(|g| {
+                    let mut u = |s: f64| rng.random_range(-s..=s);
+                    let dt = Vector3::new(
+                        u(self.translation),
+                        u(self.translation),
+                        u(self.translation),
+                    );
+                    let dr = UnitQuaternion::from_euler_angles(
+                        u(self.rotation),
+                        u(self.rotation),
+                        u(self.rotation),
+                    );
+                    moved(g, dt, dr, self.pivot)
+                })
+                .collect();
+            let q = score(&proposals)?;
+            for i in 0..current.len() {
+                let ratio = q[i] / p[i].max(self.floor);
+                if rng.random::<f64>() <= ratio {
+                    current[i] = proposals[i];
+                    p[i] = q[i];
+                    accepted += 1;
+                }
+            }
+        }
+        Ok((current, p, accepted))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chains_climb_towards_what_the_score_likes() {
+        // A score that peaks where the fingertips meet at the origin.
+        let score = |gs: &[Grasp]| -> Result<Vec<f64>> {
+            Ok(gs
+                .iter()
+                .map(|g| (-(g.tcp(0.1).coords.norm() / 0.02).powi(2)).exp())
+                .collect())
+        };
+        let start: Vec<Grasp> = (0..50)
+            .map(|i| Grasp {
+                pose: Isometry3::translation(0.03 + 0.001 * i as f64, -0.02, 0.1 - 0.1),
+                width: 0.08,
+            })
+            .collect();
+        let before = score(&start).unwrap();
+        let mh = Refinement {
+            iterations: 40,
+            seed: 3,
+            ..Refinement::default()
+        };
+        let (after, p, accepted) = mh.run(&start, &before, score).unwrap();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(accepted > 0);
+        assert!(
+            mean(&p) > 2.0 * mean(&before),
+            "{} vs {}",
+            mean(&p),
+            mean(&before)
+        );
+        assert_eq!(score(&after).unwrap(), p);
+        // Rotations turn about the pivot: a pure turn leaves the fingertip point in place.
+        let g = moved(
+            &start[0],
+            Vector3::zeros(),
+            UnitQuaternion::from_euler_angles(0.3, 0.2, 0.1),
+            0.1,
+        );
+        assert!((g.tcp(0.1) - start[0].tcp(0.1)).norm() < 1e-12);
+    }
+}

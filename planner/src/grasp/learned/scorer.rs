@@ -1,0 +1,111 @@
+//! A grasp scorer — the evaluator P(S | X_o, g), CollisionNet P(C | X, g) or a single-stage
+//! P(S, ¬C | X, g): its encoder runs once per cloud, its head on batches of grasps.
+
+use kinematics::gripper::Grasp;
+
+use super::cloud_input::{CloudInput, centred_poses};
+use super::encoder::{Encoded, encode};
+use super::manifest::{Manifest, model_error};
+use super::network::{Input, Network};
+use super::{Cloud, Clouds};
+use crate::error::Result;
+
+/// Fewest grasps worth a thread of their own.
+const MIN_SHARE: usize = 32;
+
+/// A loaded scorer.
+#[derive(Debug)]
+pub struct Scorer {
+    encoder: Network,
+    head: Network,
+    cloud: Cloud,
+}
+
+/// A scorer's encoding of one observation, ready for any number of grasps.
+#[derive(Debug, Clone)]
+pub struct ScoringContext<'a> {
+    scorer: &'a Scorer,
+    encoded: Encoded,
+    centre: nalgebra::Point3<f32>,
+}
+
+impl Scorer {
+    /// Loads the network `name` of `manifest`.
+    pub fn load(manifest: &Manifest, name: &str) -> Result<Scorer> {
+        let entry = manifest.model(name)?;
+        let graph = |role: &str| {
+            entry.files.get(role).ok_or_else(|| {
+                model_error(
+                    &manifest.dir.join("manifest.json"),
+                    format!("{name} has no {role} graph"),
+                )
+            })
+        };
+        Ok(Scorer {
+            encoder: Network::load(&manifest.dir, graph("encoder")?)?,
+            head: Network::load(&manifest.dir, graph("head")?)?,
+            cloud: Cloud::of(manifest, entry)?,
+        })
+    }
+
+    /// Encodes the cloud this scorer reads from `clouds`.
+    pub fn context<'a>(&'a self, clouds: &Clouds<'_>) -> Result<ScoringContext<'a>> {
+        let input: CloudInput = clouds.input(&self.cloud);
+        Ok(ScoringContext {
+            scorer: self,
+            encoded: encode(&self.encoder, &input)?,
+            centre: clouds.centre,
+        })
+    }
+}
+
+impl ScoringContext<'_> {
+    /// The probability of each of `grasps` (world frame): the batch split over the cores,
+    /// one head run per share.
+    pub fn score(&self, grasps: &[Grasp]) -> Result<Vec<f64>> {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let share = grasps.len().div_ceil(cores.max(1)).max(MIN_SHARE);
+        if grasps.len() <= share {
+            return self.score_batch(grasps);
+        }
+        let parts: Vec<Result<Vec<f64>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = grasps
+                .chunks(share)
+                .map(|chunk| scope.spawn(move || self.score_batch(chunk)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(crate::error::PlannerError::Model {
+                            path: self.scorer.head.name().into(),
+                            reason: "a scoring thread panicked".into(),
+                        })
+                    })
+                })
+                .collect()
+        });
+        let mut out = Vec::with_capacity(grasps.len());
+        for part in parts {
+            out.extend(part?);
+        }
+        Ok(out)
+    }
+
+    /// One head run over `grasps`.
+    fn score_batch(&self, grasps: &[Grasp]) -> Result<Vec<f64>> {
+        if grasps.is_empty() {
+            return Ok(Vec::new());
+        }
+        let e = &self.encoded;
+        let poses = centred_poses(grasps, &self.centre);
+        let out = self.scorer.head.run(&[
+            Input::F32(&[e.s, 3], &e.centres),
+            Input::F32(&[e.s, e.c], &e.features),
+            Input::F32(&[e.global.len()], &e.global),
+            Input::F32(&[grasps.len(), 4, 4], &poses),
+        ])?;
+        let probability = out.into_iter().next().map(|(_, v)| v).unwrap_or_default();
+        Ok(probability.into_iter().map(f64::from).collect())
+    }
+}
