@@ -13,6 +13,7 @@ use kinematics::gripper::Gripper;
 use metrics::{Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::grasp::learned::{Models, default_models_dir};
+use planner::PlannerError;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
@@ -98,6 +99,8 @@ fn eval_scene(
             plan_cfg.sampler.seed = seed;
             let plan = match plan_grasps(&observation, label, *method, gripper, &plan_cfg, models) {
                 Ok(p) => p,
+                // A network that fails is the evaluation's failure, not the target's.
+                Err(e @ PlannerError::Model { .. }) => return Err(e.into()),
                 Err(_) => {
                     per_method[m].push(TargetResult {
                         proposals: Vec::new(),
