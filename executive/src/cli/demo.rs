@@ -73,10 +73,10 @@ impl SimArgs {
 pub struct DemoArgs {
     #[command(flatten)]
     sim: SimArgs,
-    /// Grasp planner: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
-    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
-    /// geometric-free).
-    #[arg(long, default_value = "cascaded")]
+    /// Grasp planner: geometric (the default: it picks more reliably so far, see the
+    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
+    /// single-stage, instance-agnostic), geometric-target, geometric-free.
+    #[arg(long, default_value = "geometric")]
     method: String,
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]

@@ -31,10 +31,10 @@ pub struct PlanArgs {
     /// Id of the object to grasp.
     #[arg(long)]
     target: u32,
-    /// Planning method: cascaded (the learned cascade) or an ablation (voxel, surface-normal,
-    /// single-stage, instance-agnostic) or a geometric baseline (geometric, geometric-target,
-    /// geometric-free).
-    #[arg(long, default_value = "cascaded")]
+    /// Planning method: geometric (the default: it picks more reliably so far, see the
+    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
+    /// single-stage, instance-agnostic), geometric-target, geometric-free.
+    #[arg(long, default_value = "geometric")]
     method: String,
     /// Arm configuration to observe from (default: the observation pose).
     #[arg(long, num_args = 1.., value_name = "Q")]

@@ -333,12 +333,31 @@ fn plan_learned(
         _ => loaded(&models.evaluator, Need::Evaluator, method)?,
     };
     let context = evaluator.context(&view)?;
-    let initial = context.score(&proposals)?;
+    // The evaluator is not trusted where the observed cloud rules a grasp out: one with the
+    // target's points inside a finger or the palm, none between the pads, or an object as
+    // wide as the opening less 1 cm (the geometric score's zero) scores 0. The refinement's
+    // chains would otherwise climb into such grasps, which the networks cannot tell from
+    // good ones to the last millimetre.
+    let gated = |gs: &[Grasp]| -> Result<Vec<f64>> {
+        let p = context.score(gs)?;
+        Ok(gs
+            .iter()
+            .zip(p)
+            .map(|(g, p)| {
+                if config.quality.score(g, &clouds.object) > 0.0 {
+                    p
+                } else {
+                    0.0
+                }
+            })
+            .collect())
+    };
+    let initial = gated(&proposals)?;
     let refinement = Refinement {
         seed,
         ..lc.refinement
     };
-    let (refined, quality, _) = refinement.run(&proposals, &initial, |g| context.score(g))?;
+    let (refined, quality, _) = refinement.run(&proposals, &initial, gated)?;
     let grasps: Vec<Grasp> = refined
         .iter()
         .map(|g| config.quality.preshape(g, &clouds.object))
