@@ -124,7 +124,8 @@ mod tests {
             );
             assert!(row.contains(&c));
         }
-        // Corner 0 has 3 neighbours within 1.5 cm (itself, right, up): padded with the first.
-        assert_eq!(&balls[..5], &[0, 1, 10, 0, 0]);
+        // Corner 0 has 4 points within 1.5 cm (itself, right, up, the diagonal at 1.41 cm),
+        // in index order, padded with the first.
+        assert_eq!(&balls[..5], &[0, 1, 10, 11, 0]);
     }
 }

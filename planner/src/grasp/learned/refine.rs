@@ -103,7 +103,8 @@ mod tests {
 
     #[test]
     fn chains_climb_towards_what_the_score_likes() {
-        // A score that peaks where the fingertips meet at the origin.
+        // A score that peaks where the fingertips meet at the origin; the chains start 3.6 to
+        // 6.5 cm from it.
         let score = |gs: &[Grasp]| -> Result<Vec<f64>> {
             Ok(gs
                 .iter()
@@ -112,7 +113,7 @@ mod tests {
         };
         let start: Vec<Grasp> = (0..50)
             .map(|i| Grasp {
-                pose: Isometry3::translation(0.03 + 0.001 * i as f64, -0.02, 0.1 - 0.1),
+                pose: Isometry3::translation(0.03 + 0.001 * i as f64, -0.02, -0.1),
                 width: 0.08,
             })
             .collect();
