@@ -96,12 +96,10 @@ impl Method {
 
     /// Loads the networks of every method in `methods` from `dir` (none for geometric ones).
     pub fn load_models(methods: &[Method], dir: &std::path::Path) -> Result<Models> {
-        let mut needs: Vec<Need> = methods.iter().flat_map(|m| m.needs()).copied().collect();
-        needs.dedup();
-        let mut unique = Vec::new();
-        for n in needs {
-            if !unique.contains(&n) {
-                unique.push(n);
+        let mut unique: Vec<Need> = Vec::new();
+        for n in methods.iter().flat_map(|m| m.needs()) {
+            if !unique.contains(n) {
+                unique.push(*n);
             }
         }
         Models::load(dir, &unique)
