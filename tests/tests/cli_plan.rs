@@ -73,7 +73,7 @@ fn a_user_obj_plans_the_same_and_bad_requests_fail() {
     assert!(v["chosen"].is_object(), "{v}");
     let outcome = v["verified"].as_str().unwrap();
     assert!(
-        ["success", "colliding", "missed", "dropped"].contains(&outcome),
+        ["success", "colliding", "blocked", "missed", "dropped"].contains(&outcome),
         "{v}"
     );
     // A target id that is not in the scene, an unknown method, a missing file.

@@ -10,7 +10,7 @@ use sim::scene::write_atomically;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::eval::metrics::{CurvePoint, auc, curve};
+use crate::eval::metrics::{CurvePoint, OutcomeCounts, auc, curve, outcomes};
 use crate::eval::{EvalConfig, chart, evaluate};
 
 /// `clutch eval` arguments.
@@ -46,6 +46,8 @@ struct MethodOut {
     success: f64,
     coverage: f64,
     auc: f64,
+    /// How the trials of the grasps counted in `success` ended.
+    outcomes: OutcomeCounts,
     curve: Vec<CurvePoint>,
 }
 
@@ -95,6 +97,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 success: c[0].success,
                 coverage: c[0].coverage,
                 auc: auc(&c),
+                outcomes: outcomes(targets, c[0].threshold),
                 curve: c,
             }
         })
@@ -134,13 +137,34 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         &sim::camera::files::png_rgb8(w, h, &px),
     )?;
     println!(
-        "{:<16} {:>8} {:>9} {:>9} {:>8} {:>7}",
-        "method", "targets", "success", "coverage", "AUC", "GT+"
+        "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "method",
+        "targets",
+        "success",
+        "coverage",
+        "AUC",
+        "GT+",
+        "ok",
+        "hits",
+        "block",
+        "miss",
+        "drop"
     );
     for m in &out.methods {
+        let o = &m.outcomes;
         println!(
-            "{:<16} {:>8} {:>9.3} {:>9.3} {:>8.3} {:>7}",
-            m.method, m.targets, m.success, m.coverage, m.auc, m.ground_truth_positives
+            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6}           {:>5} {:>5} {:>5} {:>5} {:>5}",
+            m.method,
+            m.targets,
+            m.success,
+            m.coverage,
+            m.auc,
+            m.ground_truth_positives,
+            o.success,
+            o.colliding,
+            o.blocked,
+            o.missed,
+            o.dropped
         );
     }
     println!(

@@ -146,6 +146,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
             match trial_in_scene(&scene, index, &s.grasp, &gripper, &TrialConfig::default())? {
                 TrialOutcome::Success => "success",
                 TrialOutcome::Colliding => "colliding",
+                TrialOutcome::Blocked => "blocked",
                 TrialOutcome::Missed => "missed",
                 TrialOutcome::Dropped => "dropped",
             },

@@ -7,14 +7,15 @@
 
 use nalgebra::Point3;
 use serde::Serialize;
+use sim::grasps::physics::TrialOutcome;
 
 /// One evaluated proposal: its score, its outcome, and where it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluated {
     /// The planner's score.
     pub score: f64,
-    /// It lifted the target without touching anything else.
-    pub success: bool,
+    /// What the physics trial of it gave.
+    pub outcome: TrialOutcome,
     /// Grasp-frame origin (world).
     pub position: Point3<f64>,
 }
@@ -58,7 +59,10 @@ pub fn curve(targets: &[TargetResult], steps: usize) -> Vec<CurvePoint> {
                     .filter(|p| p.score >= threshold)
                     .collect();
                 selected += chosen.len();
-                successes += chosen.iter().filter(|p| p.success).count();
+                successes += chosen
+                    .iter()
+                    .filter(|p| p.outcome == TrialOutcome::Success)
+                    .count();
                 covered += t
                     .ground_truth
                     .iter()
@@ -85,6 +89,40 @@ pub fn curve(targets: &[TargetResult], steps: usize) -> Vec<CurvePoint> {
             }
         })
         .collect()
+}
+
+/// How the trials of the grasps scoring at or above a threshold ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct OutcomeCounts {
+    /// Lifted the target without touching anything else.
+    pub success: usize,
+    /// The open hand intersected the target.
+    pub colliding: usize,
+    /// The open hand intersected the table or another object.
+    pub blocked: usize,
+    /// The fingers closed on nothing.
+    pub missed: usize,
+    /// The target slipped out.
+    pub dropped: usize,
+}
+
+/// The outcomes of every proposal of `targets` scoring at least `threshold`.
+pub fn outcomes(targets: &[TargetResult], threshold: f64) -> OutcomeCounts {
+    let mut n = OutcomeCounts::default();
+    for p in targets
+        .iter()
+        .flat_map(|t| &t.proposals)
+        .filter(|p| p.score >= threshold)
+    {
+        *match p.outcome {
+            TrialOutcome::Success => &mut n.success,
+            TrialOutcome::Colliding => &mut n.colliding,
+            TrialOutcome::Blocked => &mut n.blocked,
+            TrialOutcome::Missed => &mut n.missed,
+            TrialOutcome::Dropped => &mut n.dropped,
+        } += 1;
+    }
+    n
 }
 
 /// The curve as (coverage, success) pairs sorted by coverage, thresholds that select
@@ -132,7 +170,7 @@ mod tests {
             proposals: (0..4)
                 .map(|i| Evaluated {
                     score: 0.9,
-                    success: true,
+                    outcome: TrialOutcome::Success,
                     position: at(i as f64 * 0.1),
                 })
                 .collect(),
@@ -144,7 +182,7 @@ mod tests {
         let useless = TargetResult {
             proposals: vec![Evaluated {
                 score: 0.5,
-                success: false,
+                outcome: TrialOutcome::Missed,
                 position: at(5.0),
             }],
             ground_truth: vec![at(0.0)],
@@ -158,17 +196,17 @@ mod tests {
             proposals: vec![
                 Evaluated {
                     score: 0.95,
-                    success: true,
+                    outcome: TrialOutcome::Success,
                     position: at(0.0),
                 },
                 Evaluated {
                     score: 0.3,
-                    success: false,
+                    outcome: TrialOutcome::Missed,
                     position: at(0.1),
                 },
                 Evaluated {
                     score: 0.3,
-                    success: true,
+                    outcome: TrialOutcome::Success,
                     position: at(0.2),
                 },
             ],
@@ -181,5 +219,8 @@ mod tests {
         assert_eq!(high.selected, 0);
         let mid = &c[5];
         assert_eq!((mid.selected, mid.success, mid.coverage), (1, 1.0, 0.5));
+        let low = outcomes(&[t.clone()], 0.2);
+        assert_eq!((low.success, low.missed, low.blocked), (2, 1, 0));
+        assert_eq!(outcomes(&[t], 0.5).success, 1);
     }
 }

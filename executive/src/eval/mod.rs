@@ -19,7 +19,7 @@ use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
 use sim::grasps::label::{LabelConfig, label_scene_object};
-use sim::grasps::physics::{TrialConfig, TrialOutcome};
+use sim::grasps::physics::TrialConfig;
 use sim::grasps::sampler::SamplerConfig;
 use sim::grasps::scene_labels::{label_in_scene, trial_in_scene};
 use sim::scene::generate::{GenerateConfig, generate};
@@ -114,7 +114,7 @@ fn eval_scene(
                 let outcome = trial_in_scene(&scene, i, &s.grasp, gripper, &trial)?;
                 proposals.push(Evaluated {
                     score: s.score,
-                    success: outcome == TrialOutcome::Success,
+                    outcome,
                     position: Point3::from(s.grasp.pose.translation.vector),
                 });
             }

@@ -63,7 +63,7 @@ impl From<TrialOutcome> for Outcome {
     fn from(t: TrialOutcome) -> Self {
         match t {
             TrialOutcome::Success => Outcome::Success,
-            TrialOutcome::Colliding => Outcome::Colliding,
+            TrialOutcome::Colliding | TrialOutcome::Blocked => Outcome::Colliding,
             TrialOutcome::Missed => Outcome::Missed,
             TrialOutcome::Dropped => Outcome::Dropped,
         }

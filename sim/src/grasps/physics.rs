@@ -62,6 +62,8 @@ pub enum TrialOutcome {
     Success,
     /// The open hand already intersects the object: the grasp cannot be reached.
     Colliding,
+    /// The open hand intersects the table or another object of the scene.
+    Blocked,
     /// The fingers closed on nothing.
     Missed,
     /// The object slipped out during the lift or the shake.

@@ -96,7 +96,7 @@ pub fn trial_in_scene(
 ) -> Result<super::physics::TrialOutcome> {
     let others = scene_obstacles(scene, Some(index))?;
     if gripper.collides(grasp, &others) {
-        return Ok(super::physics::TrialOutcome::Colliding);
+        return Ok(super::physics::TrialOutcome::Blocked);
     }
     let o = &scene.objects[index];
     let object =
