@@ -212,14 +212,14 @@ mod tests {
             ],
             ground_truth: vec![at(0.0), at(0.2)],
         };
-        let c = curve(&[t], 10);
+        let c = curve(std::slice::from_ref(&t), 10);
         assert_eq!(c[0].selected, 3);
         assert!((c[0].success - 2.0 / 3.0).abs() < 1e-12 && (c[0].coverage - 1.0).abs() < 1e-12);
         let high = c.last().unwrap();
         assert_eq!(high.selected, 0);
         let mid = &c[5];
         assert_eq!((mid.selected, mid.success, mid.coverage), (1, 1.0, 0.5));
-        let low = outcomes(&[t.clone()], 0.2);
+        let low = outcomes(std::slice::from_ref(&t), 0.2);
         assert_eq!((low.success, low.missed, low.blocked), (2, 1, 0));
         assert_eq!(outcomes(&[t], 0.5).success, 1);
     }
