@@ -87,7 +87,8 @@ struct Manifest<'a> {
     entries: &'a [Entry],
 }
 
-fn matrices(grasps: &[Grasp]) -> Vec<f32> {
+/// Grasp poses as row-major 4 × 4 float32 matrices.
+pub fn matrices(grasps: &[Grasp]) -> Vec<f32> {
     grasps
         .iter()
         .flat_map(|g| {

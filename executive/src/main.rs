@@ -5,6 +5,7 @@ mod clear;
 mod cli;
 mod dataset;
 mod eval;
+mod mine;
 mod operator;
 mod parallel;
 mod pick;

@@ -1,4 +1,5 @@
-//! `clutch dataset` end to end: a small export read back array by array.
+//! `clutch dataset` end to end: a small export read back array by array, then `clutch mine`
+//! on it.
 
 use clutch_tests::clutch;
 use sim::npy::{self, Dtype};
@@ -80,5 +81,48 @@ fn a_small_export_reads_back() {
             assert_eq!(hits * 2, picked.len(), "category {c}");
         }
     }
+    // The sampler's own proposals, labelled next to each target's arrays.
+    let mine = || clutch(&["mine", "--data", d, "--per-target", "16"]);
+    let out = mine();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("mined.json")).unwrap()).unwrap();
+    let mut mined = 0;
+    for e in entries {
+        let t = dir.join(e["dir"].as_str().unwrap());
+        let grasps = npy::read(&t.join("mined_grasps.npy")).unwrap();
+        let m = grasps.shape[0];
+        assert_eq!(grasps.shape, vec![m, 4, 4]);
+        assert!(m <= 32, "at most the proposals and their refined chains");
+        for name in ["mined_success.npy", "mined_collides.npy"] {
+            let a = npy::read(&t.join(name)).unwrap();
+            assert_eq!((a.dtype, a.shape.clone()), (Dtype::U8, vec![m]), "{name}");
+            assert!(a.raw.iter().all(|v| *v <= 1));
+        }
+        mined += m;
+    }
+    assert_eq!(record["grasps"].as_u64().unwrap() as usize, mined);
+    assert_eq!(record["targets"].as_u64().unwrap() as usize, entries.len());
+    let again = mine();
+    assert!(again.status.success());
+    assert!(
+        String::from_utf8_lossy(&again.stdout).contains("already mined"),
+        "a second run with the same sampler does nothing"
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn mining_a_missing_dataset_is_a_clear_error() {
+    let out = clutch(&["mine", "--data", "/nonexistent/clutch-data"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent/clutch-data/manifest.json"),
+        "{err}"
+    );
 }

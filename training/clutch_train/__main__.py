@@ -55,6 +55,11 @@ def main(argv=None) -> int:
         data_sha = hashlib.sha256(f.read()).hexdigest()
     with open(manifest_path) as f:
         dm = json.load(f)
+    mined_path = os.path.join(args.data, "mined.json")
+    mined = None
+    if os.path.exists(mined_path):
+        with open(mined_path) as f:
+            mined = json.load(f)
     previous = {}
     out_manifest = os.path.join(args.out, "manifest.json")
     if os.path.exists(out_manifest):
@@ -95,6 +100,7 @@ def main(argv=None) -> int:
                 "training_targets": len(train_set),
                 "validation_targets": len(val_set),
                 "validation_split": "every 10th scene",
+                "mined": mined,
             },
             "frames": "clouds and grasps centred on the mean of the target's points; grasps 4x4, approach +z, fingers along x",
             "gripper_points": nets.gripper_points().tolist(),

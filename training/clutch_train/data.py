@@ -26,6 +26,7 @@ class Target:
     collides: np.ndarray
     category: np.ndarray
     balanced: np.ndarray
+    mined: int  # grasps of category 4 (`clutch mine`), appended after the dataset's own
 
 
 def centre_of(object_points: np.ndarray) -> np.ndarray:
@@ -41,11 +42,16 @@ def centred_grasps(grasps: np.ndarray, centre: np.ndarray) -> np.ndarray:
     return out
 
 
+MINED = 4  # the category of the sampler's own proposals labelled by `clutch mine`
+
+
 def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Target]:
     """Every target of the dataset at `root` (at most `limit`), grouped for the object and the
-    scene encoders; grouping is cached next to the arrays."""
+    scene encoders; grouping is cached next to the arrays. When `clutch mine` has finished on
+    the dataset (mined.json), each target's mined grasps follow its own as category 4."""
     with open(os.path.join(root, "manifest.json")) as f:
         manifest = json.load(f)
+    mined = os.path.exists(os.path.join(root, "mined.json"))
     entries = manifest["entries"][:limit] if limit else manifest["entries"]
     key = json.dumps([specs["object"], specs["scene"]], sort_keys=True)
     out = []
@@ -69,6 +75,16 @@ def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Ta
             tmp = cache + ".part.npz"
             np.savez(tmp, key=np.array(key), **groups)
             os.replace(tmp, cache)
+        grasps = arr("grasps.npy")
+        success, collides, category = arr("success.npy"), arr("collides.npy"), arr("category.npy")
+        extra = 0
+        if mined:
+            g = arr("mined_grasps.npy").reshape(-1, 4, 4)
+            extra = len(g)
+            grasps = np.concatenate([grasps, g])
+            success = np.concatenate([success, arr("mined_success.npy")])
+            collides = np.concatenate([collides, arr("mined_collides.npy")])
+            category = np.concatenate([category, np.full(extra, MINED, category.dtype)])
         out.append(
             Target(
                 scene=int(e["scene_seed"]) % 100_000,
@@ -78,11 +94,12 @@ def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Ta
                 mask=(arr("scene_labels.npy") == e["target_label"]).astype(np.float32),
                 object_groups={k[2:]: v for k, v in groups.items() if k.startswith("o_")},
                 scene_groups={k[2:]: v for k, v in groups.items() if k.startswith("s_")},
-                grasps=centred_grasps(arr("grasps.npy"), centre),
-                success=arr("success.npy").astype(np.float32),
-                collides=arr("collides.npy").astype(np.float32),
-                category=arr("category.npy"),
+                grasps=centred_grasps(grasps, centre),
+                success=success.astype(np.float32),
+                collides=collides.astype(np.float32),
+                category=category,
                 balanced=arr("balanced_collision.npy").astype(np.int64),
+                mined=extra,
             )
         )
         if (n + 1) % 200 == 0:

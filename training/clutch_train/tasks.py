@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .data import Target
+from .data import MINED, Target
 
 
 @dataclass(frozen=True)
@@ -30,18 +30,23 @@ class Task:
     def groups(self, t: Target) -> dict:
         return t.object_groups if self.cloud == "object" else t.scene_groups
 
+    def learns_mined(self) -> bool:
+        """Whether the network learns the sampler's mined proposals (category 4) too."""
+        return self.name in ("evaluator", "evaluator_merged", "collision_net")
+
     def examples(self, t: Target):
         """(indices of the grasps used, their labels) for a scorer; positives for a VAE."""
         if self.kind == "vae":
-            idx = np.flatnonzero(t.success == 1)
+            idx = np.flatnonzero((t.success == 1) & (t.category == 0))
             return idx, np.ones(len(idx), np.float32)
-        if self.name in ("evaluator", "evaluator_merged"):
-            idx = np.flatnonzero(t.category <= 2)
-            return idx, t.success[idx]
         if self.name == "collision_net":
-            return t.balanced, t.collides[t.balanced]
-        idx = np.arange(len(t.success))
-        return idx, t.success * (1.0 - t.collides)
+            idx = np.concatenate([t.balanced, np.flatnonzero(t.category == MINED)])
+            return idx, t.collides[idx]
+        if self.learns_mined():
+            idx = np.flatnonzero((t.category <= 2) | (t.category == MINED))
+            return idx, t.success[idx]
+        idx = np.flatnonzero(t.category < MINED)
+        return idx, t.success[idx] * (1.0 - t.collides[idx])
 
 
 TASKS = {

@@ -25,10 +25,13 @@ def build(task: Task, config: dict) -> torch.nn.Module:
     return nets.Scorer({"encoder": enc, "head": config["head"]}, task.features())
 
 
-def config_hash(task: Task, config: dict) -> str:
-    """What a checkpoint depends on: the parts of the configuration its network reads."""
+def config_hash(task: Task, config: dict, mined: int = 0) -> str:
+    """What a checkpoint depends on: the parts of the configuration its network reads, and
+    for a network that learns them, how many mined grasps its training targets hold."""
     parts = ["seed", "train"] + {"vae": ["encoder", "vae"], "scorer": ["encoder", "head"], "merged": ["merged"]}[task.kind]
     used = {k: config[k] for k in parts} | {"groups": config["groups"][task.cloud], "steps": config["steps"][task.name]}
+    if task.learns_mined() and mined:
+        used["mined"] = mined
     key = json.dumps({"task": task.name, "config": used}, sort_keys=True)
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
@@ -70,7 +73,7 @@ def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, log=
     rng = np.random.default_rng(seed)
     step, spent = 0, 0.0
     path = os.path.join(ckpt_dir, f"{task.name}.pt")
-    digest = config_hash(task, config)
+    digest = config_hash(task, config, sum(t.mined for t in train_set) if task.learns_mined() else 0)
     if os.path.exists(path):
         ck = torch.load(path, weights_only=False)
         if ck["hash"] == digest:

@@ -41,7 +41,7 @@ def validate(task: Task, model, val_set, config: dict) -> dict:
             z = torch.from_numpy(rng.standard_normal((len(chunk), n, model.latent)).astype(np.float32))
             _, t = model.decoder(glob.unsqueeze(1).expand(-1, n, -1), z)
             for k, tg in enumerate(chunk):
-                pos = tg.grasps[tg.success == 1][:, :3, 3]
+                pos = tg.grasps[(tg.success == 1) & (tg.category == 0)][:, :3, 3]
                 d = np.linalg.norm(pos[:, None] - t[k].numpy()[None], axis=-1)
                 covered.append(float((d.min(axis=1) < 0.02).mean()))
                 precise.append(float((d.min(axis=0) < 0.02).mean()))

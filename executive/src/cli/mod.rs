@@ -8,6 +8,7 @@ mod demo;
 mod eval;
 mod grasps;
 mod kin;
+mod mine;
 mod motion;
 mod operator;
 mod output;
@@ -61,6 +62,8 @@ enum Command {
     },
     /// Export training data for the networks (numpy-readable arrays).
     Dataset(dataset::DatasetArgs),
+    /// Label the VAE sampler's own proposals on a training dataset (for the evaluator).
+    Mine(mine::MineArgs),
     /// Compare grasp planners on held-out scenes: success, coverage, AUC, a chart.
     Eval(eval::EvalArgs),
     /// Observe a scene, perceive and plan grasps for one target.
@@ -102,6 +105,7 @@ impl Cli {
             | Command::Grasps { .. }
             | Command::Eval(_)
             | Command::Dataset(_)
+            | Command::Mine(_)
             | Command::Demo(_)
             | Command::Serve(_)
             | Command::Look
@@ -124,6 +128,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
         Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
         Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
+        Command::Mine(args) => mine::run(cli.urdf.as_deref(), args),
         Command::Bench { command } => bench::run(cli.urdf.as_deref(), command),
         Command::Demo(args) => demo::run(cli.urdf.as_deref(), args),
         Command::Serve(args) => operator::run_serve(cli.urdf.as_deref(), args),

@@ -116,6 +116,10 @@ pub struct LearnedConfig {
     /// Grasps whose evaluator probability is below this are dropped before the collision
     /// scorer.
     pub quality_threshold: f64,
+    /// Grasps whose collision probability is at or above this score 0: the collision scorer
+    /// classes them as colliding (they keep their collision score, which blocker ranking
+    /// reads).
+    pub collision_threshold: f64,
 }
 
 impl Default for LearnedConfig {
@@ -124,6 +128,7 @@ impl Default for LearnedConfig {
             samples: 200,
             refinement: Refinement::default(),
             quality_threshold: 0.5,
+            collision_threshold: 0.5,
         }
     }
 }
@@ -383,7 +388,14 @@ fn plan_learned(
     for (&i, c) in survivors.iter().zip(scores) {
         collision[i] = c;
     }
-    let ranked = rank(&grasps, &quality, &collision);
+    let mut ranked = rank(&grasps, &quality, &collision);
+    for s in ranked
+        .iter_mut()
+        .filter(|s| s.collision >= lc.collision_threshold)
+    {
+        s.score = 0.0;
+    }
+    ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
     timing.collision = lap(&mut clock);
     Ok(ranked)
 }

@@ -98,6 +98,18 @@ pub fn trial_in_scene(
     if gripper.collides(grasp, &others) {
         return Ok(super::physics::TrialOutcome::Blocked);
     }
+    trial_on_table(scene, index, grasp, gripper, config)
+}
+
+/// A grasp tried on object `index` standing alone on the scene's table where it stands in
+/// the scene (the other objects left out): lifted and shaken in physics.
+pub fn trial_on_table(
+    scene: &Scene,
+    index: usize,
+    grasp: &Grasp,
+    gripper: &Gripper,
+    config: &super::physics::TrialConfig,
+) -> Result<super::physics::TrialOutcome> {
     let o = &scene.objects[index];
     let object =
         super::physics::PhysicalObject::from_mesh(&scene.object_mesh(index)?, o.mass, o.friction);
