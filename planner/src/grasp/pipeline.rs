@@ -341,19 +341,17 @@ fn plan_learned(
     // wide as the opening less 1 cm (the geometric score's zero) scores 0. The refinement's
     // chains would otherwise climb into such grasps, which the networks cannot tell from
     // good ones to the last millimetre.
+    // The gate is cheap and most proposals fail it, so the network scores only the rest.
     let gated = |gs: &[Grasp]| -> Result<Vec<f64>> {
-        let p = context.score(gs)?;
-        Ok(gs
-            .iter()
-            .zip(p)
-            .map(|(g, p)| {
-                if config.quality.score(g, &clouds.object) > 0.0 {
-                    p
-                } else {
-                    0.0
-                }
-            })
-            .collect())
+        let open: Vec<usize> = (0..gs.len())
+            .filter(|&i| config.quality.score(&gs[i], &clouds.object) > 0.0)
+            .collect();
+        let kept: Vec<Grasp> = open.iter().map(|&i| gs[i]).collect();
+        let mut p = vec![0.0; gs.len()];
+        for (&i, q) in open.iter().zip(context.score(&kept)?) {
+            p[i] = q;
+        }
+        Ok(p)
     };
     let initial = gated(&proposals)?;
     let refinement = Refinement {
