@@ -273,7 +273,8 @@ fn plan_geometric(
                 .collect()
         }
     };
-    let ranked = rank(&grasps, &quality, &collision);
+    // The voxel checker's collision is 0 or 1: a colliding grasp scores 0 either way.
+    let ranked = rank(&grasps, &quality, &collision, 1.0);
     timing.collision = lap(&mut clock);
     ranked
 }
@@ -340,8 +341,8 @@ fn plan_learned(
     // target's points inside a finger or the palm, none between the pads, or an object as
     // wide as the opening less 1 cm (the geometric score's zero) scores 0. The refinement's
     // chains would otherwise climb into such grasps, which the networks cannot tell from
-    // good ones to the last millimetre.
-    // The gate is cheap and most proposals fail it, so the network scores only the rest.
+    // good ones to the last millimetre. The gate is cheap and most proposals fail it, so the
+    // network scores only the rest.
     let gated = |gs: &[Grasp]| -> Result<Vec<f64>> {
         let open: Vec<usize> = (0..gs.len())
             .filter(|&i| config.quality.score(&gs[i], &clouds.object) > 0.0)
@@ -386,14 +387,7 @@ fn plan_learned(
     for (&i, c) in survivors.iter().zip(scores) {
         collision[i] = c;
     }
-    let mut ranked = rank(&grasps, &quality, &collision);
-    for s in ranked
-        .iter_mut()
-        .filter(|s| s.collision >= lc.collision_threshold)
-    {
-        s.score = 0.0;
-    }
-    ranked.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let ranked = rank(&grasps, &quality, &collision, lc.collision_threshold);
     timing.collision = lap(&mut clock);
     Ok(ranked)
 }
