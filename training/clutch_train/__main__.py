@@ -56,10 +56,11 @@ def main(argv=None) -> int:
     with open(manifest_path) as f:
         dm = json.load(f)
     mined_path = os.path.join(args.data, "mined.json")
-    mined = None
+    mined, mined_sha = None, None
     if os.path.exists(mined_path):
-        with open(mined_path) as f:
-            mined = json.load(f)
+        with open(mined_path, "rb") as f:
+            raw = f.read()
+        mined, mined_sha = json.loads(raw), hashlib.sha256(raw).hexdigest()
     previous = {}
     out_manifest = os.path.join(args.out, "manifest.json")
     if os.path.exists(out_manifest):
@@ -71,7 +72,7 @@ def main(argv=None) -> int:
     models = dict(previous)
     for name in names:
         task = TASKS[name]
-        model, seconds = train(task, train_set, config, ckpt, log=log)
+        model, seconds = train(task, train_set, config, ckpt, mined=mined_sha, log=log)
         metrics = validate(task, model, val_set, config)
         log(f"{name}: validation {json.dumps(metrics)}")
         files = export.export_task(task, model, sample, config, args.out)

@@ -26,7 +26,6 @@ class Target:
     collides: np.ndarray
     category: np.ndarray
     balanced: np.ndarray
-    mined: int  # grasps of category 4 (`clutch mine`), appended after the dataset's own
 
 
 def centre_of(object_points: np.ndarray) -> np.ndarray:
@@ -77,14 +76,12 @@ def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Ta
             os.replace(tmp, cache)
         grasps = arr("grasps.npy")
         success, collides, category = arr("success.npy"), arr("collides.npy"), arr("category.npy")
-        extra = 0
         if mined:
             g = arr("mined_grasps.npy").reshape(-1, 4, 4)
-            extra = len(g)
             grasps = np.concatenate([grasps, g])
             success = np.concatenate([success, arr("mined_success.npy")])
             collides = np.concatenate([collides, arr("mined_collides.npy")])
-            category = np.concatenate([category, np.full(extra, MINED, category.dtype)])
+            category = np.concatenate([category, np.full(len(g), MINED, category.dtype)])
         out.append(
             Target(
                 scene=int(e["scene_seed"]) % 100_000,
@@ -99,7 +96,6 @@ def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Ta
                 collides=collides.astype(np.float32),
                 category=category,
                 balanced=arr("balanced_collision.npy").astype(np.int64),
-                mined=extra,
             )
         )
         if (n + 1) % 200 == 0:

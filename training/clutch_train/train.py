@@ -25,9 +25,9 @@ def build(task: Task, config: dict) -> torch.nn.Module:
     return nets.Scorer({"encoder": enc, "head": config["head"]}, task.features())
 
 
-def config_hash(task: Task, config: dict, mined: int = 0) -> str:
+def config_hash(task: Task, config: dict, mined: str | None = None) -> str:
     """What a checkpoint depends on: the parts of the configuration its network reads, and
-    for a network that learns them, how many mined grasps its training targets hold."""
+    for a network that learns them, the mined grasps (`mined`: the sha256 of mined.json)."""
     parts = ["seed", "train"] + {"vae": ["encoder", "vae"], "scorer": ["encoder", "head"], "merged": ["merged"]}[task.kind]
     used = {k: config[k] for k in parts} | {"groups": config["groups"][task.cloud], "steps": config["steps"][task.name]}
     if task.learns_mined() and mined:
@@ -61,9 +61,11 @@ def forward_scores(task, model, b, targets, config):
     return model(b["points"], b["ctr1"], b["idx1"], b["ctr2"], b["idx2"], b["grasps"])
 
 
-def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, log=print):
+def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, mined: str | None = None, log=print):
     """Trains `task` for its configured steps, resuming from `ckpt_dir` when a checkpoint of
-    the same configuration is there. Returns the trained model and the seconds spent."""
+    the same configuration (and, for a network that learns them, the same mined grasps:
+    `mined` is the sha256 of mined.json) is there. Returns the trained model and the seconds
+    spent."""
     seed = config["seed"]
     torch.manual_seed(seed)
     model = build(task, config)
@@ -73,7 +75,7 @@ def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, log=
     rng = np.random.default_rng(seed)
     step, spent = 0, 0.0
     path = os.path.join(ckpt_dir, f"{task.name}.pt")
-    digest = config_hash(task, config, sum(t.mined for t in train_set) if task.learns_mined() else 0)
+    digest = config_hash(task, config, mined)
     if os.path.exists(path):
         ck = torch.load(path, weights_only=False)
         if ck["hash"] == digest:
