@@ -10,7 +10,7 @@ use sim::scene::write_atomically;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::eval::metrics::{CurvePoint, OutcomeCounts, auc, curve, outcomes};
+use crate::eval::metrics::{CurvePoint, OutcomeCounts, auc, curve, first_pick, outcomes};
 use crate::eval::{EvalConfig, chart, evaluate};
 
 /// `clutch eval` arguments.
@@ -46,6 +46,8 @@ struct MethodOut {
     success: f64,
     coverage: f64,
     auc: f64,
+    /// Share of the targets whose best-scoring grasp succeeds (failed where none scores).
+    first_pick: f64,
     /// How the trials of the grasps counted in `success` ended.
     outcomes: OutcomeCounts,
     curve: Vec<CurvePoint>,
@@ -97,6 +99,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 success: c[0].success,
                 coverage: c[0].coverage,
                 auc: auc(&c),
+                first_pick: first_pick(targets),
                 outcomes: outcomes(targets, c[0].threshold),
                 curve: c,
             }
@@ -137,13 +140,14 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         &sim::camera::files::png_rgb8(w, h, &px),
     )?;
     println!(
-        "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
         "method",
         "targets",
         "success",
         "coverage",
         "AUC",
         "GT+",
+        "pick",
         "ok",
         "hits",
         "block",
@@ -153,13 +157,14 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
     for m in &out.methods {
         let o = &m.outcomes;
         println!(
-            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6}           {:>5} {:>5} {:>5} {:>5} {:>5}",
+            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6} {:>5.3}           {:>5} {:>5} {:>5} {:>5} {:>5}",
             m.method,
             m.targets,
             m.success,
             m.coverage,
             m.auc,
             m.ground_truth_positives,
+            m.first_pick,
             o.success,
             o.colliding,
             o.blocked,

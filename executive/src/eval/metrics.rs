@@ -125,6 +125,24 @@ pub fn outcomes(targets: &[TargetResult], threshold: f64) -> OutcomeCounts {
     n
 }
 
+/// The share of `targets` whose best-scoring proposal succeeds: what a robot that executes
+/// the planner's first choice would pick. A target without a proposal counts as a failure.
+pub fn first_pick(targets: &[TargetResult]) -> f64 {
+    if targets.is_empty() {
+        return 0.0;
+    }
+    let picked = targets
+        .iter()
+        .filter(|t| {
+            t.proposals
+                .iter()
+                .reduce(|best, p| if p.score > best.score { p } else { best })
+                .is_some_and(|p| p.outcome == TrialOutcome::Success)
+        })
+        .count();
+    picked as f64 / targets.len() as f64
+}
+
 /// The curve as (coverage, success) pairs sorted by coverage, thresholds that select
 /// nothing left out.
 pub fn traced(points: &[CurvePoint]) -> Vec<(f64, f64)> {
@@ -221,6 +239,30 @@ mod tests {
         assert_eq!((mid.selected, mid.success, mid.coverage), (1, 1.0, 0.5));
         let low = outcomes(std::slice::from_ref(&t), 0.2);
         assert_eq!((low.success, low.missed, low.blocked), (2, 1, 0));
-        assert_eq!(outcomes(&[t], 0.5).success, 1);
+        assert_eq!(outcomes(std::slice::from_ref(&t), 0.5).success, 1);
+        // The best proposal (0.95) succeeds; a target with none is a failed pick.
+        assert_eq!(first_pick(std::slice::from_ref(&t)), 1.0);
+        assert_eq!(first_pick(&[t, TargetResult::default()]), 0.5);
+    }
+
+    #[test]
+    fn the_first_pick_is_the_best_scoring_proposal() {
+        let t = TargetResult {
+            proposals: vec![
+                Evaluated {
+                    score: 0.4,
+                    outcome: TrialOutcome::Success,
+                    position: at(0.0),
+                },
+                Evaluated {
+                    score: 0.8,
+                    outcome: TrialOutcome::Dropped,
+                    position: at(0.1),
+                },
+            ],
+            ground_truth: vec![],
+        };
+        assert_eq!(first_pick(&[t]), 0.0);
+        assert_eq!(first_pick(&[]), 0.0);
     }
 }
