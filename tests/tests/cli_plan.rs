@@ -27,7 +27,7 @@ fn the_chosen_grasp_on_a_seeded_scene_succeeds_in_physics() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v = json_of(&out);
-    assert_eq!(v["method"], "geometric");
+    assert_eq!(v["method"], "cascaded");
     assert_eq!(v["proposals"], 200);
     let chosen = &v["chosen"];
     assert!(chosen["score"].as_f64().unwrap() > 0.0);

@@ -69,17 +69,17 @@ impl Drop for Running {
     }
 }
 
-fn serve(scene: &std::path::Path, pictures: &std::path::Path) -> Running {
-    let s = Running::start(
-        &bin("executive", "clutch"),
-        &[
-            "serve",
-            "--scene",
-            scene.to_str().unwrap(),
-            "--pictures",
-            pictures.to_str().unwrap(),
-        ],
-    );
+/// `clutch serve` on `scene`, with `extra` arguments.
+fn serve(scene: &std::path::Path, pictures: &std::path::Path, extra: &[&str]) -> Running {
+    let mut args = vec![
+        "serve",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--pictures",
+        pictures.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let s = Running::start(&bin("executive", "clutch"), &args);
     s.wait_for("ready for orders");
     s
 }
@@ -101,7 +101,7 @@ fn without_an_executive_a_command_says_to_start_one() {
 fn look_then_pick_runs_every_stage() {
     let scene = one_box_file("operator-pick");
     let pictures = scene.parent().unwrap().join("pictures");
-    let _serve = serve(&scene, &pictures);
+    let _serve = serve(&scene, &pictures, &[]);
     let out = clutch(&["status"]);
     assert!(text(&out).contains("Idle (idle)"), "{}", text(&out));
     let out = clutch(&["look"]);
@@ -162,7 +162,14 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
         s.objects.push(o);
     }
     let scene = clutch_tests::scene_file("operator-blocked", &s);
-    let _serve = serve(&scene, &scene.with_file_name("pictures"));
+    // The geometric planner's voxel checker sees the 5 mm gaps close every grasp; the
+    // cascade's CollisionNet passes some of them, whose motions the path check then refuses
+    // (Plan → Idle, no grasp), so this drill of the blocker logic runs the geometric planner.
+    let _serve = serve(
+        &scene,
+        &scene.with_file_name("pictures"),
+        &["--method", "geometric"],
+    );
     let out = clutch(&["pick", "1"]);
     let log = text(&out);
     assert!(
@@ -178,7 +185,7 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
 fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
     let scene = one_box_file("operator-abort");
     let pictures = scene.parent().unwrap().join("pictures");
-    let _serve = serve(&scene, &pictures);
+    let _serve = serve(&scene, &pictures, &[]);
     let mut clear = Command::new(bin("executive", "clutch"))
         .arg("clear")
         .stdout(Stdio::piped())

@@ -29,10 +29,7 @@ pub struct ClearBenchArgs {
     /// Seed of the scenes and of the order of the picks.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Grasp planner: geometric (the default: it picks more reliably so far, see the
-    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
-    /// single-stage, instance-agnostic), geometric-target, geometric-free.
-    #[arg(long, default_value = "geometric")]
+    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
     method: String,
     /// Print JSON.
     #[arg(long)]

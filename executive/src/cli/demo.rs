@@ -73,10 +73,7 @@ impl SimArgs {
 pub struct DemoArgs {
     #[command(flatten)]
     sim: SimArgs,
-    /// Grasp planner: geometric (the default: it picks more reliably so far, see the
-    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
-    /// single-stage, instance-agnostic), geometric-target, geometric-free.
-    #[arg(long, default_value = "geometric")]
+    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
     method: String,
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]

@@ -20,6 +20,15 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+/// The grasp planner of `clutch demo`, `plan`, `serve` and `bench clear` unless `--method`
+/// names another.
+const DEFAULT_METHOD: &str = "cascaded";
+
+/// The help of their `--method`.
+const METHOD_HELP: &str = "Grasp planner: cascaded (the learned cascade, the default), its \
+ablations (voxel, surface-normal, single-stage, instance-agnostic), or the geometric \
+baselines (geometric, geometric-target, geometric-free)";
+
 /// The error type of a subcommand: anything printable.
 pub type CliError = Box<dyn std::error::Error>;
 

@@ -25,10 +25,7 @@ pub struct ServeArgs {
     /// the simulated robot; the table is the default one.
     #[arg(long)]
     connect: bool,
-    /// Grasp planner: geometric (the default: it picks more reliably so far, see the
-    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
-    /// single-stage, instance-agnostic), geometric-target, geometric-free.
-    #[arg(long, default_value = "geometric")]
+    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
     method: String,
     /// Most picks of one clear order.
     #[arg(long, default_value_t = 20)]

@@ -31,10 +31,7 @@ pub struct PlanArgs {
     /// Id of the object to grasp.
     #[arg(long)]
     target: u32,
-    /// Planning method: geometric (the default: it picks more reliably so far, see the
-    /// README), cascaded (the learned cascade), its ablations (voxel, surface-normal,
-    /// single-stage, instance-agnostic), geometric-target, geometric-free.
-    #[arg(long, default_value = "geometric")]
+    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
     method: String,
     /// Arm configuration to observe from (default: the observation pose).
     #[arg(long, num_args = 1.., value_name = "Q")]
