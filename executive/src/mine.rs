@@ -25,6 +25,35 @@ use sim::scene::write_atomically;
 use crate::cli::CliError;
 use crate::dataset::matrices;
 
+/// Which round of mining.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Round {
+    /// The raw proposals and their refinement up the geometric gate: `mined_*.npy`,
+    /// `mined.json`.
+    First,
+    /// The proposals refined up the gated score of the evaluator in this models folder, as
+    /// the planner refines them: `mined2_*.npy`, `mined2.json`.
+    Second(PathBuf),
+}
+
+impl Round {
+    /// The prefix of the round's arrays.
+    pub fn prefix(&self) -> &'static str {
+        match self {
+            Round::First => "mined_",
+            Round::Second(_) => "mined2_",
+        }
+    }
+
+    /// The round's record, written last.
+    pub fn record(&self) -> &'static str {
+        match self {
+            Round::First => "mined.json",
+            Round::Second(_) => "mined2.json",
+        }
+    }
+}
+
 /// What to mine.
 #[derive(Debug, Clone)]
 pub struct MineConfig {
@@ -34,13 +63,19 @@ pub struct MineConfig {
     pub models: PathBuf,
     /// Proposals per target.
     pub per_target: usize,
+    /// Which round.
+    pub round: Round,
 }
 
-/// What `mined.json` records: the sampler it came from and how much was mined.
+/// What `mined.json` (`mined2.json`) records: the sampler (and evaluator) it came from and
+/// how much was mined.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MinedManifest {
     /// sha256 of the sampler's decoder graph.
     pub sampler_sha256: String,
+    /// sha256 of the evaluator's head graph whose score the second round climbs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaluator_sha256: Option<String>,
     /// Proposals per target asked for.
     pub per_target: usize,
     /// Targets mined.
@@ -103,6 +138,15 @@ fn mine_scene(
         .sampler
         .as_ref()
         .ok_or("the sampler was not loaded")?;
+    let evaluator = match config.round {
+        Round::First => None,
+        Round::Second(_) => Some(
+            models
+                .evaluator
+                .as_ref()
+                .ok_or("the evaluator was not loaded")?,
+        ),
+    };
     let scene = generate(&GenerateConfig::new(seed, objects))?;
     let quality = BetweenFingers::default();
     let trial = TrialConfig::default();
@@ -126,21 +170,33 @@ fn mine_scene(
         };
         let mut rng = ChaCha8Rng::seed_from_u64(seed * 64 + k as u64);
         let proposals = sampler.sample(&clouds, config.per_target, rng.random())?;
-        // Few raw proposals hold the object between the pads; the cascade's refinement moves
-        // them there. The same chains, climbing the geometric score (the cascade's gate)
-        // instead of the evaluator's, find the grasps the evaluator will be asked about.
-        let score = |gs: &[Grasp]| -> planner::Result<Vec<f64>> {
-            Ok(gs.iter().map(|g| quality.score(g, &object)).collect())
-        };
         let refinement = Refinement {
             seed: rng.random(),
             ..Refinement::default()
         };
-        let (refined, _, _) = refinement.run(&proposals, &score(&proposals)?, score)?;
+        let mined: Vec<Grasp> = match evaluator {
+            // Few raw proposals hold the object between the pads; the cascade's refinement
+            // moves them there. The same chains, climbing the geometric score (the cascade's
+            // gate) instead of the evaluator's, find the grasps the evaluator will be asked
+            // about.
+            None => {
+                let score = |gs: &[Grasp]| -> planner::Result<Vec<f64>> {
+                    Ok(gs.iter().map(|g| quality.score(g, &object)).collect())
+                };
+                let (refined, _, _) = refinement.run(&proposals, &score(&proposals)?, score)?;
+                proposals.into_iter().chain(refined).collect()
+            }
+            // As the planner refines them: up the gated evaluator.
+            Some(evaluator) => {
+                let context = evaluator.context(&clouds)?;
+                let score = |gs: &[Grasp]| context.gated(&quality, &object, gs);
+                refinement.run(&proposals, &score(&proposals)?, score)?.0
+            }
+        };
         let others = scene_obstacles(&scene, Some(k))?;
         let mut grasps = Vec::new();
         let (mut success, mut collides) = (Vec::new(), Vec::new());
-        for g in proposals.iter().chain(&refined) {
+        for g in &mined {
             // As the cascade does: opened to fit, and only grasps the observed points do
             // not rule out (the evaluator is not asked about the others).
             let g = quality.preshape(g, &object);
@@ -154,14 +210,16 @@ fn mine_scene(
         }
         let m = grasps.len();
         let widths: Vec<f32> = grasps.iter().map(|g| g.width as f32).collect();
-        let save = |name: &str, bytes: Vec<u8>| write_atomically(&dir.join(name), &bytes);
-        save(
-            "mined_grasps.npy",
-            npy::f32_array(&[m, 4, 4], &matrices(&grasps)),
-        )?;
-        save("mined_widths.npy", npy::f32_array(&[m], &widths))?;
-        save("mined_success.npy", npy::u8_array(&[m], &success))?;
-        save("mined_collides.npy", npy::u8_array(&[m], &collides))?;
+        let save = |name: &str, bytes: Vec<u8>| {
+            write_atomically(
+                &dir.join(format!("{}{name}", config.round.prefix())),
+                &bytes,
+            )
+        };
+        save("grasps.npy", npy::f32_array(&[m, 4, 4], &matrices(&grasps)))?;
+        save("widths.npy", npy::f32_array(&[m], &widths))?;
+        save("success.npy", npy::u8_array(&[m], &success))?;
+        save("collides.npy", npy::u8_array(&[m], &collides))?;
         totals.0 += m;
         totals.1 += success.iter().filter(|s| **s == 1).count();
         totals.2 += collides.iter().filter(|c| **c == 1).count();
@@ -169,21 +227,21 @@ fn mine_scene(
     Ok(totals)
 }
 
-/// The sha256 of the sampler's decoder in `models`.
-fn sampler_sha(models: &Path) -> Result<String, CliError> {
+/// The sha256 of the `role` graph of the network `need` in `models`.
+fn graph_sha(models: &Path, need: Need, role: &str) -> Result<String, CliError> {
     let manifest = ModelManifest::load(models)?;
-    let entry = manifest.model(Need::Sampler.name())?;
+    let entry = manifest.model(need.name())?;
     Ok(entry
         .files
-        .get("decoder")
-        .ok_or_else(|| format!("{}: the sampler has no decoder", models.display()))?
+        .get(role)
+        .ok_or_else(|| format!("{}: {} has no {role}", models.display(), need.name()))?
         .sha256
         .clone())
 }
 
 /// Mines every target of the dataset on every core, calling `progress(done, total)` per
-/// scene; `mined.json` is written last. Returns None when the dataset was already mined
-/// with the same sampler and settings.
+/// scene; the round's record is written last. Returns None when the dataset was already
+/// mined in this round with the same networks and settings.
 pub fn mine(
     config: &MineConfig,
     gripper: &Gripper,
@@ -194,11 +252,16 @@ pub fn mine(
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let dataset: DatasetManifest =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let sha = sampler_sha(&config.models)?;
-    let record = config.data.join("mined.json");
+    let sha = graph_sha(&config.models, Need::Sampler, "decoder")?;
+    let evaluator_sha = match &config.round {
+        Round::First => None,
+        Round::Second(dir) => Some(graph_sha(dir, Need::Evaluator, "head")?),
+    };
+    let record = config.data.join(config.round.record());
     if let Ok(old) = std::fs::read_to_string(&record)
         && let Ok(old) = serde_json::from_str::<MinedManifest>(&old)
         && old.sampler_sha256 == sha
+        && old.evaluator_sha256 == evaluator_sha
         && old.per_target == config.per_target
     {
         return Ok(None);
@@ -207,7 +270,10 @@ pub fn mine(
     if record.exists() {
         std::fs::remove_file(&record).map_err(|e| format!("{}: {e}", record.display()))?;
     }
-    let models = Models::load(&config.models, &[Need::Sampler])?;
+    let mut models = Models::load(&config.models, &[Need::Sampler])?;
+    if let Round::Second(dir) = &config.round {
+        models.evaluator = Models::load(dir, &[Need::Evaluator])?.evaluator;
+    }
     let mut seeds: Vec<u64> = dataset.entries.iter().map(|e| e.scene_seed).collect();
     seeds.dedup();
     let per_scene = crate::parallel::map_indexed(
@@ -231,6 +297,7 @@ pub fn mine(
     )?;
     let out = MinedManifest {
         sampler_sha256: sha,
+        evaluator_sha256: evaluator_sha,
         per_target: config.per_target,
         targets: dataset.entries.len(),
         grasps: per_scene.iter().map(|t| t.0).sum(),

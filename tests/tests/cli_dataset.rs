@@ -81,38 +81,54 @@ fn a_small_export_reads_back() {
             assert_eq!(hits * 2, picked.len(), "category {c}");
         }
     }
-    // The sampler's own proposals, labelled next to each target's arrays.
-    let mine = || clutch(&["mine", "--data", d, "--per-target", "16"]);
-    let out = mine();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let record: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("mined.json")).unwrap()).unwrap();
-    let mut mined = 0;
-    for e in entries {
-        let t = dir.join(e["dir"].as_str().unwrap());
-        let grasps = npy::read(&t.join("mined_grasps.npy")).unwrap();
-        let m = grasps.shape[0];
-        assert_eq!(grasps.shape, vec![m, 4, 4]);
-        assert!(m <= 32, "at most the proposals and their refined chains");
-        for name in ["mined_success.npy", "mined_collides.npy"] {
-            let a = npy::read(&t.join(name)).unwrap();
-            assert_eq!((a.dtype, a.shape.clone()), (Dtype::U8, vec![m]), "{name}");
-            assert!(a.raw.iter().all(|v| *v <= 1));
+    // The sampler's own proposals, labelled next to each target's arrays; then the second
+    // round, refined up the repository's evaluator.
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/../models");
+    for (round, prefix, record, most) in [
+        (&[][..], "mined_", "mined.json", 32),
+        (&["--evaluator", models][..], "mined2_", "mined2.json", 16),
+    ] {
+        let mine = || {
+            let mut args = vec!["mine", "--data", d, "--per-target", "16"];
+            args.extend_from_slice(round);
+            clutch(&args)
+        };
+        let out = mine();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let record: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(record)).unwrap()).unwrap();
+        let mut mined = 0;
+        for e in entries {
+            let t = dir.join(e["dir"].as_str().unwrap());
+            let grasps = npy::read(&t.join(format!("{prefix}grasps.npy"))).unwrap();
+            let m = grasps.shape[0];
+            assert_eq!(grasps.shape, vec![m, 4, 4]);
+            assert!(m <= most, "{prefix}: at most {most} grasps a target");
+            for name in ["success.npy", "collides.npy"] {
+                let a = npy::read(&t.join(format!("{prefix}{name}"))).unwrap();
+                assert_eq!((a.dtype, a.shape.clone()), (Dtype::U8, vec![m]), "{name}");
+                assert!(a.raw.iter().all(|v| *v <= 1));
+            }
+            mined += m;
         }
-        mined += m;
+        assert_eq!(record["grasps"].as_u64().unwrap() as usize, mined);
+        assert_eq!(record["targets"].as_u64().unwrap() as usize, entries.len());
+        assert_eq!(
+            record.get("evaluator_sha256").is_some(),
+            !round.is_empty(),
+            "{record}"
+        );
+        let again = mine();
+        assert!(again.status.success());
+        assert!(
+            String::from_utf8_lossy(&again.stdout).contains("already mined"),
+            "a second run with the same networks does nothing"
+        );
     }
-    assert_eq!(record["grasps"].as_u64().unwrap() as usize, mined);
-    assert_eq!(record["targets"].as_u64().unwrap() as usize, entries.len());
-    let again = mine();
-    assert!(again.status.success());
-    assert!(
-        String::from_utf8_lossy(&again.stdout).contains("already mined"),
-        "a second run with the same sampler does nothing"
-    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -30,6 +30,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, help="folder for the ONNX files and manifest")
     ap.add_argument("--checkpoints", default=None, help="checkpoint folder (default: OUT/../training/checkpoints)")
     ap.add_argument("--only", default=None, help="comma-separated networks (default: all)")
+    ap.add_argument(
+        "--rounds", type=int, default=len(data.ROUNDS),
+        help=f"learn the grasps of the first N rounds of `clutch mine` only (default: all {len(data.ROUNDS)})",
+    )
     args = ap.parse_args(argv)
     with open(args.config) as f:
         config = json.load(f)
@@ -48,19 +52,23 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     started = time.time()
     log(f"loading {args.data} …")
-    targets = data.load(args.data, config["groups"], log=log)
+    rounds = data.mined_rounds(args.data, args.rounds)
+    targets = data.load(args.data, config["groups"], rounds=args.rounds, log=log)
     train_set, val_set = data.split(targets)
     log(f"{len(train_set)} training and {len(val_set)} validation targets ({time.time() - started:.0f} s)")
     with open(manifest_path, "rb") as f:
         data_sha = hashlib.sha256(f.read()).hexdigest()
     with open(manifest_path) as f:
         dm = json.load(f)
-    mined_path = os.path.join(args.data, "mined.json")
-    mined, mined_sha = None, None
-    if os.path.exists(mined_path):
-        with open(mined_path, "rb") as f:
-            raw = f.read()
-        mined, mined_sha = json.loads(raw), hashlib.sha256(raw).hexdigest()
+    mined, mined_sha = [], None
+    if rounds:
+        digest = hashlib.sha256()
+        for record, _ in rounds:
+            with open(os.path.join(args.data, record), "rb") as f:
+                raw = f.read()
+            mined.append(json.loads(raw))
+            digest.update(raw)
+        mined_sha = digest.hexdigest()
     previous = {}
     out_manifest = os.path.join(args.out, "manifest.json")
     if os.path.exists(out_manifest):
@@ -101,7 +109,7 @@ def main(argv=None) -> int:
                 "training_targets": len(train_set),
                 "validation_targets": len(val_set),
                 "validation_split": "every 10th scene",
-                "mined": mined,
+                "mined": mined or None,
             },
             "frames": "clouds and grasps centred on the mean of the target's points; grasps 4x4, approach +z, fingers along x",
             "gripper_points": nets.gripper_points().tolist(),

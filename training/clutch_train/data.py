@@ -42,15 +42,29 @@ def centred_grasps(grasps: np.ndarray, centre: np.ndarray) -> np.ndarray:
 
 
 MINED = 4  # the category of the sampler's own proposals labelled by `clutch mine`
+ROUNDS = (("mined.json", "mined_"), ("mined2.json", "mined2_"))  # `clutch mine`'s rounds: record, prefix
 
 
-def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Target]:
+def mined_rounds(root: str, rounds: int = len(ROUNDS)) -> list[tuple[str, str]]:
+    """The first `rounds` rounds of `clutch mine` finished on the dataset at `root` (their
+    record written), in order, as (record, array prefix); a round after a missing one is not
+    used."""
+    done = []
+    for record, prefix in ROUNDS[:rounds]:
+        if not os.path.exists(os.path.join(root, record)):
+            break
+        done.append((record, prefix))
+    return done
+
+
+def load(root: str, specs: dict, limit: int | None = None, rounds: int = len(ROUNDS), log=print) -> list[Target]:
     """Every target of the dataset at `root` (at most `limit`), grouped for the object and the
-    scene encoders; grouping is cached next to the arrays. When `clutch mine` has finished on
-    the dataset (mined.json), each target's mined grasps follow its own as category 4."""
+    scene encoders; grouping is cached next to the arrays. The grasps of each finished round of
+    `clutch mine` (of the first `rounds`; see `mined_rounds`) follow the target's own as
+    category 4."""
     with open(os.path.join(root, "manifest.json")) as f:
         manifest = json.load(f)
-    mined = os.path.exists(os.path.join(root, "mined.json"))
+    mined = mined_rounds(root, rounds)
     entries = manifest["entries"][:limit] if limit else manifest["entries"]
     key = json.dumps([specs["object"], specs["scene"]], sort_keys=True)
     out = []
@@ -76,11 +90,11 @@ def load(root: str, specs: dict, limit: int | None = None, log=print) -> list[Ta
             os.replace(tmp, cache)
         grasps = arr("grasps.npy")
         success, collides, category = arr("success.npy"), arr("collides.npy"), arr("category.npy")
-        if mined:
-            g = arr("mined_grasps.npy").reshape(-1, 4, 4)
+        for _, prefix in mined:
+            g = arr(prefix + "grasps.npy").reshape(-1, 4, 4)
             grasps = np.concatenate([grasps, g])
-            success = np.concatenate([success, arr("mined_success.npy")])
-            collides = np.concatenate([collides, arr("mined_collides.npy")])
+            success = np.concatenate([success, arr(prefix + "success.npy")])
+            collides = np.concatenate([collides, arr(prefix + "collides.npy")])
             category = np.concatenate([category, np.full(len(g), MINED, category.dtype)])
         out.append(
             Target(

@@ -27,7 +27,7 @@ def build(task: Task, config: dict) -> torch.nn.Module:
 
 def config_hash(task: Task, config: dict, mined: str | None = None) -> str:
     """What a checkpoint depends on: the parts of the configuration its network reads, and
-    for a network that learns them, the mined grasps (`mined`: the sha256 of mined.json)."""
+    for a network that learns them, the mined grasps (`mined`: the sha256 of the mined rounds' records)."""
     parts = ["seed", "train"] + {"vae": ["encoder", "vae"], "scorer": ["encoder", "head"], "merged": ["merged"]}[task.kind]
     used = {k: config[k] for k in parts} | {"groups": config["groups"][task.cloud], "steps": config["steps"][task.name]}
     if task.learns_mined() and mined:
@@ -64,7 +64,7 @@ def forward_scores(task, model, b, targets, config):
 def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, mined: str | None = None, log=print):
     """Trains `task` for its configured steps, resuming from `ckpt_dir` when a checkpoint of
     the same configuration (and, for a network that learns them, the same mined grasps:
-    `mined` is the sha256 of mined.json) is there. Returns the trained model and the seconds
+    `mined` is the sha256 of the mined rounds' records) is there. Returns the trained model and the seconds
     spent."""
     seed = config["seed"]
     torch.manual_seed(seed)

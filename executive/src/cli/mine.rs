@@ -8,7 +8,7 @@ use planner::grasp::learned::default_models_dir;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::mine::{MineConfig, mine};
+use crate::mine::{MineConfig, Round, mine};
 
 /// `clutch mine` arguments.
 #[derive(Debug, Args)]
@@ -22,6 +22,10 @@ pub struct MineArgs {
     /// Proposals per target.
     #[arg(long, default_value_t = 64)]
     per_target: usize,
+    /// Mine the second round: refine the proposals up the gated score of the evaluator in
+    /// this models folder, as the planner does (writes mined2_*.npy and mined2.json).
+    #[arg(long)]
+    evaluator: Option<PathBuf>,
 }
 
 /// Runs `clutch mine`.
@@ -35,21 +39,23 @@ pub fn run(urdf: Option<&Path>, args: &MineArgs) -> Result<(), CliError> {
         data: args.data.clone(),
         models: args.models.clone().unwrap_or_else(default_models_dir),
         per_target: args.per_target,
+        round: args.evaluator.clone().map_or(Round::First, Round::Second),
     };
     let mut bar = Progress::new("scenes");
     match mine(&config, &gripper, |d, t| bar.update(d, t))? {
         None => println!(
-            "{}: already mined with this sampler; nothing to do",
+            "{}: already mined with these networks; nothing to do",
             args.data.display()
         ),
         Some(m) => println!(
-            "{} targets: {} grasps ({} successful, {} colliding) in {:.0} s; wrote {}/mined.json",
+            "{} targets: {} grasps ({} successful, {} colliding) in {:.0} s; wrote {}/{}",
             m.targets,
             m.grasps,
             m.successes,
             m.colliding,
             m.seconds,
-            args.data.display()
+            args.data.display(),
+            config.round.record()
         ),
     }
     Ok(())

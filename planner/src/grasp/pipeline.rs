@@ -337,23 +337,9 @@ fn plan_learned(
         _ => loaded(&models.evaluator, Need::Evaluator, method)?,
     };
     let context = evaluator.context(&view)?;
-    // The evaluator is not trusted where the observed cloud rules a grasp out: one with the
-    // target's points inside a finger or the palm, none between the pads, or an object as
-    // wide as the opening less 1 cm (the geometric score's zero) scores 0. The refinement's
-    // chains would otherwise climb into such grasps, which the networks cannot tell from
-    // good ones to the last millimetre. The gate is cheap and most proposals fail it, so the
-    // network scores only the rest.
-    let gated = |gs: &[Grasp]| -> Result<Vec<f64>> {
-        let open: Vec<usize> = (0..gs.len())
-            .filter(|&i| config.quality.score(&gs[i], &clouds.object) > 0.0)
-            .collect();
-        let kept: Vec<Grasp> = open.iter().map(|&i| gs[i]).collect();
-        let mut p = vec![0.0; gs.len()];
-        for (&i, q) in open.iter().zip(context.score(&kept)?) {
-            p[i] = q;
-        }
-        Ok(p)
-    };
+    // The evaluator is not trusted where the observed cloud rules a grasp out (the gate is
+    // cheap and most proposals fail it, so the network scores only the rest).
+    let gated = |gs: &[Grasp]| context.gated(&config.quality, &clouds.object, gs);
     let initial = gated(&proposals)?;
     let refinement = Refinement {
         seed,

@@ -2,6 +2,7 @@
 //! P(S, ¬C | X, g): its encoder runs once per cloud, its head on batches of grasps.
 
 use kinematics::gripper::Grasp;
+use nalgebra::Point3;
 
 use super::cloud_input::{CloudInput, centred_poses};
 use super::encoder::{Encoded, encode};
@@ -9,6 +10,7 @@ use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
 use super::{Cloud, Clouds};
 use crate::error::Result;
+use crate::grasp::quality::BetweenFingers;
 
 /// Fewest grasps worth a thread of their own.
 const MIN_SHARE: usize = 32;
@@ -26,7 +28,7 @@ pub struct Scorer {
 pub struct ScoringContext<'a> {
     scorer: &'a Scorer,
     encoded: Encoded,
-    centre: nalgebra::Point3<f32>,
+    centre: Point3<f32>,
 }
 
 impl Scorer {
@@ -60,6 +62,28 @@ impl Scorer {
 }
 
 impl ScoringContext<'_> {
+    /// As [`ScoringContext::score`], but 0 for the grasps the observed `object` points rule
+    /// out (`quality`'s geometric score is 0: the target's points inside a finger or the palm,
+    /// none between the pads, an object as wide as the opening less 1 cm); only the others
+    /// are scored. The networks cannot tell such grasps from good ones to the last
+    /// millimetre, and the refinement's chains would climb into them.
+    pub fn gated(
+        &self,
+        quality: &BetweenFingers,
+        object: &[Point3<f32>],
+        grasps: &[Grasp],
+    ) -> Result<Vec<f64>> {
+        let open: Vec<usize> = (0..grasps.len())
+            .filter(|&i| quality.score(&grasps[i], object) > 0.0)
+            .collect();
+        let kept: Vec<Grasp> = open.iter().map(|&i| grasps[i]).collect();
+        let mut p = vec![0.0; grasps.len()];
+        for (&i, q) in open.iter().zip(self.score(&kept)?) {
+            p[i] = q;
+        }
+        Ok(p)
+    }
+
     /// The probability of each of `grasps` (world frame): the batch split over the cores,
     /// one head run per share.
     pub fn score(&self, grasps: &[Grasp]) -> Result<Vec<f64>> {
