@@ -176,3 +176,34 @@ fn point_cloud_with_margin() {
     );
     assert!(PointCloudObstacle::new(&pts, f64::NAN).is_err());
 }
+
+#[test]
+fn placed_pieces_have_their_exact_bounding_boxes_and_the_same_answers() {
+    use parry3d::shape::Shape;
+    let (model, arm) = setup();
+    // A cube the hand touches at READY and misses elsewhere.
+    let (pose, cube) = cube_at_fingertips(model);
+    let mut table = ShapeObstacles::new();
+    table.push(pose, cube);
+    let mut hits = 0;
+    for q in [
+        READY,
+        [0.3, 0.2, -0.4, -1.9, 0.5, 2.0, -0.3],
+        [0.0, -1.7, 0.0, -3.0, 0.0, 0.5, 0.0],
+    ] {
+        let poses = model.link_poses(&q, 0.06);
+        for p in arm.posed(&poses, LinkSet::ALL) {
+            let exact = p.shape.compute_aabb(&p.pose);
+            let d = (p.aabb.mins - exact.mins).norm() + (p.aabb.maxs - exact.maxs).norm();
+            assert!(d < 1e-12, "{:?}: {:?} vs {exact:?}", p.link, p.aabb);
+        }
+        let placed = arm.place(&poses);
+        assert_eq!(placed.self_collision(), arm.self_collision(&poses));
+        hits += placed.obstacle_collision(LinkSet::ALL, &table).is_some() as usize;
+        assert_eq!(
+            placed.obstacle_collision(LinkSet::ALL, &table),
+            arm.obstacle_collision(&poses, LinkSet::ALL, &table)
+        );
+    }
+    assert_eq!(hits, 1, "the cube is touched at READY only");
+}

@@ -8,7 +8,7 @@ pub mod obstacles;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Isometry;
 use parry3d::query;
-use parry3d::shape::{ConvexPolyhedron, Shape};
+use parry3d::shape::ConvexPolyhedron;
 
 use crate::error::Result;
 use crate::fk::LinkPoses;
@@ -172,26 +172,23 @@ impl ArmCollision {
                 PosedPiece {
                     link: p.link,
                     shape: &p.shape,
-                    aabb: p.shape.compute_aabb(&pose),
+                    aabb: world_aabb(&p.shape, &pose),
                     pose,
                 }
             })
     }
 
+    /// Every piece placed at `poses`, for several checks of the one configuration.
+    pub fn place<'a>(&'a self, poses: &'a LinkPoses) -> PlacedArm<'a> {
+        PlacedArm {
+            arm: self,
+            pieces: self.posed(poses, LinkSet::ALL).collect(),
+        }
+    }
+
     /// The first pair of non-adjacent links that intersect, if any.
     pub fn self_collision(&self, poses: &LinkPoses) -> Option<(Link, Link)> {
-        let posed: Vec<PosedPiece> = self.posed(poses, LinkSet::ALL).collect();
-        for (i, a) in posed.iter().enumerate() {
-            for b in &posed[i + 1..] {
-                if self.is_ignored(a.link, b.link) || !a.aabb.intersects(&b.aabb) {
-                    continue;
-                }
-                if query::intersection_test(&a.pose, a.shape, &b.pose, b.shape).unwrap_or(true) {
-                    return Some((a.link, b.link));
-                }
-            }
-        }
-        None
+        self.place(poses).self_collision()
     }
 
     /// The first link of `links` that touches `obstacle`, if any.
@@ -205,4 +202,53 @@ impl ArmCollision {
             .find(|p| obstacle.intersects(p))
             .map(|p| p.link)
     }
+}
+
+/// The arm's pieces placed at one configuration, their bounding boxes computed once.
+#[derive(Debug, Clone)]
+pub struct PlacedArm<'a> {
+    arm: &'a ArmCollision,
+    pieces: Vec<PosedPiece<'a>>,
+}
+
+impl PlacedArm<'_> {
+    /// The first pair of non-adjacent links that intersect, if any.
+    pub fn self_collision(&self) -> Option<(Link, Link)> {
+        for (i, a) in self.pieces.iter().enumerate() {
+            for b in &self.pieces[i + 1..] {
+                if self.arm.is_ignored(a.link, b.link) || !a.aabb.intersects(&b.aabb) {
+                    continue;
+                }
+                if query::intersection_test(&a.pose, a.shape, &b.pose, b.shape).unwrap_or(true) {
+                    return Some((a.link, b.link));
+                }
+            }
+        }
+        None
+    }
+
+    /// The first link of `links` that touches `obstacle`, if any.
+    pub fn obstacle_collision(&self, links: LinkSet, obstacle: &dyn Obstacle) -> Option<Link> {
+        self.pieces
+            .iter()
+            .filter(|p| links.contains(p.link))
+            .find(|p| obstacle.intersects(p))
+            .map(|p| p.link)
+    }
+}
+
+/// The world-frame bounding box of `shape` at `pose`: its vertices turned by the rotation
+/// matrix (cheaper per vertex than the quaternion parry turns them by).
+fn world_aabb(shape: &ConvexPolyhedron, pose: &Isometry<f64>) -> Aabb {
+    let r = pose.rotation.to_rotation_matrix();
+    let r = r.matrix();
+    let mut lo = nalgebra::Vector3::repeat(f64::INFINITY);
+    let mut hi = nalgebra::Vector3::repeat(f64::NEG_INFINITY);
+    for v in shape.points() {
+        let w = r * v.coords;
+        lo = lo.inf(&w);
+        hi = hi.sup(&w);
+    }
+    let t = pose.translation.vector;
+    Aabb::new((lo + t).into(), (hi + t).into())
 }

@@ -79,12 +79,13 @@ impl<'a> PathChecker<'a> {
             let kind = segment.map_or(SegmentKind::Transit, |s| s.kind);
             let opening = segment.map_or(0.08, |s| s.opening);
             let poses = self.model.link_poses(&sp.q, opening);
+            let placed = self.arm.place(&poses);
             let collide = |what: String| PlannerError::Collision {
                 segment: kind.name().into(),
                 time: t,
                 what,
             };
-            if let Some((a, b)) = self.arm.self_collision(&poses) {
+            if let Some((a, b)) = placed.self_collision() {
                 return Err(collide(format!(
                     "{} touches {}",
                     a.urdf_name(),
@@ -96,7 +97,7 @@ impl<'a> PathChecker<'a> {
                 (&scene.clutter, LinkSet::ALL, "the clutter"),
             ];
             for (obstacle, links, name) in checks {
-                if let Some(l) = self.arm.obstacle_collision(&poses, links, obstacle) {
+                if let Some(l) = placed.obstacle_collision(links, obstacle) {
                     return Err(collide(format!("{} touches {name}", l.urdf_name())));
                 }
             }
@@ -107,7 +108,7 @@ impl<'a> PathChecker<'a> {
                     }
                     SegmentKind::Transit | SegmentKind::Retreat => LinkSet::ALL,
                 };
-                if let Some(l) = self.arm.obstacle_collision(&poses, links, target) {
+                if let Some(l) = placed.obstacle_collision(links, target) {
                     return Err(collide(format!("{} touches the target", l.urdf_name())));
                 }
             }
