@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     started = time.time()
     log(f"loading {args.data} …")
     rounds = data.mined_rounds(args.data, args.rounds)
-    targets = data.load(args.data, config["groups"], rounds=args.rounds, log=log)
+    targets = data.load(args.data, config["groups"], rounds, log=log)
     train_set, val_set = data.split(targets)
     log(f"{len(train_set)} training and {len(val_set)} validation targets ({time.time() - started:.0f} s)")
     with open(manifest_path, "rb") as f:

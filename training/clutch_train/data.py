@@ -57,14 +57,12 @@ def mined_rounds(root: str, rounds: int = len(ROUNDS)) -> list[tuple[str, str]]:
     return done
 
 
-def load(root: str, specs: dict, limit: int | None = None, rounds: int = len(ROUNDS), log=print) -> list[Target]:
+def load(root: str, specs: dict, mined: list[tuple[str, str]], limit: int | None = None, log=print) -> list[Target]:
     """Every target of the dataset at `root` (at most `limit`), grouped for the object and the
-    scene encoders; grouping is cached next to the arrays. The grasps of each finished round of
-    `clutch mine` (of the first `rounds`; see `mined_rounds`) follow the target's own as
-    category 4."""
+    scene encoders; grouping is cached next to the arrays. The grasps of each round of `clutch
+    mine` in `mined` (from `mined_rounds`) follow the target's own as category 4."""
     with open(os.path.join(root, "manifest.json")) as f:
         manifest = json.load(f)
-    mined = mined_rounds(root, rounds)
     entries = manifest["entries"][:limit] if limit else manifest["entries"]
     key = json.dumps([specs["object"], specs["scene"]], sort_keys=True)
     out = []
