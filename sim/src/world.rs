@@ -106,8 +106,8 @@ impl SimWorld {
                 .build(),
         );
         let mut objects = Vec::with_capacity(scene.objects.len());
-        for (i, o) in scene.objects.iter().enumerate() {
-            let physical = PhysicalObject::from_mesh(&scene.object_mesh(i)?, o.mass, o.friction);
+        for o in &scene.objects {
+            let physical = PhysicalObject::of(&o.mesh, &scene.base, o.mass, o.friction)?;
             let volume: f64 = physical
                 .pieces
                 .iter()

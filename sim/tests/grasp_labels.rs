@@ -83,8 +83,7 @@ fn labelled_positives_survive_perturbed_physics() {
         );
         // Independent check: the same grasp, friction 20 % lower, pose moved by up to 2 mm
         // and 2°, in a fresh simulation.
-        let mesh = spec.mesh(std::path::Path::new(".")).unwrap();
-        let object = PhysicalObject::from_mesh(&mesh, 0.15, 0.8 * 0.8);
+        let object = PhysicalObject::of(spec, std::path::Path::new("."), 0.15, 0.8 * 0.8).unwrap();
         let config = TrialConfig::default();
         for g in labels.positives() {
             let grasp = perturb(

@@ -6,7 +6,7 @@ use kinematics::PandaModel;
 use kinematics::gripper::{Grasp, Gripper};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::grasps::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
-use sim::objects::procedural::box_mesh;
+use sim::objects::MeshSpec;
 
 fn gripper() -> &'static Gripper {
     static G: OnceLock<Gripper> = OnceLock::new();
@@ -15,9 +15,10 @@ fn gripper() -> &'static Gripper {
 
 /// A box of `size` whose centre floats at (0, 0, 0.3), and its pose.
 fn floating_box(size: [f64; 3]) -> (PhysicalObject, Isometry3<f64>) {
-    let mesh = box_mesh(size[0], size[1], size[2]);
     let pose = Isometry3::translation(0.0, 0.0, 0.3 - 0.5 * size[2]);
-    (PhysicalObject::from_mesh(&mesh, 0.15, 0.8), pose)
+    let spec = MeshSpec::Box { size };
+    let object = PhysicalObject::of(&spec, std::path::Path::new("."), 0.15, 0.8).unwrap();
+    (object, pose)
 }
 
 /// A top-down grasp closing along world x with its TCP at `tcp`.

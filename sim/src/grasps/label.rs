@@ -15,6 +15,10 @@ use crate::error::{Result, SimError};
 use crate::objects::MeshSpec;
 use crate::scene::{PoseSpec, write_atomically};
 
+/// The version of the physics' object model in the label cache's keys: labels cached under
+/// an older one are computed again (2: exact convex pieces of the procedural shapes).
+const PHYSICS_VERSION: u32 = 2;
+
 /// How an object's grasps are labelled.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LabelConfig {
@@ -171,7 +175,7 @@ pub fn label_object(
     mut progress: impl FnMut(usize, usize),
 ) -> Result<ObjectGrasps> {
     let mesh = spec.mesh(base)?;
-    let object = PhysicalObject::from_mesh(&mesh, mass, friction);
+    let object = PhysicalObject::of(spec, base, mass, friction)?;
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let candidates = antipodal_candidates(&mesh, &config.sampler, &mut rng)?;
     let at = Isometry3::identity();
@@ -243,7 +247,7 @@ pub fn cache_path(spec: &MeshSpec, config: &LabelConfig, mass: f64, friction: f6
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/clutch-cache"));
     let key = format!(
-        "{}|{config:?}|{mass}|{friction}",
+        "{}|{config:?}|{mass}|{friction}|physics {PHYSICS_VERSION}",
         serde_json::to_string(spec).expect("specs serialise")
     );
     root.join("grasps")

@@ -6,17 +6,21 @@ pub mod physics;
 pub mod sampler;
 pub mod scene_labels;
 
-use kinematics::collision::mesh::{DecompositionParams, TriangleMesh, convex_decomposition};
+use std::path::Path;
 
 use physics::PhysicalObject;
 
+use crate::error::Result;
+use crate::objects::MeshSpec;
+
 impl PhysicalObject {
-    /// The object as convex pieces of its mesh (V-HACD, enclosing the surface).
-    pub fn from_mesh(mesh: &TriangleMesh, mass: f64, friction: f64) -> Self {
-        Self {
-            pieces: convex_decomposition(mesh, &DecompositionParams::default()),
+    /// The object of shape `spec` (resolved against `base`) as the physics sees it: its
+    /// convex pieces ([`MeshSpec::convex_pieces`]), mass and friction.
+    pub fn of(spec: &MeshSpec, base: &Path, mass: f64, friction: f64) -> Result<Self> {
+        Ok(Self {
+            pieces: spec.convex_pieces(base)?,
             mass,
             friction,
-        }
+        })
     }
 }

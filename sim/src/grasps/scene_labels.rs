@@ -111,8 +111,7 @@ pub fn trial_on_table(
     config: &super::physics::TrialConfig,
 ) -> Result<super::physics::TrialOutcome> {
     let o = &scene.objects[index];
-    let object =
-        super::physics::PhysicalObject::from_mesh(&scene.object_mesh(index)?, o.mass, o.friction);
+    let object = super::physics::PhysicalObject::of(&o.mesh, &scene.base, o.mass, o.friction)?;
     let t = &scene.table;
     let support = super::physics::Support::Table {
         center: t.center,

@@ -5,8 +5,11 @@ pub mod procedural;
 
 use std::path::{Path, PathBuf};
 
-use kinematics::collision::mesh::{TriangleMesh, load_obj};
-use nalgebra::Vector3;
+use kinematics::collision::mesh::{
+    DecompositionParams, TriangleMesh, convex_decomposition, load_obj,
+};
+use nalgebra::{Point3, Vector3};
+use parry3d::shape::ConvexPolyhedron;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -212,13 +215,31 @@ impl MeshSpec {
         Ok(())
     }
 
-    /// The object's closed triangle mesh in its own frame (procedural ones stand on z = 0).
-    pub fn mesh(&self, base: &Path) -> Result<TriangleMesh> {
-        use procedural::*;
-        Ok(match *self {
-            MeshSpec::Box { size } => box_mesh(size[0], size[1], size[2]),
+    /// A solid of revolution's profile (a mug's cup without its handle); None for the others.
+    fn profile(&self) -> Option<procedural::Profile> {
+        use procedural::Profile;
+        // A hollow solid: its bottom and its wall, bottom radius `b` and wall thickness `t`.
+        let hollow = |b: f64, radius: f64, height: f64, t: f64| Profile {
+            outline: vec![
+                (0.0, 0.0),
+                (b, 0.0),
+                (radius, height),
+                (radius - t, height),
+                (b - t, t),
+                (0.0, t),
+            ],
+            parts: vec![
+                vec![(0.0, 0.0), (b, 0.0), (b - t, t), (0.0, t)],
+                vec![(b, 0.0), (radius, height), (radius - t, height), (b - t, t)],
+            ],
+        };
+        match *self {
             MeshSpec::Cylinder { radius, height } => {
-                lathe(&[(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)])
+                let outline = vec![(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)];
+                Some(Profile {
+                    parts: vec![outline.clone()],
+                    outline,
+                })
             }
             MeshSpec::Bottle {
                 radius,
@@ -228,57 +249,118 @@ impl MeshSpec {
             } => {
                 let shoulder = (radius - neck_radius).max(0.005);
                 let body = (height - neck_height - shoulder).max(0.01);
-                lathe(&[
-                    (0.0, 0.0),
-                    (radius, 0.0),
-                    (radius, body),
-                    (neck_radius, body + shoulder),
-                    (neck_radius, height),
-                    (0.0, height),
-                ])
+                let neck = body + shoulder;
+                Some(Profile {
+                    outline: vec![
+                        (0.0, 0.0),
+                        (radius, 0.0),
+                        (radius, body),
+                        (neck_radius, neck),
+                        (neck_radius, height),
+                        (0.0, height),
+                    ],
+                    parts: vec![
+                        vec![
+                            (0.0, 0.0),
+                            (radius, 0.0),
+                            (radius, body),
+                            (neck_radius, neck),
+                            (0.0, neck),
+                        ],
+                        vec![
+                            (0.0, neck),
+                            (neck_radius, neck),
+                            (neck_radius, height),
+                            (0.0, height),
+                        ],
+                    ],
+                })
             }
             MeshSpec::Bowl {
                 radius,
                 height,
                 thickness,
-            } => {
-                let base_r = 0.55 * radius;
-                lathe(&[
-                    (0.0, 0.0),
-                    (base_r, 0.0),
-                    (radius, height),
-                    (radius - thickness, height),
-                    (base_r - thickness, thickness),
-                    (0.0, thickness),
-                ])
-            }
+            } => Some(hollow(0.55 * radius, radius, height, thickness)),
             MeshSpec::Mug {
                 radius,
                 height,
                 thickness,
-            } => {
-                let mut cup = lathe(&[
-                    (0.0, 0.0),
-                    (radius, 0.0),
-                    (radius, height),
-                    (radius - thickness, height),
-                    (radius - thickness, thickness),
-                    (0.0, thickness),
-                ]);
-                let ring = 0.3 * height;
+            } => Some(hollow(radius, radius, height, thickness)),
+            MeshSpec::Box { .. } | MeshSpec::Obj { .. } => None,
+        }
+    }
+
+    /// A mug's handle: where its path is centred, the path's radius and the tube's.
+    fn handle(&self) -> Option<(Vector3<f64>, f64, f64)> {
+        match *self {
+            MeshSpec::Mug { radius, height, .. } => {
                 let tube = 0.006;
-                merge(
-                    &mut cup,
-                    &handle(Vector3::new(radius - tube, 0.0, 0.5 * height), ring, tube),
-                );
-                cup
+                Some((
+                    Vector3::new(radius - tube, 0.0, 0.5 * height),
+                    0.3 * height,
+                    tube,
+                ))
             }
+            _ => None,
+        }
+    }
+
+    /// The object's closed triangle mesh in its own frame (procedural ones stand on z = 0).
+    pub fn mesh(&self, base: &Path) -> Result<TriangleMesh> {
+        use procedural::*;
+        Ok(match *self {
+            MeshSpec::Box { size } => box_mesh(size[0], size[1], size[2]),
             MeshSpec::Obj { ref path, scale } => {
                 let full = base.join(path);
                 load_obj(&full, [scale; 3]).map_err(|e| SimError::Object {
                     reason: e.to_string(),
                 })?
             }
+            _ => {
+                let profile = self.profile().expect("solids of revolution have a profile");
+                let mut mesh = lathe(&profile.outline);
+                if let Some((centre, ring, tube)) = self.handle() {
+                    merge(&mut mesh, &handle(centre, ring, tube));
+                }
+                mesh
+            }
         })
+    }
+
+    /// The object as convex pieces in its own frame, for the physics: exact for the
+    /// procedural shapes (a box is one piece, a solid of revolution one per convex region of
+    /// its profile — walls split into wedges — and a handle one per segment), so the
+    /// physics' object is the rendered one; an OBJ mesh is decomposed with V-HACD
+    /// (enclosing its surface, so concave parts can come out filled).
+    pub fn convex_pieces(&self, base: &Path) -> Result<Vec<ConvexPolyhedron>> {
+        let point_sets: Vec<Vec<Point3<f64>>> = match self {
+            MeshSpec::Obj { .. } => {
+                return Ok(convex_decomposition(
+                    &self.mesh(base)?,
+                    &DecompositionParams::default(),
+                ));
+            }
+            MeshSpec::Box { .. } => vec![self.mesh(base)?.vertices],
+            _ => {
+                let profile = self.profile().expect("solids of revolution have a profile");
+                let mut sets: Vec<Vec<Point3<f64>>> = profile
+                    .parts
+                    .iter()
+                    .flat_map(|part| procedural::revolved_pieces(part))
+                    .collect();
+                if let Some((centre, ring, tube)) = self.handle() {
+                    sets.extend(procedural::handle_pieces(centre, ring, tube));
+                }
+                sets
+            }
+        };
+        point_sets
+            .iter()
+            .map(|points| {
+                ConvexPolyhedron::from_convex_hull(points).ok_or_else(|| SimError::Object {
+                    reason: format!("{self:?} has a flat convex piece"),
+                })
+            })
+            .collect()
     }
 }

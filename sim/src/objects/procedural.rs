@@ -1,12 +1,53 @@
 //! Closed triangle meshes of the object categories, built from their dimensions: boxes, and
 //! solids of revolution (cylinders, bottles, bowls, mugs) with an optional handle. Every mesh
-//! stands on z = 0 with its axis along +z and outward-facing triangles.
+//! stands on z = 0 with its axis along +z and outward-facing triangles. The same geometry as
+//! exact convex pieces for the physics.
 
 use kinematics::collision::mesh::TriangleMesh;
 use nalgebra::{Point3, Vector3};
 
 /// Segments around a solid of revolution.
 const SEGMENTS: usize = 32;
+
+/// Segments along a handle's path.
+const HANDLE_ALONG: usize = 16;
+
+/// Vertices around a handle's tube.
+const HANDLE_AROUND: usize = 12;
+
+/// A solid of revolution: the outline its mesh is swept from and convex regions of the same
+/// (radius, height) half-plane whose union is the outline's inside, for exact convex pieces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// The outline, as [`lathe`] takes it.
+    pub outline: Vec<(f64, f64)>,
+    /// Convex regions (radius, height), each given by its corners.
+    pub parts: Vec<Vec<(f64, f64)>>,
+}
+
+/// The point at radius `r`, height `z` and angle `k` lathe segments about z.
+fn turned(r: f64, z: f64, k: usize) -> Point3<f64> {
+    let a = std::f64::consts::TAU * k as f64 / SEGMENTS as f64;
+    Point3::new(r * a.cos(), r * a.sin(), z)
+}
+
+/// The convex pieces of the solid swept by the convex region `part` (radius, height), each
+/// as the points it is the hull of: the whole swept solid when the region reaches the axis,
+/// else one wedge per lathe segment. Their points are the lathe's, so each piece's faces are
+/// the mesh's facets and the pieces fill the mesh exactly.
+pub fn revolved_pieces(part: &[(f64, f64)]) -> Vec<Vec<Point3<f64>>> {
+    let ring = |k: usize| {
+        part.iter()
+            .map(move |&(r, z)| turned(r, z, k))
+            .collect::<Vec<_>>()
+    };
+    if part.iter().any(|&(r, _)| r.abs() < 1e-12) {
+        return vec![(0..SEGMENTS).flat_map(ring).collect()];
+    }
+    (0..SEGMENTS)
+        .map(|k| ring(k).into_iter().chain(ring(k + 1)).collect())
+        .collect()
+}
 
 /// A box of size `sx × sy × sz` standing on z = 0, centred on the z axis.
 pub fn box_mesh(sx: f64, sy: f64, sz: f64) -> TriangleMesh {
@@ -52,10 +93,7 @@ pub fn lathe(profile: &[(f64, f64)]) -> TriangleMesh {
             rings.push(vec![(mesh.vertices.len() - 1) as u32; SEGMENTS]);
         } else {
             let first = mesh.vertices.len() as u32;
-            for k in 0..SEGMENTS {
-                let a = std::f64::consts::TAU * k as f64 / SEGMENTS as f64;
-                mesh.vertices.push(Point3::new(r * a.cos(), r * a.sin(), z));
-            }
+            mesh.vertices.extend((0..SEGMENTS).map(|k| turned(r, z, k)));
             rings.push((first..first + SEGMENTS as u32).collect());
         }
     }
@@ -83,40 +121,64 @@ pub fn merge(mesh: &mut TriangleMesh, other: &TriangleMesh) {
         .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
 }
 
+/// The rings of a handle's tube (see [`handle`]), from its bottom end to its top end, and
+/// the centre of each ring.
+fn handle_rings(
+    centre: Vector3<f64>,
+    ring: f64,
+    tube: f64,
+) -> Vec<(Point3<f64>, Vec<Point3<f64>>)> {
+    (0..=HANDLE_ALONG)
+        .map(|i| {
+            // Path angle from −90° (bottom) to +90° (top).
+            let a = -std::f64::consts::FRAC_PI_2
+                + std::f64::consts::PI * i as f64 / HANDLE_ALONG as f64;
+            let p = centre + Vector3::new(ring * a.cos(), 0.0, ring * a.sin());
+            let n = Vector3::new(a.cos(), 0.0, a.sin());
+            let b = Vector3::y();
+            let around = (0..HANDLE_AROUND)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / HANDLE_AROUND as f64;
+                    Point3::from(p + tube * (t.cos() * n + t.sin() * b))
+                })
+                .collect();
+            (Point3::from(p), around)
+        })
+        .collect()
+}
+
+/// The convex pieces of a handle (see [`handle`]), each as the points it is the hull of:
+/// one per segment along its path, the hull of the segment's two rings.
+pub fn handle_pieces(centre: Vector3<f64>, ring: f64, tube: f64) -> Vec<Vec<Point3<f64>>> {
+    handle_rings(centre, ring, tube)
+        .windows(2)
+        .map(|w| w[0].1.iter().chain(&w[1].1).copied().collect())
+        .collect()
+}
+
 /// A closed tube of radius `tube` along a half ring of radius `ring` in the x–z plane,
 /// centred at `centre`, bulging towards +x: a mug's handle.
 pub fn handle(centre: Vector3<f64>, ring: f64, tube: f64) -> TriangleMesh {
-    const ALONG: usize = 16;
-    const AROUND: usize = 12;
+    const ALONG: usize = HANDLE_ALONG;
+    const AROUND: usize = HANDLE_AROUND;
+    let rings = handle_rings(centre, ring, tube);
     let mut mesh = TriangleMesh::default();
-    let frame = |t: f64| {
-        // Path angle from −90° (bottom) to +90° (top).
-        let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * t;
-        let p = centre + Vector3::new(ring * a.cos(), 0.0, ring * a.sin());
-        let normal = Vector3::new(a.cos(), 0.0, a.sin());
-        (p, normal)
-    };
-    for i in 0..=ALONG {
-        let (p, n) = frame(i as f64 / ALONG as f64);
-        let b = Vector3::y();
-        for k in 0..AROUND {
-            let a = std::f64::consts::TAU * k as f64 / AROUND as f64;
-            mesh.vertices
-                .push(Point3::from(p + tube * (a.cos() * n + a.sin() * b)));
-        }
+    for (_, around) in &rings {
+        mesh.vertices.extend_from_slice(around);
     }
     let idx = |i: usize, k: usize| (i * AROUND + k % AROUND) as u32;
     for i in 0..ALONG {
         for k in 0..AROUND {
+            // Along the path, then around the tube: (along × around) faces inward, so the
+            // triangles run the other way.
             let (a, b, c, d) = (idx(i, k), idx(i + 1, k), idx(i + 1, k + 1), idx(i, k + 1));
-            mesh.triangles.push([a, b, c]);
-            mesh.triangles.push([a, c, d]);
+            mesh.triangles.push([a, c, b]);
+            mesh.triangles.push([a, d, c]);
         }
     }
     // End caps.
     for i in [0, ALONG] {
-        let (p, _) = frame(i as f64 / ALONG as f64);
-        mesh.vertices.push(Point3::from(p));
+        mesh.vertices.push(rings[i].0);
         let c = (mesh.vertices.len() - 1) as u32;
         for k in 0..AROUND {
             let (a, b) = (idx(i, k), idx(i, k + 1));
