@@ -215,11 +215,11 @@ impl MeshSpec {
         Ok(())
     }
 
-    /// A solid of revolution's profile (a mug's cup without its handle); None for the others.
+    /// A solid of revolution's profile, with a mug's handle; None for the others.
     fn profile(&self) -> Option<procedural::Profile> {
-        use procedural::Profile;
+        use procedural::{Handle, Profile};
         // A hollow solid: its bottom and its wall, bottom radius `b` and wall thickness `t`.
-        let hollow = |b: f64, radius: f64, height: f64, t: f64| Profile {
+        let hollow = |b: f64, radius: f64, height: f64, t: f64, handle| Profile {
             outline: vec![
                 (0.0, 0.0),
                 (b, 0.0),
@@ -232,6 +232,7 @@ impl MeshSpec {
                 vec![(0.0, 0.0), (b, 0.0), (b - t, t), (0.0, t)],
                 vec![(b, 0.0), (radius, height), (radius - t, height), (b - t, t)],
             ],
+            handle,
         };
         match *self {
             MeshSpec::Cylinder { radius, height } => {
@@ -239,6 +240,7 @@ impl MeshSpec {
                 Some(Profile {
                     parts: vec![outline.clone()],
                     outline,
+                    handle: None,
                 })
             }
             MeshSpec::Bottle {
@@ -274,34 +276,28 @@ impl MeshSpec {
                             (0.0, height),
                         ],
                     ],
+                    handle: None,
                 })
             }
             MeshSpec::Bowl {
                 radius,
                 height,
                 thickness,
-            } => Some(hollow(0.55 * radius, radius, height, thickness)),
+            } => Some(hollow(0.55 * radius, radius, height, thickness, None)),
             MeshSpec::Mug {
                 radius,
                 height,
                 thickness,
-            } => Some(hollow(radius, radius, height, thickness)),
-            MeshSpec::Box { .. } | MeshSpec::Obj { .. } => None,
-        }
-    }
-
-    /// A mug's handle: where its path is centred, the path's radius and the tube's.
-    fn handle(&self) -> Option<(Vector3<f64>, f64, f64)> {
-        match *self {
-            MeshSpec::Mug { radius, height, .. } => {
+            } => {
                 let tube = 0.006;
-                Some((
-                    Vector3::new(radius - tube, 0.0, 0.5 * height),
-                    0.3 * height,
+                let handle = Handle {
+                    centre: Vector3::new(radius - tube, 0.0, 0.5 * height),
+                    ring: 0.3 * height,
                     tube,
-                ))
+                };
+                Some(hollow(radius, radius, height, thickness, Some(handle)))
             }
-            _ => None,
+            MeshSpec::Box { .. } | MeshSpec::Obj { .. } => None,
         }
     }
 
@@ -316,14 +312,10 @@ impl MeshSpec {
                     reason: e.to_string(),
                 })?
             }
-            _ => {
-                let profile = self.profile().expect("solids of revolution have a profile");
-                let mut mesh = lathe(&profile.outline);
-                if let Some((centre, ring, tube)) = self.handle() {
-                    merge(&mut mesh, &handle(centre, ring, tube));
-                }
-                mesh
-            }
+            _ => self
+                .profile()
+                .expect("solids of revolution have a profile")
+                .mesh(),
         })
     }
 
@@ -341,18 +333,10 @@ impl MeshSpec {
                 ));
             }
             MeshSpec::Box { .. } => vec![self.mesh(base)?.vertices],
-            _ => {
-                let profile = self.profile().expect("solids of revolution have a profile");
-                let mut sets: Vec<Vec<Point3<f64>>> = profile
-                    .parts
-                    .iter()
-                    .flat_map(|part| procedural::revolved_pieces(part))
-                    .collect();
-                if let Some((centre, ring, tube)) = self.handle() {
-                    sets.extend(procedural::handle_pieces(centre, ring, tube));
-                }
-                sets
-            }
+            _ => self
+                .profile()
+                .expect("solids of revolution have a profile")
+                .pieces(),
         };
         point_sets
             .iter()

@@ -15,14 +15,51 @@ const HANDLE_ALONG: usize = 16;
 /// Vertices around a handle's tube.
 const HANDLE_AROUND: usize = 12;
 
-/// A solid of revolution: the outline its mesh is swept from and convex regions of the same
-/// (radius, height) half-plane whose union is the outline's inside, for exact convex pieces.
+/// A solid of revolution: the outline its mesh is swept from, convex regions of the same
+/// (radius, height) half-plane whose union is the outline's inside (for exact convex pieces),
+/// and an optional handle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     /// The outline, as [`lathe`] takes it.
     pub outline: Vec<(f64, f64)>,
     /// Convex regions (radius, height), each given by its corners.
     pub parts: Vec<Vec<(f64, f64)>>,
+    /// A handle on the side.
+    pub handle: Option<Handle>,
+}
+
+impl Profile {
+    /// The closed mesh: the outline swept about z, and the handle.
+    pub fn mesh(&self) -> TriangleMesh {
+        let mut mesh = lathe(&self.outline);
+        if let Some(h) = &self.handle {
+            merge(&mut mesh, &h.mesh());
+        }
+        mesh
+    }
+
+    /// The convex pieces, each as the points it is the hull of: the parts swept about z
+    /// ([`revolved_pieces`]) and the handle's segments ([`Handle::pieces`]).
+    pub fn pieces(&self) -> Vec<Vec<Point3<f64>>> {
+        let mut pieces: Vec<Vec<Point3<f64>>> =
+            self.parts.iter().flat_map(|p| revolved_pieces(p)).collect();
+        if let Some(h) = &self.handle {
+            pieces.extend(h.pieces());
+        }
+        pieces
+    }
+}
+
+/// A mug's handle: a closed tube of radius `tube` along a half ring of radius `ring` in the
+/// x–z plane, centred at `centre`, bulging towards +x.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Handle {
+    /// Centre of the half ring.
+    pub centre: Vector3<f64>,
+    /// Radius of the half ring (m).
+    pub ring: f64,
+    /// Radius of the tube (m).
+    pub tube: f64,
 }
 
 /// The point at radius `r`, height `z` and angle `k` lathe segments about z.
@@ -121,70 +158,64 @@ pub fn merge(mesh: &mut TriangleMesh, other: &TriangleMesh) {
         .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
 }
 
-/// The rings of a handle's tube (see [`handle`]), from its bottom end to its top end, and
-/// the centre of each ring.
-fn handle_rings(
-    centre: Vector3<f64>,
-    ring: f64,
-    tube: f64,
-) -> Vec<(Point3<f64>, Vec<Point3<f64>>)> {
-    (0..=HANDLE_ALONG)
-        .map(|i| {
-            // Path angle from −90° (bottom) to +90° (top).
-            let a = -std::f64::consts::FRAC_PI_2
-                + std::f64::consts::PI * i as f64 / HANDLE_ALONG as f64;
-            let p = centre + Vector3::new(ring * a.cos(), 0.0, ring * a.sin());
-            let n = Vector3::new(a.cos(), 0.0, a.sin());
-            let b = Vector3::y();
-            let around = (0..HANDLE_AROUND)
-                .map(|k| {
-                    let t = std::f64::consts::TAU * k as f64 / HANDLE_AROUND as f64;
-                    Point3::from(p + tube * (t.cos() * n + t.sin() * b))
-                })
-                .collect();
-            (Point3::from(p), around)
-        })
-        .collect()
-}
+impl Handle {
+    /// The rings of the tube, from its bottom end to its top end, with each ring's centre.
+    fn rings(&self) -> Vec<(Point3<f64>, Vec<Point3<f64>>)> {
+        (0..=HANDLE_ALONG)
+            .map(|i| {
+                // Path angle from −90° (bottom) to +90° (top).
+                let a = -std::f64::consts::FRAC_PI_2
+                    + std::f64::consts::PI * i as f64 / HANDLE_ALONG as f64;
+                let p = self.centre + Vector3::new(self.ring * a.cos(), 0.0, self.ring * a.sin());
+                let n = Vector3::new(a.cos(), 0.0, a.sin());
+                let b = Vector3::y();
+                let around = (0..HANDLE_AROUND)
+                    .map(|k| {
+                        let t = std::f64::consts::TAU * k as f64 / HANDLE_AROUND as f64;
+                        Point3::from(p + self.tube * (t.cos() * n + t.sin() * b))
+                    })
+                    .collect();
+                (Point3::from(p), around)
+            })
+            .collect()
+    }
 
-/// The convex pieces of a handle (see [`handle`]), each as the points it is the hull of:
-/// one per segment along its path, the hull of the segment's two rings.
-pub fn handle_pieces(centre: Vector3<f64>, ring: f64, tube: f64) -> Vec<Vec<Point3<f64>>> {
-    handle_rings(centre, ring, tube)
-        .windows(2)
-        .map(|w| w[0].1.iter().chain(&w[1].1).copied().collect())
-        .collect()
-}
+    /// The convex pieces, each as the points it is the hull of: one per segment along the
+    /// path, the hull of the segment's two rings.
+    pub fn pieces(&self) -> Vec<Vec<Point3<f64>>> {
+        self.rings()
+            .windows(2)
+            .map(|w| w[0].1.iter().chain(&w[1].1).copied().collect())
+            .collect()
+    }
 
-/// A closed tube of radius `tube` along a half ring of radius `ring` in the x–z plane,
-/// centred at `centre`, bulging towards +x: a mug's handle.
-pub fn handle(centre: Vector3<f64>, ring: f64, tube: f64) -> TriangleMesh {
-    const ALONG: usize = HANDLE_ALONG;
-    const AROUND: usize = HANDLE_AROUND;
-    let rings = handle_rings(centre, ring, tube);
-    let mut mesh = TriangleMesh::default();
-    for (_, around) in &rings {
-        mesh.vertices.extend_from_slice(around);
-    }
-    let idx = |i: usize, k: usize| (i * AROUND + k % AROUND) as u32;
-    for i in 0..ALONG {
-        for k in 0..AROUND {
-            // Along the path, then around the tube: (along × around) faces inward, so the
-            // triangles run the other way.
-            let (a, b, c, d) = (idx(i, k), idx(i + 1, k), idx(i + 1, k + 1), idx(i, k + 1));
-            mesh.triangles.push([a, c, b]);
-            mesh.triangles.push([a, d, c]);
+    /// The closed, outward-facing mesh of the tube with its end caps.
+    pub fn mesh(&self) -> TriangleMesh {
+        let rings = self.rings();
+        let mut mesh = TriangleMesh::default();
+        for (_, around) in &rings {
+            mesh.vertices.extend_from_slice(around);
         }
-    }
-    // End caps.
-    for i in [0, ALONG] {
-        mesh.vertices.push(rings[i].0);
-        let c = (mesh.vertices.len() - 1) as u32;
-        for k in 0..AROUND {
-            let (a, b) = (idx(i, k), idx(i, k + 1));
-            mesh.triangles
-                .push(if i == 0 { [c, b, a] } else { [c, a, b] });
+        let idx = |i: usize, k: usize| (i * HANDLE_AROUND + k % HANDLE_AROUND) as u32;
+        for i in 0..HANDLE_ALONG {
+            for k in 0..HANDLE_AROUND {
+                // Along the path, then around the tube: (along × around) faces inward, so
+                // the triangles run the other way.
+                let (a, b, c, d) = (idx(i, k), idx(i + 1, k), idx(i + 1, k + 1), idx(i, k + 1));
+                mesh.triangles.push([a, c, b]);
+                mesh.triangles.push([a, d, c]);
+            }
         }
+        // End caps.
+        for i in [0, HANDLE_ALONG] {
+            mesh.vertices.push(rings[i].0);
+            let c = (mesh.vertices.len() - 1) as u32;
+            for k in 0..HANDLE_AROUND {
+                let (a, b) = (idx(i, k), idx(i, k + 1));
+                mesh.triangles
+                    .push(if i == 0 { [c, b, a] } else { [c, a, b] });
+            }
+        }
+        mesh
     }
-    mesh
 }
