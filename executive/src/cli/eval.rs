@@ -10,7 +10,10 @@ use sim::scene::write_atomically;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::eval::metrics::{CurvePoint, OutcomeCounts, auc, curve, first_pick, outcomes};
+use crate::eval::metrics::{
+    CurvePoint, OutcomeCounts, TargetResult, auc, by_shape, curve, first_pick, outcomes,
+    ranking_auroc,
+};
 use crate::eval::{EvalConfig, chart, evaluate};
 
 /// `clutch eval` arguments.
@@ -50,7 +53,42 @@ struct MethodOut {
     first_pick: f64,
     /// How the trials of the grasps counted in `success` ended.
     outcomes: OutcomeCounts,
+    /// How well the method's scores rank its own proposals (ROC area; null when they all
+    /// succeed or all fail).
+    ranking_auroc: Option<f64>,
+    /// The same numbers per target shape.
+    by_shape: Vec<ShapeOut>,
     curve: Vec<CurvePoint>,
+}
+
+/// Thresholds of the success–coverage curve; success is read at the lowest.
+const STEPS: usize = 20;
+
+/// One method's numbers on the targets of one shape.
+#[derive(Serialize)]
+struct ShapeOut {
+    shape: &'static str,
+    targets: usize,
+    proposals_scored: usize,
+    success: f64,
+    coverage: f64,
+    first_pick: f64,
+    ranking_auroc: Option<f64>,
+}
+
+impl ShapeOut {
+    fn of(shape: &'static str, targets: &[TargetResult]) -> ShapeOut {
+        let c = curve(targets, STEPS);
+        ShapeOut {
+            shape,
+            targets: targets.len(),
+            proposals_scored: targets.iter().map(|t| t.proposals.len()).sum(),
+            success: c[0].success,
+            coverage: c[0].coverage,
+            first_pick: first_pick(targets),
+            ranking_auroc: ranking_auroc(targets),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -86,11 +124,10 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
     };
     let mut bar = Progress::new("scenes");
     let results = evaluate(&config, &model, &gripper, |d, t| bar.update(d, t))?;
-    let steps = 20;
     let methods: Vec<MethodOut> = results
         .iter()
         .map(|(m, targets)| {
-            let c = curve(targets, steps);
+            let c = curve(targets, STEPS);
             MethodOut {
                 method: m.name(),
                 targets: targets.len(),
@@ -101,6 +138,11 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 auc: auc(&c),
                 first_pick: first_pick(targets),
                 outcomes: outcomes(targets, c[0].threshold),
+                ranking_auroc: ranking_auroc(targets),
+                by_shape: by_shape(targets)
+                    .iter()
+                    .map(|(shape, group)| ShapeOut::of(shape, group))
+                    .collect(),
                 curve: c,
             }
         })
@@ -140,7 +182,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         &sim::camera::files::png_rgb8(w, h, &px),
     )?;
     println!(
-        "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5} {:>5}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
         "method",
         "targets",
         "success",
@@ -148,6 +190,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         "AUC",
         "GT+",
         "pick",
+        "rank",
         "ok",
         "hits",
         "block",
@@ -157,7 +200,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
     for m in &out.methods {
         let o = &m.outcomes;
         println!(
-            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6} {:>5.3}           {:>5} {:>5} {:>5} {:>5} {:>5}",
+            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6} {:>5.3} {:>5}           {:>5} {:>5} {:>5} {:>5} {:>5}",
             m.method,
             m.targets,
             m.success,
@@ -165,6 +208,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
             m.auc,
             m.ground_truth_positives,
             m.first_pick,
+            rank(m.ranking_auroc),
             o.success,
             o.colliding,
             o.blocked,
@@ -173,8 +217,32 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         );
     }
     println!(
+        "\n{:<18} {:<9} {:>7} {:>9} {:>8} {:>9} {:>5} {:>5}",
+        "method", "shape", "targets", "proposals", "success", "coverage", "pick", "rank"
+    );
+    for m in &out.methods {
+        for s in &m.by_shape {
+            println!(
+                "{:<18} {:<9} {:>7} {:>9} {:>8.3} {:>9.3} {:>5.3} {:>5}",
+                m.method,
+                s.shape,
+                s.targets,
+                s.proposals_scored,
+                s.success,
+                s.coverage,
+                s.first_pick,
+                rank(s.ranking_auroc)
+            );
+        }
+    }
+    println!(
         "wrote {}/results.json, curves.csv, chart.png",
         args.out.display()
     );
     Ok(())
+}
+
+/// A ranking AUROC for the table, `-` where it is undefined.
+fn rank(auroc: Option<f64>) -> String {
+    auroc.map_or("-".to_string(), |a| format!("{a:.2}"))
 }

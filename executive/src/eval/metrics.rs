@@ -27,6 +27,8 @@ pub struct TargetResult {
     pub proposals: Vec<Evaluated>,
     /// Origins of the ground-truth collision-free positives.
     pub ground_truth: Vec<Point3<f64>>,
+    /// The target's shape kind (`box`, `mug`, …).
+    pub shape: &'static str,
 }
 
 /// A point of the curve.
@@ -143,6 +145,46 @@ pub fn first_pick(targets: &[TargetResult]) -> f64 {
     picked as f64 / targets.len() as f64
 }
 
+/// How well a planner's scores rank its own proposals: the chance that a successful proposal
+/// of `targets` (pooled) scores above a failed one, ties counting half (the ROC curve's
+/// area). `None` when the proposals are all successes or all failures.
+pub fn ranking_auroc(targets: &[TargetResult]) -> Option<f64> {
+    let mut scored: Vec<(f64, bool)> = targets
+        .iter()
+        .flat_map(|t| &t.proposals)
+        .map(|p| (p.score, p.outcome == TrialOutcome::Success))
+        .collect();
+    let positives = scored.iter().filter(|s| s.1).count();
+    let negatives = scored.len() - positives;
+    if positives == 0 || negatives == 0 {
+        return None;
+    }
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Mann–Whitney: the positives' mean rank, ties given their run's mean rank.
+    let mut rank_sum = 0.0;
+    let mut i = 0;
+    while i < scored.len() {
+        let j = i + scored[i..]
+            .iter()
+            .take_while(|s| s.0 == scored[i].0)
+            .count();
+        let mean_rank = (i + j + 1) as f64 / 2.0;
+        rank_sum += mean_rank * scored[i..j].iter().filter(|s| s.1).count() as f64;
+        i = j;
+    }
+    let (p, n) = (positives as f64, negatives as f64);
+    Some((rank_sum - p * (p + 1.0) / 2.0) / (p * n))
+}
+
+/// `targets` grouped by shape kind, the kinds in alphabetical order.
+pub fn by_shape(targets: &[TargetResult]) -> Vec<(&'static str, Vec<TargetResult>)> {
+    let mut groups = std::collections::BTreeMap::<&'static str, Vec<TargetResult>>::new();
+    for t in targets {
+        groups.entry(t.shape).or_default().push(t.clone());
+    }
+    groups.into_iter().collect()
+}
+
 /// The curve as (coverage, success) pairs sorted by coverage, thresholds that select
 /// nothing left out.
 pub fn traced(points: &[CurvePoint]) -> Vec<(f64, f64)> {
@@ -193,6 +235,7 @@ mod tests {
                 })
                 .collect(),
             ground_truth: (0..4).map(|i| at(i as f64 * 0.1 + 0.005)).collect(),
+            shape: "box",
         };
         let c = curve(&[perfect], 10);
         assert!((c[0].success - 1.0).abs() < 1e-12 && (c[0].coverage - 1.0).abs() < 1e-12);
@@ -204,6 +247,7 @@ mod tests {
                 position: at(5.0),
             }],
             ground_truth: vec![at(0.0)],
+            shape: "mug",
         };
         assert_eq!(auc(&curve(&[useless], 10)), 0.0);
     }
@@ -229,6 +273,7 @@ mod tests {
                 },
             ],
             ground_truth: vec![at(0.0), at(0.2)],
+            shape: "box",
         };
         let c = curve(std::slice::from_ref(&t), 10);
         assert_eq!(c[0].selected, 3);
@@ -261,8 +306,52 @@ mod tests {
                 },
             ],
             ground_truth: vec![],
+            shape: "mug",
         };
-        assert_eq!(first_pick(&[t]), 0.0);
+        assert_eq!(first_pick(std::slice::from_ref(&t)), 0.0);
         assert_eq!(first_pick(&[]), 0.0);
+        // The one success scores below the one failure: the ranking is exactly wrong.
+        assert_eq!(ranking_auroc(std::slice::from_ref(&t)), Some(0.0));
+    }
+
+    #[test]
+    fn the_ranking_auroc_counts_ordered_pairs_and_ties_half() {
+        let proposal = |score, outcome| Evaluated {
+            score,
+            outcome,
+            position: at(0.0),
+        };
+        let t = |shape, proposals| TargetResult {
+            proposals,
+            ground_truth: vec![],
+            shape,
+        };
+        let box_target = t(
+            "box",
+            vec![
+                proposal(0.95, TrialOutcome::Success),
+                proposal(0.3, TrialOutcome::Missed),
+                proposal(0.3, TrialOutcome::Success),
+            ],
+        );
+        // (0.95 over 0.3) counts 1, the tie at 0.3 counts half: 1.5 of 2 pairs.
+        assert_eq!(ranking_auroc(std::slice::from_ref(&box_target)), Some(0.75));
+        let mug_target = t(
+            "mug",
+            vec![
+                proposal(0.9, TrialOutcome::Dropped),
+                proposal(0.1, TrialOutcome::Colliding),
+            ],
+        );
+        assert_eq!(ranking_auroc(std::slice::from_ref(&mug_target)), None);
+        // Pooled: successes {0.95, 0.3} against failures {0.9, 0.3, 0.1}: 1+1+1 + 0+0.5+1.
+        let pooled = ranking_auroc(&[box_target.clone(), mug_target.clone()]).unwrap();
+        assert!((pooled - 4.5 / 6.0).abs() < 1e-12, "{pooled}");
+        let all = [box_target.clone(), mug_target, box_target];
+        let groups = by_shape(&all);
+        assert_eq!(
+            groups.iter().map(|g| (g.0, g.1.len())).collect::<Vec<_>>(),
+            vec![("box", 2), ("mug", 1)]
+        );
     }
 }

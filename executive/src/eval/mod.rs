@@ -84,6 +84,7 @@ fn eval_scene(
     let truth_cfg = truth_config(config.truth_pairs);
     let mut per_method: Vec<Vec<TargetResult>> = vec![Vec::new(); config.methods.len()];
     for i in 0..scene.objects.len() {
+        let shape = scene.objects[i].mesh.kind();
         let label = LabelImage::object_label(i);
         if !frame.labels.data.contains(&label) {
             continue;
@@ -105,6 +106,7 @@ fn eval_scene(
                     per_method[m].push(TargetResult {
                         proposals: Vec::new(),
                         ground_truth: ground_truth.clone(),
+                        shape,
                     });
                     continue;
                 }
@@ -121,6 +123,7 @@ fn eval_scene(
             per_method[m].push(TargetResult {
                 proposals,
                 ground_truth: ground_truth.clone(),
+                shape,
             });
         }
     }

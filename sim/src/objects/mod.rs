@@ -129,6 +129,19 @@ impl Category {
 }
 
 impl MeshSpec {
+    /// The shape's kind as scene files name it: `box`, `cylinder`, `bottle`, `bowl`, `mug`
+    /// or `obj`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            MeshSpec::Box { .. } => "box",
+            MeshSpec::Cylinder { .. } => "cylinder",
+            MeshSpec::Bottle { .. } => "bottle",
+            MeshSpec::Bowl { .. } => "bowl",
+            MeshSpec::Mug { .. } => "mug",
+            MeshSpec::Obj { .. } => "obj",
+        }
+    }
+
     /// Checks the dimensions; the error is `(field, reason)` relative to the spec.
     pub fn validate(&self, base: &Path) -> std::result::Result<(), (String, String)> {
         let positive = |name: &str, v: f64| -> std::result::Result<(), (String, String)> {
@@ -184,11 +197,7 @@ impl MeshSpec {
                 height,
                 thickness,
             } => {
-                let kind = if matches!(self, MeshSpec::Bowl { .. }) {
-                    "bowl"
-                } else {
-                    "mug"
-                };
+                let kind = self.kind();
                 positive(&format!("{kind}.radius"), *radius)?;
                 positive(&format!("{kind}.height"), *height)?;
                 positive(&format!("{kind}.thickness"), *thickness)?;
@@ -346,5 +355,26 @@ impl MeshSpec {
                 })
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn a_shape_kind_is_the_tag_scene_files_give_it() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut specs: Vec<MeshSpec> = Category::ALL.iter().map(|c| c.sample(&mut rng)).collect();
+        specs.push(MeshSpec::Obj {
+            path: "cup.obj".into(),
+            scale: 1.0,
+        });
+        for spec in specs {
+            let value = serde_json::to_value(&spec).unwrap();
+            let tags: Vec<&String> = value.as_object().unwrap().keys().collect();
+            assert_eq!(tags, vec![spec.kind()], "{spec:?}");
+        }
     }
 }
