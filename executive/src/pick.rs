@@ -158,7 +158,20 @@ const COLLIDES: f64 = 0.5;
 /// robot extrapolates at constant acceleration and checks the jerk the next one implies: at
 /// a quarter (the default scale) three late cycles in a row at full jerk already read as
 /// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
-pub(crate) const MOTION_JERK_SCALE: f64 = 0.1;
+const MOTION_JERK_SCALE: f64 = 0.1;
+/// Share of Franka's velocity limits the executive's motions use: a transit at the full limit
+/// leaves the robot's constant-acceleration extrapolation of a late setpoint no room, and
+/// reads as `joint_motion_generator_velocity_limits_violation`.
+const MOTION_VELOCITY_SCALE: f64 = 0.8;
+
+/// The scaling of Franka's limits for the executive's motions.
+pub(crate) fn motion_scale() -> SafetyScale {
+    SafetyScale {
+        velocity: MOTION_VELOCITY_SCALE,
+        jerk: MOTION_JERK_SCALE,
+        ..Default::default()
+    }
+}
 
 /// How many times one motion goes on after the link to the robot failed.
 const LINK_RETRIES: u32 = 3;
@@ -233,13 +246,7 @@ impl Executive {
             ik,
             arm,
             gripper,
-            limits: MotionLimits::new(
-                SafetyScale {
-                    jerk: MOTION_JERK_SCALE,
-                    ..Default::default()
-                },
-                0.1,
-            )?,
+            limits: MotionLimits::new(motion_scale(), 0.1)?,
             sampling: LineSampling::default(),
             observe_q,
             drop_q,

@@ -1,9 +1,13 @@
 //! From ranked grasps to a pick the arm can run: IK and the pick motion (transit, approach,
 //! lift) for the best-scored candidates in turn, each swept through the observed scene, the
-//! first that passes is the one. Shared by the executive and `clutch bench plan`.
+//! first that passes is the one. The lift raises the held object over the tallest object seen,
+//! so that the carry to the drop zone passes above the clutter. Shared by the executive and
+//! `clutch bench plan`.
 
+use kinematics::camera::LabelImage;
 use kinematics::gripper::Grasp;
 use kinematics::{ArmCollision, IkSolver, JointVector};
+use perception::observation::TargetClouds;
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
 use planner::motion::path_check::{PathChecker, SceneObstacles};
@@ -16,6 +20,26 @@ pub const CANDIDATES: usize = 30;
 pub const MIN_SCORE: f64 = 0.1;
 /// Voxel of the observed scene for the path check (m).
 const PATH_VOXEL: f64 = 0.01;
+/// Shortest lift (m).
+const MIN_LIFT: f64 = 0.10;
+/// Longest lift (m): the drop zone's height above the table.
+const MAX_LIFT: f64 = 0.30;
+/// How far the held object's bottom clears the tallest other object after the lift (m).
+const CARRY_CLEARANCE: f64 = 0.05;
+
+/// The lift that raises the held object (resting on the table) `CARRY_CLEARANCE` above the
+/// tallest other object seen, within [`MIN_LIFT`, `MAX_LIFT`].
+pub fn lift_height(clouds: &TargetClouds, target: u16) -> f64 {
+    let tallest = clouds
+        .cloud
+        .points
+        .iter()
+        .zip(&clouds.cloud.labels)
+        .filter(|(_, l)| **l > LabelImage::TABLE && **l != target)
+        .map(|(p, _)| f64::from(clouds.plane.height(p)))
+        .fold(0.0, f64::max);
+    (tallest + CARRY_CLEARANCE).clamp(MIN_LIFT, MAX_LIFT)
+}
 
 /// What planning a pick motion needs of the arm.
 #[derive(Debug, Clone, Copy)]
@@ -61,6 +85,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
         Err(e) => return Candidate::NoScene(e.to_string()),
     };
     let checker = PathChecker::new(arm.ik.model(), arm.arm);
+    let lift = lift_height(&plan.clouds, target);
     let mut colliding = Vec::new();
     for s in plan
         .ranked
@@ -70,6 +95,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     {
         let request = PickRequest {
             opening: s.grasp.width,
+            lift_height: lift,
             ..PickRequest::new(arm.start, s.grasp.pose)
         };
         if let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) {
@@ -89,5 +115,52 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
         Candidate::Unreachable
     } else {
         Candidate::Colliding(colliding)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector3};
+    use perception::{LabeledCloud, Plane};
+
+    /// Clouds over a table at z = 0.05 with the points at `heights` above it, labelled.
+    fn clouds(points: &[(f32, u16)]) -> TargetClouds {
+        let cloud = LabeledCloud {
+            points: points
+                .iter()
+                .map(|(h, _)| Point3::new(0.5, 0.0, 0.05 + h))
+                .collect(),
+            labels: points.iter().map(|p| p.1).collect(),
+        };
+        TargetClouds {
+            plane: Plane {
+                normal: Vector3::z(),
+                d: 0.05,
+            },
+            cloud: cloud.clone(),
+            object: Vec::new(),
+            scene: cloud,
+            centroid: Point3::origin(),
+        }
+    }
+
+    #[test]
+    fn the_lift_clears_the_tallest_other_object_within_its_bounds() {
+        let target = LabelImage::object_label(0);
+        let other = LabelImage::object_label(1);
+        let table = LabelImage::TABLE;
+        // A 12 cm neighbour: the held object's bottom rises 5 cm above it; the target's own
+        // height and the table's points do not count.
+        let lift = lift_height(
+            &clouds(&[(0.12, other), (0.25, target), (0.6, table)]),
+            target,
+        );
+        assert!((lift - 0.17).abs() < 1e-6, "{lift}");
+        // Nothing else on the table, or only low things: the shortest lift.
+        assert_eq!(lift_height(&clouds(&[(0.2, target)]), target), MIN_LIFT);
+        assert_eq!(lift_height(&clouds(&[(0.02, other)]), target), MIN_LIFT);
+        // A tall bottle: no higher than the drop zone.
+        assert_eq!(lift_height(&clouds(&[(0.4, other)]), target), MAX_LIFT);
     }
 }

@@ -11,9 +11,9 @@ use hw::messages::{
     AdapterAction, FRAME_HEIGHT, FRAME_WIDTH, GripperAction, GripperRequest, GripperResponse,
     JointCommand, RobotMode, RobotState, errors,
 };
-use kinematics::JointVector;
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
 use kinematics::franka_rules::CONTROL_PERIOD;
+use kinematics::{DOF, JointVector};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use planner::motion::{Motion, Setpoint};
 
@@ -68,6 +68,9 @@ pub fn command_of(s: &Setpoint) -> JointCommand {
         ddq: s.ddq,
     }
 }
+
+/// Cycles each stream holds the start pose before its motion.
+const HOLD_CYCLES: usize = 30;
 
 /// The robot behind `clutch-hw`.
 pub struct Robot {
@@ -183,7 +186,19 @@ impl Robot {
     /// robot's states while it did, one per cycle.
     pub fn execute(&self, motion: &Motion) -> Result<Vec<RobotState>, RobotError> {
         self.check_abort()?;
-        let commands: Vec<JointCommand> = motion.stream().map(|s| command_of(&s)).collect();
+        let mut setpoints = motion.stream().map(|s| command_of(&s)).peekable();
+        // The stream first holds the start pose: a setpoint late in its first cycles (the
+        // executive just woke from planning) then meets an arm at rest, not one already
+        // accelerating, whose extrapolation would read as a jerk fault.
+        let hold = setpoints.peek().map(|first| JointCommand {
+            dq: [0.0; DOF],
+            ddq: [0.0; DOF],
+            ..*first
+        });
+        let commands: Vec<JointCommand> = std::iter::repeat_n(hold, HOLD_CYCLES)
+            .flatten()
+            .chain(setpoints)
+            .collect();
         // The stream ends at the first state with a fault: the arm ignores what follows.
         let report = self.client.stream(&commands, |s| {
             s.errors == 0 && !self.abort.load(Ordering::SeqCst)
@@ -199,7 +214,10 @@ impl Robot {
         let faults = report.states.iter().fold(0, |e, s| e | s.errors) | last.errors;
         if link_caused(&report.states, faults) {
             // Setpoints did not reach the robot in time: nothing wrong with the motion itself.
-            let applied = last.last_command.min(report.sent.saturating_sub(1));
+            let applied = last
+                .last_command
+                .min(report.sent.saturating_sub(1))
+                .saturating_sub(HOLD_CYCLES as u64);
             self.recover()?;
             return Err(RobotError::LinkLost {
                 faults: errors::names(faults).join(", "),

@@ -75,7 +75,9 @@ fn the_demo_runs_every_stage_of_a_pick() {
     assert!(!pictures.join("run.rrd.part").exists());
     // The box is picked, within the two attempts, and gone from the table.
     assert!(
-        stdout.contains("cleared 1 of 1 objects in 1 picks"),
+        ["in 1 picks", "in 2 picks"]
+            .iter()
+            .any(|n| stdout.contains(&format!("cleared 1 of 1 objects {n}"))),
         "{stdout}\n{stderr}"
     );
     assert!(

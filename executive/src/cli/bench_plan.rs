@@ -11,7 +11,7 @@ use clap::Args;
 use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::Gripper;
-use kinematics::{ArmCollision, IkConfig, IkSolver, SafetyScale};
+use kinematics::{ArmCollision, IkConfig, IkSolver};
 use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::learned::manifest::Manifest;
@@ -134,13 +134,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
     let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
     let gripper = Gripper::new(&model, &arm);
-    let limits = MotionLimits::new(
-        SafetyScale {
-            jerk: crate::pick::MOTION_JERK_SCALE,
-            ..Default::default()
-        },
-        0.1,
-    )?;
+    let limits = MotionLimits::new(crate::pick::motion_scale(), 0.1)?;
     let sampling = LineSampling::default();
     let dir = default_models_dir();
     let started = Instant::now();
