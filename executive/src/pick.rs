@@ -164,13 +164,16 @@ const MOTION_JERK_SCALE: f64 = 0.1;
 /// reads as `joint_motion_generator_velocity_limits_violation`.
 const MOTION_VELOCITY_SCALE: f64 = 0.8;
 
-/// The scaling of Franka's limits for the executive's motions.
-pub(crate) fn motion_scale() -> SafetyScale {
-    SafetyScale {
-        velocity: MOTION_VELOCITY_SCALE,
-        jerk: MOTION_JERK_SCALE,
-        ..Default::default()
-    }
+/// The limits of the executive's motions: Franka's, scaled, and 10 cm/s on straight segments.
+pub(crate) fn motion_limits() -> planner::Result<MotionLimits> {
+    MotionLimits::new(
+        SafetyScale {
+            velocity: MOTION_VELOCITY_SCALE,
+            jerk: MOTION_JERK_SCALE,
+            ..Default::default()
+        },
+        0.1,
+    )
 }
 
 /// How many times one motion goes on after the link to the robot failed.
@@ -246,7 +249,7 @@ impl Executive {
             ik,
             arm,
             gripper,
-            limits: MotionLimits::new(motion_scale(), 0.1)?,
+            limits: motion_limits()?,
             sampling: LineSampling::default(),
             observe_q,
             drop_q,

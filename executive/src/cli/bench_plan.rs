@@ -18,7 +18,7 @@ use planner::grasp::learned::manifest::Manifest;
 use planner::grasp::learned::network::{Input, Network};
 use planner::grasp::learned::{Clouds, Models};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
-use planner::motion::{LineSampling, MotionLimits};
+use planner::motion::LineSampling;
 use serde::Serialize;
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
@@ -134,7 +134,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
     let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
     let gripper = Gripper::new(&model, &arm);
-    let limits = MotionLimits::new(crate::pick::motion_scale(), 0.1)?;
+    let limits = crate::pick::motion_limits()?;
     let sampling = LineSampling::default();
     let dir = default_models_dir();
     let started = Instant::now();

@@ -43,20 +43,13 @@ pub struct EvalArgs {
 #[derive(Serialize)]
 struct MethodOut {
     method: &'static str,
-    targets: usize,
     ground_truth_positives: usize,
-    proposals_scored: usize,
-    success: f64,
-    coverage: f64,
+    #[serde(flatten)]
+    summary: Summary,
     auc: f64,
-    /// Share of the targets whose best-scoring grasp succeeds (failed where none scores).
-    first_pick: f64,
     /// How the trials of the grasps counted in `success` ended.
     outcomes: OutcomeCounts,
-    /// How well the method's scores rank its own proposals (ROC area; null when they all
-    /// succeed or all fail).
-    ranking_auroc: Option<f64>,
-    /// The same numbers per target shape.
+    /// The summary per target shape.
     by_shape: Vec<ShapeOut>,
     curve: Vec<CurvePoint>,
 }
@@ -64,31 +57,40 @@ struct MethodOut {
 /// Thresholds of the success–coverage curve; success is read at the lowest.
 const STEPS: usize = 20;
 
-/// One method's numbers on the targets of one shape.
+/// The numbers of a set of targets, for a method or one shape of it.
 #[derive(Serialize)]
-struct ShapeOut {
-    shape: &'static str,
+struct Summary {
     targets: usize,
     proposals_scored: usize,
     success: f64,
     coverage: f64,
+    /// Share of the targets whose best-scoring grasp succeeds (failed where none scores).
     first_pick: f64,
+    /// How well the method's scores rank its own proposals (ROC area; null when they all
+    /// succeed or all fail).
     ranking_auroc: Option<f64>,
 }
 
-impl ShapeOut {
-    fn of(shape: &'static str, targets: &[TargetResult]) -> ShapeOut {
-        let c = curve(targets, STEPS);
-        ShapeOut {
-            shape,
+impl Summary {
+    /// The summary of `targets`, success and coverage read at the lowest threshold of `curve`.
+    fn of(targets: &[TargetResult], curve: &[CurvePoint]) -> Summary {
+        Summary {
             targets: targets.len(),
             proposals_scored: targets.iter().map(|t| t.proposals.len()).sum(),
-            success: c[0].success,
-            coverage: c[0].coverage,
+            success: curve[0].success,
+            coverage: curve[0].coverage,
             first_pick: first_pick(targets),
             ranking_auroc: ranking_auroc(targets),
         }
     }
+}
+
+/// One method's summary on the targets of one shape.
+#[derive(Serialize)]
+struct ShapeOut {
+    shape: &'static str,
+    #[serde(flatten)]
+    summary: Summary,
 }
 
 #[derive(Serialize)]
@@ -130,18 +132,16 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
             let c = curve(targets, STEPS);
             MethodOut {
                 method: m.name(),
-                targets: targets.len(),
                 ground_truth_positives: targets.iter().map(|t| t.ground_truth.len()).sum(),
-                proposals_scored: targets.iter().map(|t| t.proposals.len()).sum(),
-                success: c[0].success,
-                coverage: c[0].coverage,
+                summary: Summary::of(targets, &c),
                 auc: auc(&c),
-                first_pick: first_pick(targets),
                 outcomes: outcomes(targets, c[0].threshold),
-                ranking_auroc: ranking_auroc(targets),
                 by_shape: by_shape(targets)
                     .iter()
-                    .map(|(shape, group)| ShapeOut::of(shape, group))
+                    .map(|(shape, group)| ShapeOut {
+                        shape,
+                        summary: Summary::of(group, &curve(group, STEPS)),
+                    })
                     .collect(),
                 curve: c,
             }
@@ -202,13 +202,13 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         println!(
             "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6} {:>5.3} {:>5}           {:>5} {:>5} {:>5} {:>5} {:>5}",
             m.method,
-            m.targets,
-            m.success,
-            m.coverage,
+            m.summary.targets,
+            m.summary.success,
+            m.summary.coverage,
             m.auc,
             m.ground_truth_positives,
-            m.first_pick,
-            rank(m.ranking_auroc),
+            m.summary.first_pick,
+            rank(m.summary.ranking_auroc),
             o.success,
             o.colliding,
             o.blocked,
@@ -226,12 +226,12 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 "{:<18} {:<9} {:>7} {:>9} {:>8.3} {:>9.3} {:>5.3} {:>5}",
                 m.method,
                 s.shape,
-                s.targets,
-                s.proposals_scored,
-                s.success,
-                s.coverage,
-                s.first_pick,
-                rank(s.ranking_auroc)
+                s.summary.targets,
+                s.summary.proposals_scored,
+                s.summary.success,
+                s.summary.coverage,
+                s.summary.first_pick,
+                rank(s.summary.ranking_auroc)
             );
         }
     }
