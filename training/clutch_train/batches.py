@@ -4,7 +4,7 @@ balanced draw of grasps per cloud."""
 import numpy as np
 import torch
 
-from .data import Target
+from .data import MINED, Target
 from .tasks import Task
 
 
@@ -24,19 +24,30 @@ def flat_inputs(task: Task, targets: list[Target]) -> dict:
     return {"points": cat(pts), "ctr1": cat(c1), "idx1": cat(i1), "ctr2": cat(c2), "idx2": cat(i2)}
 
 
-def draw(task: Task, t: Target, m: int, rng: np.random.Generator, balance: bool):
-    """`m` grasps of `t` for `task`: half positive, half negative when `balance`."""
+def draw(task: Task, t: Target, m: int, rng: np.random.Generator, balance: bool, mined_share: float = 0.0):
+    """`m` grasps of `t` for `task`: half positive, half negative when `balance`. For a network
+    that learns the sampler's mined proposals, `mined_share` of the `m` are drawn from them as
+    they come (the labels the cascade's own grasps have at run time), the rest balanced from
+    the other grasps."""
     idx, labels = task.examples(t)
+    lookup = dict(zip(idx.tolist(), labels.tolist()))
+    picks = []
+    if task.learns_mined() and mined_share > 0:
+        mined = t.category[idx] == MINED
+        if mined.any():
+            k = int(round(m * mined_share))
+            picks.append(rng.choice(idx[mined], k))
+            idx, labels, m = idx[~mined], labels[~mined], m - k
     if balance and task.kind != "vae":
         pos, neg = idx[labels > 0.5], idx[labels <= 0.5]
         if len(pos) and len(neg):
             k = m // 2
-            pick = np.concatenate([rng.choice(pos, k), rng.choice(neg, m - k)])
+            picks += [rng.choice(pos, k), rng.choice(neg, m - k)]
         else:
-            pick = rng.choice(idx, m)
+            picks.append(rng.choice(idx, m))
     else:
-        pick = rng.choice(idx, m)
-    lookup = dict(zip(idx.tolist(), labels.tolist()))
+        picks.append(rng.choice(idx, m))
+    pick = np.concatenate(picks)
     lab = np.array([lookup[j] for j in pick.tolist()], np.float32)
     return t.grasps[pick], lab
 
@@ -54,9 +65,10 @@ def usable(task: Task, targets: list[Target]) -> list[Target]:
     return out
 
 
-def batch(task: Task, targets: list[Target], m: int, rng, balance=True) -> dict:
-    """A training batch: flat encoder inputs, grasps (B, M, 4, 4), labels (B, M)."""
-    gs, ls = zip(*(draw(task, t, m, rng, balance) for t in targets))
+def batch(task: Task, targets: list[Target], m: int, rng, balance=True, mined_share: float = 0.0) -> dict:
+    """A training batch: flat encoder inputs, grasps (B, M, 4, 4), labels (B, M); `mined_share`
+    as in `draw`."""
+    gs, ls = zip(*(draw(task, t, m, rng, balance, mined_share) for t in targets))
     out = flat_inputs(task, targets)
     out["grasps"] = torch.from_numpy(np.stack(gs))
     out["labels"] = torch.from_numpy(np.stack(ls))

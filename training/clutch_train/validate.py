@@ -4,6 +4,7 @@ import numpy as np
 import torch
 
 from .batches import batch, flat_inputs, usable
+from .data import MINED
 from .tasks import Task
 from .train import forward_scores, vae_loss
 
@@ -65,4 +66,31 @@ def validate(task: Task, model, val_set, config: dict) -> dict:
         "positive_rate": float((l > 0.5).mean()),
         "grasps": int(len(l)),
     }
+    if task.learns_mined():
+        out |= mined_metrics(task, model, pool, config)
     return out
+
+
+@torch.no_grad()
+def mined_metrics(task: Task, model, pool, config: dict) -> dict:
+    """The scores of every mined proposal of the validation targets: the grasps the cascade
+    asks the network about at run time, as opposed to the balanced draw above."""
+    scores, labels = [], []
+    for t in pool:
+        idx, lab = task.examples(t)
+        idx, lab = idx[t.category[idx] == MINED], lab[t.category[idx] == MINED]
+        if len(idx) == 0:
+            continue
+        b = flat_inputs(task, [t])
+        b["grasps"] = torch.from_numpy(t.grasps[idx][None])
+        scores.append(torch.sigmoid(forward_scores(task, model, b, [t], config)).flatten().numpy())
+        labels.append(lab)
+    if not scores:
+        return {}
+    s, l = np.concatenate(scores), np.concatenate(labels)
+    return {
+        "mined_accuracy": float(((s > 0.5) == (l > 0.5)).mean()),
+        "mined_roc_auc": roc_auc(s, l),
+        "mined_positive_rate": float((l > 0.5).mean()),
+        "mined_grasps": int(len(l)),
+    }
