@@ -25,14 +25,14 @@ def flat_inputs(task: Task, targets: list[Target]) -> dict:
 
 
 def draw(task: Task, t: Target, m: int, rng: np.random.Generator, balance: bool, mined_share: float = 0.0):
-    """`m` grasps of `t` for `task`: half positive, half negative when `balance`. For a network
-    that learns the sampler's mined proposals, `mined_share` of the `m` are drawn from them as
-    they come (the labels the cascade's own grasps have at run time), the rest balanced from
-    the other grasps."""
+    """`m` grasps of `t` for `task`: half positive, half negative when `balance`; with a
+    `mined_share` (`Task.mined_share`), that share of the `m` is drawn from the mined proposals
+    as they come (the labels the cascade's own grasps have at run time), the rest as before
+    from the other grasps."""
     idx, labels = task.examples(t)
     lookup = dict(zip(idx.tolist(), labels.tolist()))
     picks = []
-    if task.learns_mined() and mined_share > 0:
+    if mined_share > 0:
         mined = t.category[idx] == MINED
         if mined.any():
             k = int(round(m * mined_share))

@@ -34,6 +34,15 @@ class Task:
         """Whether the network learns the sampler's mined proposals (category 4) too."""
         return self.name in ("evaluator", "evaluator_merged", "collision_net")
 
+    def mined_share(self, config: dict) -> float:
+        """The share of each cloud's training grasps drawn from the mined proposals: `mined.share`
+        in the configuration for the cascade's evaluator and CollisionNet; 0 (in proportion to
+        their number) for the others, the merged reference form included (its 400 steps learned
+        nothing with half of each batch mined: validation accuracy 0.5)."""
+        if self.name not in ("evaluator", "collision_net"):
+            return 0.0
+        return float(config.get("mined", {}).get("share", 0.0))
+
     def examples(self, t: Target):
         """(indices of the grasps used, their labels) for a scorer; positives for a VAE."""
         if self.kind == "vae":

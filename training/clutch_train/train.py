@@ -32,20 +32,10 @@ def config_hash(task: Task, config: dict, mined: str | None = None) -> str:
     used = {k: config[k] for k in parts} | {"groups": config["groups"][task.cloud], "steps": config["steps"][task.name]}
     if task.learns_mined() and mined:
         used["mined"] = mined
-        if mined_share(task, config) > 0:
-            used["mined_share"] = mined_share(task, config)
+        if task.mined_share(config) > 0:
+            used["mined_share"] = task.mined_share(config)
     key = json.dumps({"task": task.name, "config": used}, sort_keys=True)
     return hashlib.sha256(key.encode()).hexdigest()[:16]
-
-
-def mined_share(task: Task, config: dict) -> float:
-    """The share of each cloud's training grasps drawn from the mined proposals: `mined.share`
-    in the configuration for the cascade's evaluator and CollisionNet; 0 (in proportion to
-    their number) for the others, the merged reference form included (its 400 steps learned
-    nothing with half of each batch mined: validation accuracy 0.5)."""
-    if task.name not in ("evaluator", "collision_net"):
-        return 0.0
-    return float(config.get("mined", {}).get("share", 0.0))
 
 
 def merged_points(task: Task, targets: list[Target], config: dict) -> torch.Tensor:
@@ -111,7 +101,7 @@ def train(task: Task, train_set: list[Target], config: dict, ckpt_dir: str, mine
     model.train()
     while step < steps:
         pick = [pool[i] for i in rng.integers(0, len(pool), tc["clouds"])]
-        b = batch(task, pick, tc["grasps"], rng, mined_share=mined_share(task, config))
+        b = batch(task, pick, tc["grasps"], rng, mined_share=task.mined_share(config))
         if task.kind == "vae":
             loss, metric = vae_loss(model, b, config["vae"]["kl_weight"])
         else:

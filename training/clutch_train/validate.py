@@ -78,7 +78,8 @@ def mined_metrics(task: Task, model, pool, config: dict) -> dict:
     scores, labels = [], []
     for t in pool:
         idx, lab = task.examples(t)
-        idx, lab = idx[t.category[idx] == MINED], lab[t.category[idx] == MINED]
+        mined = t.category[idx] == MINED
+        idx, lab = idx[mined], lab[mined]
         if len(idx) == 0:
             continue
         b = flat_inputs(task, [t])
