@@ -4,15 +4,15 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use kinematics::gripper::Gripper;
-use planner::grasp::pipeline::Method;
+use planner::grasp::pipeline::{LearnedConfig, Method};
 use serde::Serialize;
 use sim::scene::write_atomically;
 
 use super::CliError;
 use super::progress::Progress;
 use crate::eval::metrics::{
-    CurvePoint, OutcomeCounts, TargetResult, auc, by_shape, curve, first_pick, outcomes,
-    ranking_auroc,
+    CurvePoint, OutcomeCounts, TargetResult, auc, best_coverage_succeeding, best_success_covering,
+    by_shape, curve, first_pick, outcomes, ranking_auroc,
 };
 use crate::eval::{EvalConfig, chart, evaluate};
 
@@ -35,6 +35,18 @@ pub struct EvalArgs {
     /// Antipodal contact pairs per object for the ground truth.
     #[arg(long, default_value_t = 12)]
     truth_pairs: usize,
+    /// The learned methods drop grasps whose evaluator probability is below this (default:
+    /// the planner's).
+    #[arg(long)]
+    quality_threshold: Option<f64>,
+    /// The learned methods class grasps whose collision probability reaches this as
+    /// colliding (default: the planner's).
+    #[arg(long)]
+    collision_threshold: Option<f64>,
+    /// The method whose operating point (success and coverage at the lowest threshold) the
+    /// others' curves are matched against, when it is among --methods.
+    #[arg(long, default_value = "geometric")]
+    reference: String,
     /// Output folder for results.json, curves.csv and chart.png.
     #[arg(long, default_value = "eval")]
     out: PathBuf,
@@ -51,7 +63,23 @@ struct MethodOut {
     outcomes: OutcomeCounts,
     /// The summary per target shape.
     by_shape: Vec<ShapeOut>,
+    /// The curve's best points against the reference method's operating point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    matched: Option<Matched>,
     curve: Vec<CurvePoint>,
+}
+
+/// A method's best operating points at the reference method's coverage and success: the
+/// paper compares planners by their curves, and one curve's lowest threshold against
+/// another's compares different coverages.
+#[derive(Serialize)]
+struct Matched {
+    /// The method matched against.
+    reference: &'static str,
+    /// The highest success of a threshold that covers at least as much as the reference.
+    at_its_coverage: Option<CurvePoint>,
+    /// The widest coverage of a threshold that succeeds at least as often as the reference.
+    at_its_success: Option<CurvePoint>,
 }
 
 /// Thresholds of the success–coverage curve; success is read at the lowest.
@@ -98,6 +126,8 @@ struct EvalOut {
     scenes: usize,
     objects_per_scene: usize,
     seed: u64,
+    quality_threshold: f64,
+    collision_threshold: f64,
     methods: Vec<MethodOut>,
 }
 
@@ -108,12 +138,33 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         .split(',')
         .map(|m| Method::from_name(m.trim()))
         .collect::<Result<Vec<_>, _>>()?;
+    let reference = Method::from_name(&args.reference)?.name();
     if args.scenes == 0 || args.objects == 0 || args.objects > 20 {
         return Err(format!(
             "--scenes {} must be ≥ 1 and --objects {} in 1–20",
             args.scenes, args.objects
         )
         .into());
+    }
+    let mut learned = LearnedConfig::default();
+    for (flag, value, threshold) in [
+        (
+            "--quality-threshold",
+            args.quality_threshold,
+            &mut learned.quality_threshold,
+        ),
+        (
+            "--collision-threshold",
+            args.collision_threshold,
+            &mut learned.collision_threshold,
+        ),
+    ] {
+        if let Some(v) = value {
+            if !(v > 0.0 && v <= 1.0) {
+                return Err(format!("{flag} {v} must be in (0, 1]").into());
+            }
+            *threshold = v;
+        }
     }
     let model = super::kin::load(urdf)?;
     let gripper = Gripper::load(&model)?;
@@ -123,10 +174,11 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         methods,
         seed: args.seed,
         truth_pairs: args.truth_pairs,
+        learned,
     };
     let mut bar = Progress::new("scenes");
     let results = evaluate(&config, &model, &gripper, |d, t| bar.update(d, t))?;
-    let methods: Vec<MethodOut> = results
+    let mut methods: Vec<MethodOut> = results
         .iter()
         .map(|(m, targets)| {
             let c = curve(targets, STEPS);
@@ -143,15 +195,31 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                         summary: Summary::of(group, &curve(group, STEPS)),
                     })
                     .collect(),
+                matched: None,
                 curve: c,
             }
         })
         .collect();
+    if let Some((success, coverage)) = methods
+        .iter()
+        .find(|m| m.method == reference)
+        .map(|r| (r.summary.success, r.summary.coverage))
+    {
+        for m in methods.iter_mut().filter(|m| m.method != reference) {
+            m.matched = Some(Matched {
+                reference,
+                at_its_coverage: best_success_covering(&m.curve, coverage),
+                at_its_success: best_coverage_succeeding(&m.curve, success),
+            });
+        }
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let out = EvalOut {
         scenes: args.scenes,
         objects_per_scene: args.objects,
         seed: args.seed,
+        quality_threshold: learned.quality_threshold,
+        collision_threshold: learned.collision_threshold,
         methods,
     };
     write_atomically(
@@ -232,6 +300,34 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 s.summary.coverage,
                 s.summary.first_pick,
                 rank(s.summary.ranking_auroc)
+            );
+        }
+    }
+    if let Some(r) = out.methods.iter().find(|m| m.method == reference) {
+        println!(
+            "\nagainst {reference}'s operating point (success {:.3}, coverage {:.3}):\n{:<18} {:>40}   {:>40}",
+            r.summary.success,
+            r.summary.coverage,
+            "method",
+            "best success at its coverage",
+            "best coverage at its success"
+        );
+        let show = |p: Option<CurvePoint>, first: fn(&CurvePoint) -> (f64, f64), other: &str| {
+            p.map_or("-".to_string(), |p| {
+                let (a, b) = first(&p);
+                format!("{a:.3} ({other} {b:.3}, threshold {:.2})", p.threshold)
+            })
+        };
+        for m in out
+            .methods
+            .iter()
+            .filter_map(|m| Some((m, m.matched.as_ref()?)))
+        {
+            println!(
+                "{:<18} {:>40}   {:>40}",
+                m.0.method,
+                show(m.1.at_its_coverage, |p| (p.success, p.coverage), "coverage"),
+                show(m.1.at_its_success, |p| (p.coverage, p.success), "success")
             );
         }
     }

@@ -93,6 +93,34 @@ pub fn curve(targets: &[TargetResult], steps: usize) -> Vec<CurvePoint> {
         .collect()
 }
 
+/// The point of `points` with the highest success among those covering at least `coverage`:
+/// the method's best operating point at another's coverage (None when it never covers as
+/// much).
+pub fn best_success_covering(points: &[CurvePoint], coverage: f64) -> Option<CurvePoint> {
+    best_where(points, |p| p.coverage >= coverage, |p| p.success)
+}
+
+/// The point of `points` with the highest coverage among those succeeding at least as often
+/// as `success`: the method's widest operating point at another's success (None when it
+/// never succeeds as often).
+pub fn best_coverage_succeeding(points: &[CurvePoint], success: f64) -> Option<CurvePoint> {
+    best_where(points, |p| p.success >= success, |p| p.coverage)
+}
+
+/// The point of `points` that selects something, passes `keep` and has the largest `value`
+/// (the lowest threshold among equals).
+fn best_where(
+    points: &[CurvePoint],
+    keep: impl Fn(&CurvePoint) -> bool,
+    value: impl Fn(&CurvePoint) -> f64,
+) -> Option<CurvePoint> {
+    points
+        .iter()
+        .filter(|p| p.selected > 0 && keep(p))
+        .copied()
+        .reduce(|best, p| if value(&p) > value(&best) { p } else { best })
+}
+
 /// How the trials of the grasps scoring at or above a threshold ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct OutcomeCounts {
@@ -288,6 +316,30 @@ mod tests {
         // The best proposal (0.95) succeeds; a target with none is a failed pick.
         assert_eq!(first_pick(std::slice::from_ref(&t)), 1.0);
         assert_eq!(first_pick(&[t, TargetResult::default()]), 0.5);
+    }
+
+    #[test]
+    fn operating_points_are_matched_on_the_other_method_s_coverage_and_success() {
+        let point = |threshold, success, coverage, selected| CurvePoint {
+            threshold,
+            success,
+            coverage,
+            selected,
+        };
+        let c = [
+            point(0.1, 0.5, 0.4, 100),
+            point(0.5, 0.7, 0.3, 60),
+            point(0.7, 0.9, 0.1, 20),
+            point(0.9, 0.0, 0.0, 0),
+        ];
+        assert_eq!(best_success_covering(&c, 0.25), Some(c[1]));
+        assert_eq!(best_success_covering(&c, 0.05), Some(c[2]));
+        assert_eq!(best_success_covering(&c, 0.5), None);
+        assert_eq!(best_coverage_succeeding(&c, 0.6), Some(c[1]));
+        assert_eq!(best_coverage_succeeding(&c, 0.3), Some(c[0]));
+        // A threshold that selects nothing is no operating point, whatever its numbers.
+        assert_eq!(best_coverage_succeeding(&c, 0.95), None);
+        assert_eq!(best_success_covering(&c, 0.0), Some(c[2]));
     }
 
     #[test]

@@ -14,7 +14,7 @@ use metrics::{Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::PlannerError;
 use planner::grasp::learned::{Models, default_models_dir};
-use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
+use planner::grasp::pipeline::{GraspPlanConfig, LearnedConfig, Method, Observation, plan_grasps};
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
@@ -42,6 +42,8 @@ pub struct EvalConfig {
     pub seed: u64,
     /// Antipodal contact pairs per object for the ground truth.
     pub truth_pairs: usize,
+    /// The learned cascade's settings (its thresholds).
+    pub learned: LearnedConfig,
 }
 
 /// The ground-truth labelling used for coverage.
@@ -96,7 +98,10 @@ fn eval_scene(
             .map(|g| Point3::from(g.grasp.pose.translation.vector))
             .collect();
         for (m, method) in config.methods.iter().enumerate() {
-            let mut plan_cfg = GraspPlanConfig::default();
+            let mut plan_cfg = GraspPlanConfig {
+                learned: config.learned,
+                ..GraspPlanConfig::default()
+            };
             plan_cfg.sampler.seed = seed;
             let plan = match plan_grasps(&observation, label, *method, gripper, &plan_cfg, models) {
                 Ok(p) => p,
