@@ -24,9 +24,19 @@ impl ClearReport {
     }
 }
 
+/// Whether `label` found no grasp since the last object `picks` took off the table.
+fn hopeless(picks: &[PickReport], label: u16) -> bool {
+    picks
+        .iter()
+        .rev()
+        .take_while(|p| p.result != PickResult::Picked)
+        .any(|p| p.target == label && p.result == PickResult::NoGrasp)
+}
+
 /// Clears the table in `order` (instance labels; empty: most visible first), at most
 /// `max_picks` picks; `each` sees every pick as it ends. An object that has no grasp is not
-/// tried again; one of `order` no longer seen is skipped.
+/// tried again until another has been picked (the scene it was planned in has changed);
+/// one of `order` no longer seen is skipped.
 pub fn clear(
     executive: &mut Executive,
     order: &[u16],
@@ -34,11 +44,6 @@ pub fn clear(
     mut each: impl FnMut(&PickReport),
 ) -> Result<ClearReport, RobotError> {
     let mut picks: Vec<PickReport> = Vec::new();
-    let hopeless = |picks: &[PickReport], label: u16| {
-        picks
-            .iter()
-            .any(|p| p.target == label && p.result == PickResult::NoGrasp)
-    };
     while picks.len() < max_picks {
         let visible = Executive::visible(&executive.look()?);
         let next = if order.is_empty() {
@@ -69,4 +74,33 @@ pub fn clear(
         picks,
         left: Some(left),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pick(target: u16, result: PickResult) -> PickReport {
+        PickReport {
+            target,
+            attempts: 1,
+            score: 0.0,
+            result,
+            stage_seconds: Vec::new(),
+            blockers: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn an_object_without_a_grasp_waits_until_another_is_picked() {
+        let mut picks = vec![pick(2, PickResult::NoGrasp)];
+        assert!(hopeless(&picks, 2));
+        assert!(!hopeless(&picks, 3));
+        picks.push(pick(3, PickResult::NoGrasp));
+        assert!(hopeless(&picks, 2), "a failed pick changes nothing");
+        picks.push(pick(4, PickResult::Picked));
+        assert!(!hopeless(&picks, 2) && !hopeless(&picks, 3));
+        picks.push(pick(2, PickResult::NoGrasp));
+        assert!(hopeless(&picks, 2));
+    }
 }

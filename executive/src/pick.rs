@@ -688,8 +688,10 @@ impl Executive {
             }
             Candidate::Unreachable => {}
         }
-        // Good grasps exist, and the clutter is what rules each of them out.
-        let mut good = plan.ranked.iter().filter(|s| s.quality >= MIN_SCORE);
+        // Good grasps exist, and the clutter is what rules each of them out: of the grasps
+        // whose collision was scored, not those the evaluator already dropped.
+        let floor = MIN_SCORE.max(self.config.collision_scored_from(self.method));
+        let mut good = plan.ranked.iter().filter(|s| s.quality >= floor);
         if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
             let net = self.models.collision_net.as_ref();
             return match rank_blockers(plan, target, &self.gripper, &self.config, net) {

@@ -161,6 +161,19 @@ pub struct GraspPlanConfig {
     pub learned: LearnedConfig,
 }
 
+impl GraspPlanConfig {
+    /// The lowest quality of the grasps whose collision `method` scores: the learned methods
+    /// pass the collision scorer only the grasps their evaluator keeps (the others carry a
+    /// collision of 1, unscored); the geometric ones check every grasp.
+    pub fn collision_scored_from(&self, method: Method) -> f64 {
+        if method.needs().is_empty() {
+            0.0
+        } else {
+            self.learned.quality_threshold
+        }
+    }
+}
+
 /// Where planning time went (s).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlanTiming {
