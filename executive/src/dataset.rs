@@ -14,21 +14,23 @@ use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetConfig, perceive_target};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
-use sim::grasps::label::{LabelConfig, Outcome, label_scene_object};
+use sim::grasps::label::{LabelConfig, LabelStats, Outcome, label_scene_object};
 use sim::grasps::scene_labels::{label_in_scene, scene_obstacles};
 use sim::npy;
+use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
 use crate::cli::CliError;
 
-/// The dataset format version written into the manifest.
-pub const DATASET_FORMAT: u32 = 1;
+/// The dataset format version written into the manifest (2: the object families are
+/// recorded, objects carry random masses and frictions).
+pub const DATASET_FORMAT: u32 = 2;
 
 /// What to export.
 #[derive(Debug, Clone)]
@@ -39,12 +41,61 @@ pub struct DatasetConfig {
     pub objects: usize,
     /// Seed: scene i uses seed `seed · 100000 + i`.
     pub seed: u64,
+    /// The families objects are drawn from (those held out of training never are).
+    pub families: Vec<Family>,
+    /// This export's share of the scenes: shard i of n exports the scenes with index ≡ i
+    /// (mod n) and writes its own manifest for `clutch dataset --merge`.
+    pub shard: Shard,
     /// Free-space grasps per target for CollisionNet.
     pub free_space: usize,
     /// Ground-truth labelling.
     pub labels: LabelConfig,
     /// Output folder.
     pub out: PathBuf,
+}
+
+/// One share of an export that several machines split: the scenes whose index is `index`
+/// modulo `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which share (0-based).
+    pub index: usize,
+    /// How many shares.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole export in one share.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `i/N` (0 ≤ i < N).
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || format!("{text:?}: a shard is i/N with 0 ≤ i < N, as in 0/4");
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The scene indices of this share among `scenes`.
+    pub fn scenes(&self, scenes: usize) -> Vec<usize> {
+        (self.index..scenes).step_by(self.count).collect()
+    }
+
+    /// The manifest this share writes: `manifest.json` for a whole export, else
+    /// `shards/manifest-i-of-N.json`.
+    pub fn manifest(&self) -> PathBuf {
+        if *self == Shard::WHOLE {
+            PathBuf::from("manifest.json")
+        } else {
+            Path::new("shards").join(format!("manifest-{}-of-{}.json", self.index, self.count))
+        }
+    }
 }
 
 /// Grasp categories of the CollisionNet set.
@@ -58,7 +109,7 @@ enum Category {
 }
 
 /// One exported target, as listed in the manifest.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Entry {
     /// Folder of the target's arrays, relative to the dataset.
     pub dir: String,
@@ -76,16 +127,44 @@ pub struct Entry {
     pub colliding: usize,
 }
 
-#[derive(Serialize)]
-struct Manifest<'a> {
-    format: u32,
-    seed: u64,
-    scenes: usize,
-    objects_per_scene: usize,
-    seconds: f64,
-    files: [&'static str; 9],
-    entries: &'a [Entry],
+/// What an export records in its manifest (`manifest.json`, or a shard's).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    /// [`DATASET_FORMAT`].
+    pub format: u32,
+    /// The export's seed.
+    pub seed: u64,
+    /// Scenes in the whole export.
+    pub scenes: usize,
+    /// Objects per scene.
+    pub objects_per_scene: usize,
+    /// The families the objects were drawn from, by name.
+    pub families: Vec<String>,
+    /// The share this manifest covers ([`Shard::WHOLE`] once merged).
+    pub shard: Shard,
+    /// Seconds the export took (summed over the shards once merged).
+    pub seconds: f64,
+    /// Ground-truth labelling: physics trials run, and candidates the force-closure test
+    /// ruled out before any trial.
+    pub labelling: LabelStats,
+    /// The arrays of every target.
+    pub files: Vec<String>,
+    /// The targets.
+    pub entries: Vec<Entry>,
 }
+
+/// The arrays every exported target has.
+const FILES: [&str; 9] = [
+    "object_points.npy",
+    "scene_points.npy",
+    "scene_labels.npy",
+    "grasps.npy",
+    "widths.npy",
+    "success.npy",
+    "collides.npy",
+    "category.npy",
+    "balanced_collision.npy",
+];
 
 /// Grasp poses as row-major 4 × 4 float32 matrices.
 pub fn matrices(grasps: &[Grasp]) -> Vec<f32> {
@@ -114,20 +193,23 @@ fn free_space_grasp(rng: &mut ChaCha8Rng, centre: &Vector3<f64>, half: f64) -> G
     }
 }
 
-/// Exports one scene; returns its manifest entries.
+/// Exports one scene; returns its manifest entries and what labelling its objects took.
 fn export_scene(
     i: usize,
     config: &DatasetConfig,
     model: &PandaModel,
     gripper: &Gripper,
-) -> Result<Vec<Entry>, CliError> {
+) -> Result<(Vec<Entry>, LabelStats), CliError> {
     let seed = config.seed * 100_000 + i as u64;
     if seed >= crate::eval::EVAL_SEED_BASE {
         return Err(
             format!("scene seed {seed} would fall in the held-out evaluation range").into(),
         );
     }
-    let scene = generate(&GenerateConfig::new(seed, config.objects))?;
+    let scene = generate(&GenerateConfig {
+        families: config.families.clone(),
+        ..GenerateConfig::new(seed, config.objects)
+    })?;
     let intrinsics = Intrinsics::d415();
     let (_, camera) = default_observation(model, &scene.table)?;
     let render = RenderScene::new(&scene)?;
@@ -141,6 +223,7 @@ fn export_scene(
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut entries = Vec::new();
+    let mut stats = LabelStats::default();
     for k in 0..scene.objects.len() {
         let label = LabelImage::object_label(k);
         let Ok(clouds) = perceive_target(&cloud, label, &target_cfg) else {
@@ -148,6 +231,7 @@ fn export_scene(
         };
         let o = &scene.objects[k];
         let truth = label_scene_object(&scene, k, gripper, &config.labels)?;
+        stats.add(&truth.stats);
         let placed = label_in_scene(&scene, k, &truth, gripper)?;
         let mut grasps: Vec<Grasp> = placed.iter().map(|g| g.grasp).collect();
         let mut success: Vec<u8> = placed
@@ -240,49 +324,124 @@ fn export_scene(
             colliding: collides.iter().filter(|c| **c == 1).count(),
         });
     }
-    Ok(entries)
+    Ok((entries, stats))
 }
 
-/// Exports the dataset on every core, calling `progress(done, total)` per scene; the
-/// manifest is written last.
+/// Exports the dataset (this config's shard of it) on every core, calling
+/// `progress(done, total)` per scene; the manifest is written last.
 pub fn export(
     config: &DatasetConfig,
     model: &PandaModel,
     gripper: &Gripper,
     progress: impl FnMut(usize, usize) + Send,
-) -> Result<Vec<Entry>, CliError> {
+) -> Result<Manifest, CliError> {
+    if let Some(f) = config.families.iter().find(|f| f.is_held_out()) {
+        return Err(format!(
+            "the {} family is held out of training: no dataset may contain it",
+            f.name()
+        )
+        .into());
+    }
     let started = std::time::Instant::now();
     std::fs::create_dir_all(&config.out).map_err(|e| format!("{}: {e}", config.out.display()))?;
-    let entries: Vec<Entry> = crate::parallel::map_indexed(
-        config.scenes,
-        |i| export_scene(i, config, model, gripper),
+    let scenes = config.shard.scenes(config.scenes);
+    let per_scene = crate::parallel::map_indexed(
+        scenes.len(),
+        |k| export_scene(scenes[k], config, model, gripper),
         progress,
-    )?
-    .into_iter()
-    .flatten()
-    .collect();
+    )?;
+    let mut entries = Vec::new();
+    let mut labelling = LabelStats::default();
+    for (e, stats) in per_scene {
+        entries.extend(e);
+        labelling.add(&stats);
+    }
     let manifest = Manifest {
         format: DATASET_FORMAT,
         seed: config.seed,
         scenes: config.scenes,
         objects_per_scene: config.objects,
+        families: config
+            .families
+            .iter()
+            .map(|f| f.name().to_string())
+            .collect(),
+        shard: config.shard,
         seconds: started.elapsed().as_secs_f64(),
-        files: [
-            "object_points.npy",
-            "scene_points.npy",
-            "scene_labels.npy",
-            "grasps.npy",
-            "widths.npy",
-            "success.npy",
-            "collides.npy",
-            "category.npy",
-            "balanced_collision.npy",
-        ],
-        entries: &entries,
+        labelling,
+        files: FILES.map(String::from).to_vec(),
+        entries,
     };
-    write_atomically(
-        &config.out.join("manifest.json"),
-        serde_json::to_string_pretty(&manifest)?.as_bytes(),
-    )?;
-    Ok(entries)
+    write_manifest(&config.out, &manifest)?;
+    Ok(manifest)
+}
+
+fn write_manifest(out: &Path, manifest: &Manifest) -> Result<(), CliError> {
+    let path = out.join(manifest.shard.manifest());
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    write_atomically(&path, serde_json::to_string_pretty(manifest)?.as_bytes())?;
+    Ok(())
+}
+
+/// Merges the shards' manifests under `out/shards/` into `out/manifest.json`: every share
+/// of one export must be there (the same seed, scenes, objects and families), each once.
+pub fn merge(out: &Path) -> Result<Manifest, CliError> {
+    let dir = out.join("shards");
+    let listing = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut shards: Vec<Manifest> = Vec::new();
+    for item in listing {
+        let path = item.map_err(|e| format!("{}: {e}", dir.display()))?.path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let m: Manifest = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a shard manifest: {e}", path.display()))?;
+        shards.push(m);
+    }
+    shards.sort_by_key(|m| m.shard.index);
+    let first = shards
+        .first()
+        .ok_or_else(|| format!("{}: no shard manifests", dir.display()))?
+        .clone();
+    let count = first.shard.count;
+    for (k, m) in shards.iter().enumerate() {
+        let same = m.format == first.format
+            && m.seed == first.seed
+            && m.scenes == first.scenes
+            && m.objects_per_scene == first.objects_per_scene
+            && m.families == first.families
+            && m.shard.count == count;
+        if !same {
+            return Err(format!(
+                "shard {}/{} was exported with other settings than shard {}/{count}",
+                m.shard.index, m.shard.count, first.shard.index
+            )
+            .into());
+        }
+        if m.shard.index != k {
+            return Err(format!("shard {k}/{count} is missing (or one is there twice)").into());
+        }
+    }
+    if shards.len() != count {
+        return Err(format!("{} of {count} shards are there", shards.len()).into());
+    }
+    let mut entries: Vec<Entry> = shards.iter().flat_map(|m| m.entries.clone()).collect();
+    entries.sort_by(|a, b| a.dir.cmp(&b.dir));
+    let mut labelling = LabelStats::default();
+    for m in &shards {
+        labelling.add(&m.labelling);
+    }
+    let merged = Manifest {
+        shard: Shard::WHOLE,
+        seconds: shards.iter().map(|m| m.seconds).sum(),
+        labelling,
+        entries,
+        ..first
+    };
+    write_manifest(out, &merged)?;
+    Ok(merged)
 }

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
 use sim::grasps::scene_labels::{scene_obstacles, trial_on_table};
 use sim::npy;
+use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
@@ -99,7 +100,10 @@ struct DatasetEntry {
 
 #[derive(Deserialize)]
 struct DatasetManifest {
+    format: u32,
     objects_per_scene: usize,
+    #[serde(default)]
+    families: Vec<String>,
     entries: Vec<DatasetEntry>,
 }
 
@@ -130,6 +134,7 @@ fn mine_scene(
     seed: u64,
     entries: &[&DatasetEntry],
     objects: usize,
+    families: &[Family],
     config: &MineConfig,
     models: &Models,
     gripper: &Gripper,
@@ -147,7 +152,10 @@ fn mine_scene(
                 .ok_or("the evaluator was not loaded")?,
         ),
     };
-    let scene = generate(&GenerateConfig::new(seed, objects))?;
+    let scene = generate(&GenerateConfig {
+        families: families.to_vec(),
+        ..GenerateConfig::new(seed, objects)
+    })?;
     let quality = BetweenFingers::default();
     let trial = TrialConfig::default();
     let mut totals = (0, 0, 0);
@@ -252,6 +260,22 @@ pub fn mine(
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let dataset: DatasetManifest =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    if dataset.format != crate::dataset::DATASET_FORMAT {
+        return Err(format!(
+            "{}: dataset format {}, not {}: export it again with this clutch",
+            path.display(),
+            dataset.format,
+            crate::dataset::DATASET_FORMAT
+        )
+        .into());
+    }
+    let families = dataset
+        .families
+        .iter()
+        .map(|f| {
+            Family::from_name(f).ok_or_else(|| format!("{}: unknown family {f:?}", path.display()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let sha = graph_sha(&config.models, Need::Sampler, "decoder")?;
     let evaluator_sha = match &config.round {
         Round::First => None,
@@ -288,6 +312,7 @@ pub fn mine(
                 seeds[i],
                 &of,
                 dataset.objects_per_scene,
+                &families,
                 config,
                 &models,
                 gripper,

@@ -1,12 +1,14 @@
 //! From ranked grasps to a pick the arm can run: IK and the pick motion (transit, approach,
 //! lift) for the best-scored candidates in turn, each swept through the observed scene, the
 //! first that passes is the one. The lift raises the held object over the tallest object seen,
-//! so that the carry to the drop zone passes above the clutter. Shared by the executive and
-//! `clutch bench plan`.
+//! so that the carry to the drop zone passes above the clutter. The one choice of a grasp:
+//! the executive, `clutch plan`, `clutch eval`'s first choice and `clutch bench plan` all
+//! choose by [`first_pick`].
 
 use kinematics::camera::LabelImage;
-use kinematics::gripper::Grasp;
-use kinematics::{ArmCollision, IkSolver, JointVector};
+use kinematics::collision::mesh::DecompositionParams;
+use kinematics::gripper::{Grasp, Gripper};
+use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use perception::observation::TargetClouds;
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
@@ -39,6 +41,53 @@ pub fn lift_height(clouds: &TargetClouds, target: u16) -> f64 {
         .map(|(p, _)| f64::from(clouds.plane.height(p)))
         .fold(0.0, f64::max);
     (tallest + CARRY_CLEARANCE).clamp(MIN_LIFT, MAX_LIFT)
+}
+
+/// The arm's models for planning picks, built once: IK, the collision model, the hand, the
+/// executive's motion limits and the Cartesian sampling.
+pub struct ArmModels {
+    /// Inverse kinematics.
+    pub ik: IkSolver,
+    /// The arm's collision model.
+    pub arm: ArmCollision,
+    /// The hand's collision geometry.
+    pub gripper: Gripper,
+    /// The executive's motion limits.
+    pub limits: MotionLimits,
+    /// Sampling of the Cartesian segments.
+    pub sampling: LineSampling,
+}
+
+impl ArmModels {
+    /// The models of `model`.
+    pub fn new(model: &PandaModel) -> Result<Self, Box<dyn std::error::Error>> {
+        let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+        let arm = ArmCollision::load(model, &DecompositionParams::default())?;
+        let gripper = Gripper::new(model, &arm);
+        Ok(Self {
+            ik,
+            arm,
+            gripper,
+            limits: crate::pick::motion_limits()?,
+            sampling: LineSampling::default(),
+        })
+    }
+
+    /// What [`first_pick`] needs, the motion starting at `start`.
+    pub fn planning<'a>(
+        &'a self,
+        start: JointVector,
+        quality: &'a BetweenFingers,
+    ) -> ArmPlanning<'a> {
+        ArmPlanning {
+            ik: &self.ik,
+            arm: &self.arm,
+            limits: &self.limits,
+            sampling: &self.sampling,
+            start,
+            quality,
+        }
+    }
 }
 
 /// What planning a pick motion needs of the arm.

@@ -1,5 +1,5 @@
 //! `clutch dataset` end to end: a small export read back array by array, then `clutch mine`
-//! on it.
+//! on it; a sharded export merged into the same manifest as the whole one.
 
 use clutch_tests::clutch;
 use sim::npy::{self, Dtype};
@@ -28,7 +28,18 @@ fn a_small_export_reads_back() {
     );
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["format"], 1);
+    assert_eq!(manifest["format"], 2);
+    assert!(
+        manifest["families"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f != "blob" && f != "torus"),
+        "held-out families stay out of training: {}",
+        manifest["families"]
+    );
+    let l = &manifest["labelling"];
+    assert!(l["trials"].as_u64().unwrap() > 0, "{l}");
     let entries = manifest["entries"].as_array().unwrap();
     assert!(!entries.is_empty());
     for e in entries {
@@ -141,4 +152,76 @@ fn mining_a_missing_dataset_is_a_clear_error() {
         err.contains("/nonexistent/clutch-data/manifest.json"),
         "{err}"
     );
+}
+
+#[test]
+fn shards_merge_into_the_whole_export() {
+    let root = std::env::temp_dir().join(format!("clutch-shards-{}", std::process::id()));
+    let export = |dir: &std::path::Path, shard: Option<&str>| {
+        let d = dir.to_str().unwrap();
+        let mut args = vec![
+            "dataset",
+            "--scenes",
+            "3",
+            "--objects",
+            "1",
+            "--pairs",
+            "2",
+            "--free-space",
+            "4",
+            "--out",
+            d,
+        ];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let out = clutch(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let whole = root.join("whole");
+    export(&whole, None);
+    let merged = root.join("merged");
+    export(&merged, Some("0/2"));
+    // A merge with a shard missing names it.
+    let m = merged.to_str().unwrap();
+    let out = clutch(&["dataset", "--merge", "--out", m]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("1 of 2 shards"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The second shard on another "machine", its folders copied in.
+    let other = root.join("other");
+    export(&other, Some("1/2"));
+    let copy = std::process::Command::new("cp")
+        .args(["-r", &format!("{}/.", other.display()), m])
+        .status()
+        .unwrap();
+    assert!(copy.success());
+    let out = clutch(&["dataset", "--merge", "--out", m]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read = |dir: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&whole), read(&merged));
+    assert_eq!(a["entries"], b["entries"]);
+    for key in ["grasps", "trials", "ruled_out", "colliding"] {
+        assert_eq!(a["labelling"][key], b["labelling"][key], "{key}");
+    }
+    for e in a["entries"].as_array().unwrap() {
+        let dir = e["dir"].as_str().unwrap();
+        let bytes =
+            |root: &std::path::Path| std::fs::read(root.join(dir).join("grasps.npy")).unwrap();
+        assert_eq!(bytes(&whole), bytes(&merged), "{dir}");
+    }
+    std::fs::remove_dir_all(&root).ok();
 }

@@ -9,16 +9,12 @@ use std::time::Instant;
 
 use clap::Args;
 use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::collision::mesh::DecompositionParams;
-use kinematics::gripper::Gripper;
-use kinematics::{ArmCollision, IkConfig, IkSolver};
 use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::learned::manifest::Manifest;
 use planner::grasp::learned::network::{Input, Network};
 use planner::grasp::learned::{Clouds, Models};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
-use planner::motion::LineSampling;
 use serde::Serialize;
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::default_observation;
@@ -26,7 +22,7 @@ use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 
 use super::CliError;
-use crate::pick_motion::{ArmPlanning, Candidate, first_pick};
+use crate::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// `clutch bench plan` arguments.
 #[derive(Debug, Args)]
@@ -131,11 +127,8 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
         })
         .max_by_key(|(_, n)| *n)
         .ok_or("the scene has no objects")?;
-    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
-    let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-    let gripper = Gripper::new(&model, &arm);
-    let limits = crate::pick::motion_limits()?;
-    let sampling = LineSampling::default();
+    let arms = ArmModels::new(&model)?;
+    let gripper = &arms.gripper;
     let dir = default_models_dir();
     let started = Instant::now();
     let models = Method::load_models(&[method], &dir)?;
@@ -147,14 +140,8 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
         camera,
     };
     let mut config = GraspPlanConfig::default();
-    let planning = ArmPlanning {
-        ik: &ik,
-        arm: &arm,
-        limits: &limits,
-        sampling: &sampling,
-        start: observe_q,
-        quality: &config.quality,
-    };
+    let quality = config.quality;
+    let planning = arms.planning(observe_q, &quality);
     let names = [
         "perception",
         "sampling",
@@ -169,7 +156,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     for run in 0..=args.runs {
         config.sampler.seed = run as u64;
         let started = Instant::now();
-        let plan = plan_grasps(&observation, target, method, &gripper, &config, &models)?;
+        let plan = plan_grasps(&observation, target, method, gripper, &config, &models)?;
         let planned = Instant::now();
         let pick = first_pick(&plan, target, &planning);
         let total = started.elapsed().as_secs_f64();

@@ -9,7 +9,8 @@ use sim::grasps::sampler::SamplerConfig;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::dataset::{DatasetConfig, export};
+use crate::dataset::{DatasetConfig, Manifest, Shard, export, merge};
+use sim::objects::Family;
 
 /// `clutch dataset` arguments.
 #[derive(Debug, Args)]
@@ -29,13 +30,54 @@ pub struct DatasetArgs {
     /// Free-space grasps per target for CollisionNet.
     #[arg(long, default_value_t = 200)]
     free_space: usize,
+    /// Families to draw objects from, comma-separated (names or `training`); those held
+    /// out of training are refused.
+    #[arg(long, default_value = "training")]
+    families: String,
+    /// Export only share i of N of the scenes (0/4 … 3/4), for several machines to split
+    /// one export; its manifest goes to OUT/shards/ for `--merge`.
+    #[arg(long, value_name = "i/N")]
+    shard: Option<String>,
+    /// Merge the shards' manifests in OUT/shards/ into OUT/manifest.json (the scene folders
+    /// copied into OUT first) instead of exporting.
+    #[arg(long)]
+    merge: bool,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
 }
 
+/// Prints what an export holds and what its labelling cost.
+fn report(manifest: &Manifest, seconds: f64, out: &Path) {
+    let entries = &manifest.entries;
+    let grasps: usize = entries.iter().map(|e| e.grasps).sum();
+    let positives: usize = entries.iter().map(|e| e.positives).sum();
+    let colliding: usize = entries.iter().map(|e| e.colliding).sum();
+    let l = &manifest.labelling;
+    println!(
+        "{} targets from {} scenes: {grasps} grasps ({positives} successful, {colliding} colliding) in {seconds:.0} s; wrote {}",
+        entries.len(),
+        entries
+            .iter()
+            .map(|e| e.scene_seed)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        out.join(manifest.shard.manifest()).display()
+    );
+    println!(
+        "labelling: {} object grasps, {} physics trials, {} in the open hand, {} ruled out by force closure ({} trialled anyway: {} held)",
+        l.grasps, l.trials, l.colliding, l.ruled_out, l.audited, l.audit_held
+    );
+}
+
 /// Runs `clutch dataset`.
 pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
+    let started = std::time::Instant::now();
+    if args.merge {
+        let manifest = merge(&args.out)?;
+        report(&manifest, started.elapsed().as_secs_f64(), &args.out);
+        return Ok(());
+    }
     if args.scenes == 0 || args.objects == 0 || args.objects > 20 || args.seed >= 10 {
         return Err(format!(
             "--scenes {} must be ≥ 1, --objects {} in 1–20, --seed {} in 0–9 (higher seeds reach the held-out evaluation scenes)",
@@ -43,12 +85,19 @@ pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
         )
         .into());
     }
+    let families = Family::parse_list(&args.families).map_err(|e| format!("--families: {e}"))?;
+    let shard = match &args.shard {
+        Some(text) => Shard::parse(text).map_err(|e| format!("--shard {e}"))?,
+        None => Shard::WHOLE,
+    };
     let model = super::kin::load(urdf)?;
     let gripper = Gripper::load(&model)?;
     let config = DatasetConfig {
         scenes: args.scenes,
         objects: args.objects,
         seed: args.seed,
+        families,
+        shard,
         free_space: args.free_space,
         labels: LabelConfig {
             sampler: SamplerConfig {
@@ -59,18 +108,8 @@ pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
         },
         out: args.out.clone(),
     };
-    let started = std::time::Instant::now();
     let mut bar = Progress::new("scenes");
-    let entries = export(&config, &model, &gripper, |d, t| bar.update(d, t))?;
-    let grasps: usize = entries.iter().map(|e| e.grasps).sum();
-    let positives: usize = entries.iter().map(|e| e.positives).sum();
-    let colliding: usize = entries.iter().map(|e| e.colliding).sum();
-    println!(
-        "{} targets from {} scenes: {grasps} grasps ({positives} successful, {colliding} colliding) in {:.0} s; wrote {}/manifest.json",
-        entries.len(),
-        args.scenes,
-        started.elapsed().as_secs_f64(),
-        args.out.display()
-    );
+    let manifest = export(&config, &model, &gripper, |d, t| bar.update(d, t))?;
+    report(&manifest, started.elapsed().as_secs_f64(), &args.out);
     Ok(())
 }

@@ -3,7 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use kinematics::gripper::Gripper;
 use planner::grasp::pipeline::{LearnedConfig, Method};
 use serde::Serialize;
 use sim::scene::write_atomically;
@@ -12,9 +11,11 @@ use super::CliError;
 use super::progress::Progress;
 use crate::eval::metrics::{
     CurvePoint, OutcomeCounts, TargetResult, auc, best_coverage_succeeding, best_success_covering,
-    by_shape, curve, first_pick, outcomes, ranking_auroc,
+    by_shape, by_split, choice_share, curve, first_pick, outcomes, ranking_auroc,
 };
 use crate::eval::{EvalConfig, chart, evaluate};
+use sim::grasps::physics::TrialOutcome;
+use sim::objects::Family;
 
 /// `clutch eval` arguments.
 #[derive(Debug, Args)]
@@ -25,6 +26,13 @@ pub struct EvalArgs {
     /// Objects per scene.
     #[arg(long, default_value_t = 6)]
     objects: usize,
+    /// Families the scenes' objects are drawn from, comma-separated: names, `training`,
+    /// `held-out` or `all`.
+    #[arg(long, default_value = "all")]
+    families: String,
+    /// Objects side by side and touching, as on a shelf.
+    #[arg(long)]
+    packed: bool,
     /// Comma-separated methods: cascaded, voxel, surface-normal, single-stage,
     /// instance-agnostic, geometric, geometric-target, geometric-free.
     #[arg(long, default_value = "cascaded,geometric")]
@@ -63,6 +71,8 @@ struct MethodOut {
     outcomes: OutcomeCounts,
     /// The summary per target shape.
     by_shape: Vec<ShapeOut>,
+    /// The summary on the families trained on and on those held out.
+    by_split: Vec<ShapeOut>,
     /// The curve's best points against the reference method's operating point.
     #[serde(skip_serializing_if = "Option::is_none")]
     matched: Option<Matched>,
@@ -92,8 +102,14 @@ struct Summary {
     proposals_scored: usize,
     success: f64,
     coverage: f64,
-    /// Share of the targets whose best-scoring grasp succeeds (failed where none scores).
+    /// Share of the targets whose chosen grasp (the executive's choice) succeeds, failed
+    /// where none is chosen.
     first_pick: f64,
+    /// Share of the targets whose chosen grasp puts the open hand into another object or
+    /// the table.
+    chosen_blocked: f64,
+    /// Share of the targets with no chosen grasp.
+    none_chosen: f64,
     /// How well the method's scores rank its own proposals (ROC area; null when they all
     /// succeed or all fail).
     ranking_auroc: Option<f64>,
@@ -108,23 +124,45 @@ impl Summary {
             success: curve[0].success,
             coverage: curve[0].coverage,
             first_pick: first_pick(targets),
+            chosen_blocked: choice_share(targets, TrialOutcome::Blocked),
+            none_chosen: targets.iter().filter(|t| t.choice.is_none()).count() as f64
+                / targets.len().max(1) as f64,
             ranking_auroc: ranking_auroc(targets),
         }
     }
 }
 
-/// One method's summary on the targets of one shape.
+/// One method's summary on the targets of one shape (or one side of the family split).
 #[derive(Serialize)]
 struct ShapeOut {
     shape: &'static str,
     #[serde(flatten)]
     summary: Summary,
+    auc: f64,
+}
+
+/// The summaries of groups of targets.
+fn groups(groups: &[(&'static str, Vec<TargetResult>)]) -> Vec<ShapeOut> {
+    groups
+        .iter()
+        .map(|(shape, group)| {
+            let c = curve(group, STEPS);
+            ShapeOut {
+                shape,
+                summary: Summary::of(group, &c),
+                auc: auc(&c),
+            }
+        })
+        .collect()
 }
 
 #[derive(Serialize)]
 struct EvalOut {
     scenes: usize,
     objects_per_scene: usize,
+    families: Vec<&'static str>,
+    held_out_families: Vec<&'static str>,
+    packed: bool,
     seed: u64,
     quality_threshold: f64,
     collision_threshold: f64,
@@ -166,18 +204,20 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
             *threshold = v;
         }
     }
+    let families = Family::parse_list(&args.families).map_err(|e| format!("--families: {e}"))?;
     let model = super::kin::load(urdf)?;
-    let gripper = Gripper::load(&model)?;
     let config = EvalConfig {
         scenes: args.scenes,
         objects: args.objects,
+        families: families.clone(),
+        packed: args.packed,
         methods,
         seed: args.seed,
         truth_pairs: args.truth_pairs,
         learned,
     };
     let mut bar = Progress::new("scenes");
-    let results = evaluate(&config, &model, &gripper, |d, t| bar.update(d, t))?;
+    let results = evaluate(&config, &model, |d, t| bar.update(d, t))?;
     let mut methods: Vec<MethodOut> = results
         .iter()
         .map(|(m, targets)| {
@@ -188,13 +228,8 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                 summary: Summary::of(targets, &c),
                 auc: auc(&c),
                 outcomes: outcomes(targets, c[0].threshold),
-                by_shape: by_shape(targets)
-                    .iter()
-                    .map(|(shape, group)| ShapeOut {
-                        shape,
-                        summary: Summary::of(group, &curve(group, STEPS)),
-                    })
-                    .collect(),
+                by_shape: groups(&by_shape(targets)),
+                by_split: groups(&by_split(targets)),
                 matched: None,
                 curve: c,
             }
@@ -217,6 +252,13 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
     let out = EvalOut {
         scenes: args.scenes,
         objects_per_scene: args.objects,
+        families: families.iter().map(|f| f.name()).collect(),
+        held_out_families: families
+            .iter()
+            .filter(|f| f.is_held_out())
+            .map(|f| f.name())
+            .collect(),
+        packed: args.packed,
         seed: args.seed,
         quality_threshold: learned.quality_threshold,
         collision_threshold: learned.collision_threshold,
@@ -284,23 +326,53 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
             o.dropped
         );
     }
-    println!(
-        "\n{:<18} {:<9} {:>7} {:>9} {:>8} {:>9} {:>5} {:>5}",
-        "method", "shape", "targets", "proposals", "success", "coverage", "pick", "rank"
-    );
-    for m in &out.methods {
-        for s in &m.by_shape {
-            println!(
-                "{:<18} {:<9} {:>7} {:>9} {:>8.3} {:>9.3} {:>5.3} {:>5}",
-                m.method,
-                s.shape,
-                s.summary.targets,
-                s.summary.proposals_scored,
-                s.summary.success,
-                s.summary.coverage,
-                s.summary.first_pick,
-                rank(s.summary.ranking_auroc)
-            );
+    for (what, rows) in [
+        (
+            "split",
+            out.methods
+                .iter()
+                .map(|m| (m.method, &m.by_split))
+                .collect::<Vec<_>>(),
+        ),
+        (
+            "shape",
+            out.methods
+                .iter()
+                .map(|m| (m.method, &m.by_shape))
+                .collect(),
+        ),
+    ] {
+        println!(
+            "\n{:<18} {:<12} {:>7} {:>9} {:>8} {:>9} {:>6} {:>5} {:>7} {:>6} {:>5}",
+            "method",
+            what,
+            "targets",
+            "proposals",
+            "success",
+            "coverage",
+            "AUC",
+            "pick",
+            "blocked",
+            "none",
+            "rank"
+        );
+        for (method, groups) in rows {
+            for s in groups {
+                println!(
+                    "{:<18} {:<12} {:>7} {:>9} {:>8.3} {:>9.3} {:>6.3} {:>5.3} {:>7.3} {:>6.3} {:>5}",
+                    method,
+                    s.shape,
+                    s.summary.targets,
+                    s.summary.proposals_scored,
+                    s.summary.success,
+                    s.summary.coverage,
+                    s.auc,
+                    s.summary.first_pick,
+                    s.summary.chosen_blocked,
+                    s.summary.none_chosen,
+                    rank(s.summary.ranking_auroc)
+                );
+            }
         }
     }
     if let Some(r) = out.methods.iter().find(|m| m.method == reference) {

@@ -37,6 +37,13 @@ pub enum GraspsCommand {
         /// Label again even if the cache holds this object.
         #[arg(long)]
         no_cache: bool,
+        /// Trial every candidate clear of the hand: no force-closure test first.
+        #[arg(long)]
+        no_closure: bool,
+        /// Trial every N-th candidate the force-closure test rules out anyway, to measure
+        /// the test (1: all of them; 0: none).
+        #[arg(long, default_value_t = LabelConfig::default().audit_every)]
+        audit_every: usize,
         /// Output file.
         #[arg(long)]
         out: PathBuf,
@@ -68,6 +75,8 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
         friction,
         seed,
         no_cache,
+        no_closure,
+        audit_every,
         out,
     } = command;
     let spec = parse_object(object, *scale)?;
@@ -90,6 +99,12 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
             ..SamplerConfig::default()
         },
         seed: *seed,
+        closure: if *no_closure {
+            None
+        } else {
+            LabelConfig::default().closure
+        },
+        audit_every: *audit_every,
         ..LabelConfig::default()
     };
     let mut bar = Progress::new("physics trials");
@@ -109,6 +124,11 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
         labels.count(Outcome::Dropped),
         labels.grasps.iter().filter(|g| g.hard_negative).count(),
         out.display()
+    );
+    let s = labels.stats;
+    println!(
+        "{} physics trials; {} grasps in the open hand, {} ruled out by force closure ({} trialled anyway: {} held)",
+        s.trials, s.colliding, s.ruled_out, s.audited, s.audit_held
     );
     Ok(())
 }

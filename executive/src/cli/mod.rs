@@ -64,6 +64,11 @@ enum Command {
         #[command(subcommand)]
         command: scene::SceneCommand,
     },
+    /// The object library: write a family's seeded objects as meshes to look at.
+    Objects {
+        #[command(subcommand)]
+        command: scene::ObjectsCommand,
+    },
     /// Ground-truth grasps: sample and label them in physics.
     Grasps {
         #[command(subcommand)]
@@ -110,6 +115,7 @@ impl Cli {
             Command::Plan(args) => args.json(),
             Command::Bench { command } => command.json(),
             Command::Scene { .. }
+            | Command::Objects { .. }
             | Command::Render(_)
             | Command::Grasps { .. }
             | Command::Eval(_)
@@ -132,6 +138,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Kin { command } => kin::run(cli.urdf.as_deref(), command),
         Command::Motion { command } => motion::run(cli.urdf.as_deref(), command),
         Command::Scene { command } => scene::run_scene(command),
+        Command::Objects { command } => scene::run_objects(command),
         Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
         Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
         Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),

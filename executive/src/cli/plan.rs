@@ -1,13 +1,14 @@
 //! `clutch plan`: observe a scene from the observation pose, perceive, and plan grasps for
-//! one target; print the ranked grasps and the chosen one.
+//! one target; print the ranked grasps and the one the executive would choose
+//! ([`first_pick`]: reachable with its pre-grasp, the pick motion swept through the
+//! observed scene).
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use kinematics::CameraMount;
 use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{CameraMount, IkConfig, IkSolver};
-use nalgebra::Translation3;
+use kinematics::gripper::Grasp;
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use serde::Serialize;
@@ -20,6 +21,7 @@ use sim::grasps::scene_labels::trial_in_scene;
 
 use super::CliError;
 use super::output::PoseOut;
+use crate::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// `clutch plan` arguments.
 #[derive(Debug, Args)]
@@ -75,6 +77,9 @@ struct PlanOut {
     proposals: usize,
     grasps: Vec<GraspOut>,
     chosen: Option<GraspOut>,
+    /// Why none was chosen.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unchosen: Option<String>,
     verified: Option<&'static str>,
 }
 
@@ -102,18 +107,19 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
         )
     })?;
     let model = super::kin::load(urdf)?;
-    let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+    let arms = ArmModels::new(&model)?;
+    let ik = &arms.ik;
     let intrinsics = Intrinsics::d415();
     let mount = CameraMount::default();
     let q = match &args.q {
         Some(q) => model.limits.check_configuration(q)?,
-        None => observation_configuration(&ik, &mount, &intrinsics, &scene.table)?,
+        None => observation_configuration(ik, &mount, &intrinsics, &scene.table)?,
     };
     let camera = mount.camera_pose(&model.hand_pose(&q));
     let render = RenderScene::new(&scene)?;
     let mut frame = render.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, args.seed);
-    let gripper = Gripper::load(&model)?;
+    let gripper = &arms.gripper;
     let mut config = GraspPlanConfig::default();
     config.sampler.seed = args.seed;
     let observation = Observation {
@@ -126,21 +132,37 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
         &observation,
         LabelImage::object_label(index),
         method,
-        &gripper,
+        gripper,
         &config,
         &Method::load_models(&[method], &default_models_dir())?,
     )?;
-    // The chosen grasp: the best-scoring one the arm reaches, with its pre-grasp 10 cm back.
-    let chosen = plan.ranked.iter().enumerate().find(|(_, s)| {
-        s.score > 0.0
-            && ik.solve_nearest(&s.grasp.pose, &q).is_ok()
-            && ik
-                .solve_nearest(&(s.grasp.pose * Translation3::new(0.0, 0.0, -0.1)), &q)
-                .is_ok()
-    });
+    // The executive's choice: the best-scoring grasp whose pick motion is clear.
+    let target = LabelImage::object_label(index);
+    let (chosen, unchosen) = match first_pick(&plan, target, &arms.planning(q, &config.quality)) {
+        Candidate::Found(_, _, _, grasp) => (
+            plan.ranked
+                .iter()
+                .enumerate()
+                .find(|(_, s)| s.grasp == grasp),
+            None,
+        ),
+        Candidate::Colliding(why) => (
+            None,
+            Some(format!(
+                "{} reachable grasps run the arm into the scene (first: {})",
+                why.len(),
+                why[0]
+            )),
+        ),
+        Candidate::Unreachable => (
+            None,
+            Some("no grasp scoring ≥ 0.1 has a pick motion".into()),
+        ),
+        Candidate::NoScene(e) => (None, Some(format!("no scene for the path check: {e}"))),
+    };
     let verified = match (args.verify, chosen) {
         (true, Some((_, s))) => Some(
-            match trial_in_scene(&scene, index, &s.grasp, &gripper, &TrialConfig::default())? {
+            match trial_in_scene(&scene, index, &s.grasp, gripper, &TrialConfig::default())? {
                 TrialOutcome::Success => "success",
                 TrialOutcome::Colliding => "colliding",
                 TrialOutcome::Blocked => "blocked",
@@ -169,6 +191,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
             .map(|(i, s)| grasp_out(i, &s.grasp, s.quality, s.collision, s.score))
             .collect(),
         chosen: chosen.map(|(i, s)| grasp_out(i, &s.grasp, s.quality, s.collision, s.score)),
+        unchosen,
         verified,
     };
     if args.json {
@@ -195,7 +218,10 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
             "chosen: rank {} (score {:.3}, width {:.3} m)",
             c.rank, c.score, c.width
         ),
-        None => println!("chosen: none — no collision-free grasp the arm can reach"),
+        None => println!(
+            "chosen: none — {}",
+            out.unchosen.as_deref().unwrap_or("no grasp")
+        ),
     }
     if let Some(v) = out.verified {
         println!("physics: {v}");

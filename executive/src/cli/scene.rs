@@ -5,13 +5,17 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use kinematics::camera::{Intrinsics, LabelImage};
 use kinematics::{CameraMount, IkConfig, IkSolver};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use sim::Scene;
 use sim::camera::files::write_frame;
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
 use sim::camera::observation::observation_configuration;
 use sim::camera::render::RenderScene;
+use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::write_atomically;
 
 use super::CliError;
 use super::output::joints_line;
@@ -29,6 +33,10 @@ pub enum SceneCommand {
         /// Objects side by side and touching, as on a shelf.
         #[arg(long)]
         packed: bool,
+        /// Families to draw objects from, comma-separated: names, `training`, `held-out` or
+        /// `all`.
+        #[arg(long, default_value = "all")]
+        families: String,
         /// Output file.
         #[arg(long)]
         out: PathBuf,
@@ -38,6 +46,76 @@ pub enum SceneCommand {
         /// The scene file.
         file: PathBuf,
     },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ObjectsCommand {
+    /// Write one seeded object of a family as a Wavefront OBJ mesh (and its scene-file
+    /// shape as JSON) to look at.
+    Gen {
+        /// The family: box, cylinder, bottle, bowl, mug, superquadric, polytope, union,
+        /// extrusion, blob or torus.
+        #[arg(long)]
+        family: String,
+        /// Seed of the shape.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output OBJ file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write the shape as a scene file's `mesh` field (JSON) here.
+        #[arg(long)]
+        spec: Option<PathBuf>,
+    },
+}
+
+/// Runs a `clutch objects` subcommand.
+pub fn run_objects(command: &ObjectsCommand) -> Result<(), CliError> {
+    let ObjectsCommand::Gen {
+        family,
+        seed,
+        out,
+        spec,
+    } = command;
+    let family = Family::from_name(family).ok_or_else(|| {
+        format!(
+            "--family {family:?}: one of {}",
+            Family::ALL.map(Family::name).join(", ")
+        )
+    })?;
+    let shape = family.sample(&mut ChaCha8Rng::seed_from_u64(*seed));
+    let here = Path::new(".");
+    let mesh = shape.mesh(here)?;
+    let pieces = shape.convex_pieces(here)?.len();
+    write_atomically(out, mesh.to_obj().as_bytes())?;
+    if let Some(spec) = spec {
+        write_atomically(spec, serde_json::to_string_pretty(&shape)?.as_bytes())?;
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for v in &mesh.vertices {
+        for a in 0..3 {
+            lo[a] = lo[a].min(v[a]);
+            hi[a] = hi[a].max(v[a]);
+        }
+    }
+    println!(
+        "wrote {} ({} seed {seed}{}: {} vertices, {} triangles, {:.1} × {:.1} × {:.1} cm, {} convex piece{})",
+        out.display(),
+        family.name(),
+        if family.is_held_out() {
+            ", held out of training"
+        } else {
+            ""
+        },
+        mesh.vertices.len(),
+        mesh.triangles.len(),
+        100.0 * (hi[0] - lo[0]),
+        100.0 * (hi[1] - lo[1]),
+        100.0 * (hi[2] - lo[2]),
+        pieces,
+        if pieces == 1 { "" } else { "s" }
+    );
+    Ok(())
 }
 
 /// `clutch render` arguments.
@@ -70,10 +148,12 @@ pub fn run_scene(command: &SceneCommand) -> Result<(), CliError> {
             seed,
             objects,
             packed,
+            families,
             out,
         } => {
             let config = GenerateConfig {
                 packed: *packed,
+                families: Family::parse_list(families).map_err(|e| format!("--families: {e}"))?,
                 ..GenerateConfig::new(*seed, *objects)
             };
             let scene = generate(&config)?;
@@ -90,13 +170,9 @@ pub fn run_scene(command: &SceneCommand) -> Result<(), CliError> {
             println!("{}: valid, {} objects", file.display(), scene.objects.len());
             for (i, o) in scene.objects.iter().enumerate() {
                 let c = scene.object_centre(i)?;
-                let kind = serde_json::to_value(&o.mesh)?;
-                let kind = kind
-                    .as_object()
-                    .and_then(|m| m.keys().next().cloned())
-                    .unwrap_or_default();
+                let kind = o.mesh.kind();
                 println!(
-                    "  id {:>3}  {:<8} at ({:.3}, {:.3}, {:.3})",
+                    "  id {:>3}  {:<12} at ({:.3}, {:.3}, {:.3})",
                     o.id, kind, c.x, c.y, c.z
                 );
             }

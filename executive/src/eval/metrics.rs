@@ -29,6 +29,11 @@ pub struct TargetResult {
     pub ground_truth: Vec<Point3<f64>>,
     /// The target's shape kind (`box`, `mug`, …).
     pub shape: &'static str,
+    /// True when the target's family is held out of training.
+    pub held_out: bool,
+    /// How the trial of the grasp the executive chooses ended ([`crate::pick_motion::first_pick`]:
+    /// the best-scoring grasp with a clear pick motion); None when it chooses none.
+    pub choice: Option<TrialOutcome>,
 }
 
 /// A point of the curve.
@@ -155,22 +160,30 @@ pub fn outcomes(targets: &[TargetResult], threshold: f64) -> OutcomeCounts {
     n
 }
 
-/// The share of `targets` whose best-scoring proposal succeeds: what a robot that executes
-/// the planner's first choice would pick. A target without a proposal counts as a failure.
+/// The share of `targets` whose chosen grasp succeeds: what the robot picks at the first
+/// try. A target without a chosen grasp counts as a failure.
 pub fn first_pick(targets: &[TargetResult]) -> f64 {
+    choice_share(targets, TrialOutcome::Success)
+}
+
+/// The share of `targets` whose chosen grasp's trial ended in `outcome`.
+pub fn choice_share(targets: &[TargetResult], outcome: TrialOutcome) -> f64 {
     if targets.is_empty() {
         return 0.0;
     }
-    let picked = targets
-        .iter()
-        .filter(|t| {
-            t.proposals
-                .iter()
-                .reduce(|best, p| if p.score > best.score { p } else { best })
-                .is_some_and(|p| p.outcome == TrialOutcome::Success)
-        })
-        .count();
-    picked as f64 / targets.len() as f64
+    let n = targets.iter().filter(|t| t.choice == Some(outcome)).count();
+    n as f64 / targets.len() as f64
+}
+
+/// `targets` split into the families trained on and those held out (a split without
+/// targets left out).
+pub fn by_split(targets: &[TargetResult]) -> Vec<(&'static str, Vec<TargetResult>)> {
+    let (held, seen): (Vec<TargetResult>, Vec<TargetResult>) =
+        targets.iter().cloned().partition(|t| t.held_out);
+    [("in-family", seen), ("held-out", held)]
+        .into_iter()
+        .filter(|(_, g)| !g.is_empty())
+        .collect()
 }
 
 /// How well a planner's scores rank its own proposals: the chance that a successful proposal
@@ -264,6 +277,7 @@ mod tests {
                 .collect(),
             ground_truth: (0..4).map(|i| at(i as f64 * 0.1 + 0.005)).collect(),
             shape: "box",
+            ..TargetResult::default()
         };
         let c = curve(&[perfect], 10);
         assert!((c[0].success - 1.0).abs() < 1e-12 && (c[0].coverage - 1.0).abs() < 1e-12);
@@ -276,6 +290,7 @@ mod tests {
             }],
             ground_truth: vec![at(0.0)],
             shape: "mug",
+            ..TargetResult::default()
         };
         assert_eq!(auc(&curve(&[useless], 10)), 0.0);
     }
@@ -302,6 +317,7 @@ mod tests {
             ],
             ground_truth: vec![at(0.0), at(0.2)],
             shape: "box",
+            ..TargetResult::default()
         };
         let c = curve(std::slice::from_ref(&t), 10);
         assert_eq!(c[0].selected, 3);
@@ -313,9 +329,6 @@ mod tests {
         let low = outcomes(std::slice::from_ref(&t), 0.2);
         assert_eq!((low.success, low.missed, low.blocked), (2, 1, 0));
         assert_eq!(outcomes(std::slice::from_ref(&t), 0.5).success, 1);
-        // The best proposal (0.95) succeeds; a target with none is a failed pick.
-        assert_eq!(first_pick(std::slice::from_ref(&t)), 1.0);
-        assert_eq!(first_pick(&[t, TargetResult::default()]), 0.5);
     }
 
     #[test]
@@ -343,8 +356,8 @@ mod tests {
     }
 
     #[test]
-    fn the_first_pick_is_the_best_scoring_proposal() {
-        let t = TargetResult {
+    fn the_first_pick_is_the_chosen_grasp_and_a_target_without_one_fails() {
+        let t = |choice, held_out| TargetResult {
             proposals: vec![
                 Evaluated {
                     score: 0.4,
@@ -359,11 +372,25 @@ mod tests {
             ],
             ground_truth: vec![],
             shape: "mug",
+            held_out,
+            choice,
         };
-        assert_eq!(first_pick(std::slice::from_ref(&t)), 0.0);
+        // The executive chose the 0.4 grasp (the 0.8 one's motion ran into the clutter).
+        let picked = t(Some(TrialOutcome::Success), false);
+        let blocked = t(Some(TrialOutcome::Blocked), true);
+        let none = t(None, true);
+        assert_eq!(first_pick(std::slice::from_ref(&picked)), 1.0);
+        let all = [picked.clone(), blocked, none];
+        assert!((first_pick(&all) - 1.0 / 3.0).abs() < 1e-12);
+        assert!((choice_share(&all, TrialOutcome::Blocked) - 1.0 / 3.0).abs() < 1e-12);
         assert_eq!(first_pick(&[]), 0.0);
+        let split = by_split(&all);
+        assert_eq!(
+            split.iter().map(|g| (g.0, g.1.len())).collect::<Vec<_>>(),
+            vec![("in-family", 1), ("held-out", 2)]
+        );
         // The one success scores below the one failure: the ranking is exactly wrong.
-        assert_eq!(ranking_auroc(std::slice::from_ref(&t)), Some(0.0));
+        assert_eq!(ranking_auroc(std::slice::from_ref(&picked)), Some(0.0));
     }
 
     #[test]
@@ -377,6 +404,7 @@ mod tests {
             proposals,
             ground_truth: vec![],
             shape,
+            ..TargetResult::default()
         };
         let box_target = t(
             "box",

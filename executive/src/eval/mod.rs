@@ -2,14 +2,16 @@
 //! coverage and the area under the success–coverage curve — with a CSV and a chart.
 //!
 //! Held-out split: evaluation scenes use seeds from [`EVAL_SEED_BASE`] up; training data
-//! (`clutch dataset`) uses seeds below it, so no evaluated object is ever trained on.
+//! (`clutch dataset`) uses seeds below it, so no evaluated object is ever trained on; and
+//! whole families ([`Family::HELD_OUT`]) never enter training, so the evaluation reports
+//! shapes of families the networks saw and of families they never did side by side. Each
+//! target's first choice is the executive's ([`first_pick`]), tried in the scene.
 
 pub mod chart;
 pub mod metrics;
 
 use kinematics::PandaModel;
 use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::gripper::Gripper;
 use metrics::{Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::PlannerError;
@@ -22,9 +24,11 @@ use sim::grasps::label::{LabelConfig, label_scene_object};
 use sim::grasps::physics::TrialConfig;
 use sim::grasps::sampler::SamplerConfig;
 use sim::grasps::scene_labels::{label_in_scene, trial_in_scene};
+use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 
 use crate::cli::CliError;
+use crate::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// First seed of evaluation scenes; training scenes use lower seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_000;
@@ -36,6 +40,10 @@ pub struct EvalConfig {
     pub scenes: usize,
     /// Objects per scene.
     pub objects: usize,
+    /// The families the scenes' objects are drawn from.
+    pub families: Vec<Family>,
+    /// Objects side by side and touching instead of scattered.
+    pub packed: bool,
     /// Methods to compare.
     pub methods: Vec<Method>,
     /// Offset of the scene seeds (within the held-out range).
@@ -67,13 +75,18 @@ fn eval_scene(
     index: usize,
     config: &EvalConfig,
     model: &PandaModel,
-    gripper: &Gripper,
+    arms: &ArmModels,
     models: &Models,
 ) -> Result<Vec<Vec<TargetResult>>, CliError> {
+    let gripper = &arms.gripper;
     let seed = EVAL_SEED_BASE + config.seed * 100_000 + index as u64;
-    let scene = generate(&GenerateConfig::new(seed, config.objects))?;
+    let scene = generate(&GenerateConfig {
+        families: config.families.clone(),
+        packed: config.packed,
+        ..GenerateConfig::new(seed, config.objects)
+    })?;
     let intrinsics = Intrinsics::d415();
-    let (_, camera) = default_observation(model, &scene.table)?;
+    let (observe_q, camera) = default_observation(model, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, seed);
     let observation = Observation {
@@ -87,6 +100,10 @@ fn eval_scene(
     let mut per_method: Vec<Vec<TargetResult>> = vec![Vec::new(); config.methods.len()];
     for i in 0..scene.objects.len() {
         let shape = scene.objects[i].mesh.kind();
+        let held_out = scene.objects[i]
+            .mesh
+            .family()
+            .is_some_and(Family::is_held_out);
         let label = LabelImage::object_label(i);
         if !frame.labels.data.contains(&label) {
             continue;
@@ -112,6 +129,8 @@ fn eval_scene(
                         proposals: Vec::new(),
                         ground_truth: ground_truth.clone(),
                         shape,
+                        held_out,
+                        choice: None,
                     });
                     continue;
                 }
@@ -125,10 +144,19 @@ fn eval_scene(
                     position: Point3::from(s.grasp.pose.translation.vector),
                 });
             }
+            let choice =
+                match first_pick(&plan, label, &arms.planning(observe_q, &plan_cfg.quality)) {
+                    Candidate::Found(_, _, _, grasp) => {
+                        Some(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
+                    }
+                    _ => None,
+                };
             per_method[m].push(TargetResult {
                 proposals,
                 ground_truth: ground_truth.clone(),
                 shape,
+                held_out,
+                choice,
             });
         }
     }
@@ -139,13 +167,13 @@ fn eval_scene(
 pub fn evaluate(
     config: &EvalConfig,
     model: &PandaModel,
-    gripper: &Gripper,
     progress: impl FnMut(usize, usize) + Send,
 ) -> Result<EvalResults, CliError> {
     let models = Method::load_models(&config.methods, &default_models_dir())?;
+    let arms = ArmModels::new(model)?;
     let scenes = crate::parallel::map_indexed(
         config.scenes,
-        |i| eval_scene(i, config, model, gripper, &models),
+        |i| eval_scene(i, config, model, &arms, &models),
         progress,
     )?;
     Ok(config

@@ -18,6 +18,22 @@ pub struct TriangleMesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
+impl TriangleMesh {
+    /// The mesh as Wavefront OBJ text (`v` and `f` lines, 1-based indices), readable by
+    /// [`load_obj`] and any mesh viewer.
+    pub fn to_obj(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::with_capacity(32 * (self.vertices.len() + self.triangles.len()));
+        for v in &self.vertices {
+            let _ = writeln!(out, "v {} {} {}", v.x, v.y, v.z);
+        }
+        for [a, b, c] in &self.triangles {
+            let _ = writeln!(out, "f {} {} {}", a + 1, b + 1, c + 1);
+        }
+        out
+    }
+}
+
 /// Loads an OBJ file (every object in it, polygons fan-triangulated), scaled per axis.
 ///
 /// Materials are ignored; a missing file, a parse error, an empty mesh or a non-finite

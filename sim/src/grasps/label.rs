@@ -1,5 +1,7 @@
-//! Ground truth per object: antipodal candidates, the open-hand collision filter, physics
-//! trials, hard negatives from perturbed positives; cached per mesh.
+//! Ground truth per object: antipodal candidates, the open-hand collision filter, the
+//! force-closure test (candidates that cannot hold are ruled out without a trial, a sample
+//! of them trialled anyway to measure the test), physics trials, hard negatives from
+//! perturbed positives; cached per mesh.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::closure::{Closure, ClosureConfig, ClosureObject};
 use super::physics::{PhysicalObject, Support, TrialConfig, TrialOutcome, run_trial};
 use super::sampler::{SamplerConfig, antipodal_candidates};
 use crate::error::{Result, SimError};
@@ -16,8 +19,9 @@ use crate::objects::MeshSpec;
 use crate::scene::{PoseSpec, write_atomically};
 
 /// The version of the physics' object model in the label cache's keys: labels cached under
-/// an older one are computed again (2: exact convex pieces of the procedural shapes).
-const PHYSICS_VERSION: u32 = 2;
+/// an older one are computed again (2: exact convex pieces of the procedural shapes; 3: the
+/// force-closure test and its statistics).
+const PHYSICS_VERSION: u32 = 3;
 
 /// How an object's grasps are labelled.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,6 +36,12 @@ pub struct LabelConfig {
     pub perturb_translation: f64,
     /// Largest rotation of a perturbation about the grasp's x, y, z (rad).
     pub perturb_rotation: [f64; 3],
+    /// The force-closure test that rules candidates out before their trial (None: every
+    /// candidate clear of the hand is trialled).
+    pub closure: Option<ClosureConfig>,
+    /// Every how many ruled-out candidates one is trialled anyway, its trial's outcome its
+    /// label (0: none), to measure how often the test rules out a grasp that holds.
+    pub audit_every: usize,
     /// Seed.
     pub seed: u64,
 }
@@ -44,8 +54,39 @@ impl Default for LabelConfig {
             hard_negative_tries: 2,
             perturb_translation: 0.03,
             perturb_rotation: [0.6, 0.2, 0.6],
+            closure: Some(ClosureConfig::default()),
+            audit_every: 10,
             seed: 0,
         }
+    }
+}
+
+/// What labelling cost and saved.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LabelStats {
+    /// Grasps labelled (candidates and perturbations).
+    pub grasps: usize,
+    /// Of which the open hand already collided with the object (no trial needed).
+    pub colliding: usize,
+    /// Of which the force-closure test ruled out (no trial, unless audited).
+    pub ruled_out: usize,
+    /// Physics trials run.
+    pub trials: usize,
+    /// Ruled-out grasps trialled anyway.
+    pub audited: usize,
+    /// Of which the trial lifted and held the object: the test was wrong.
+    pub audit_held: usize,
+}
+
+impl LabelStats {
+    /// Adds `other`'s counts.
+    pub fn add(&mut self, other: &LabelStats) {
+        self.grasps += other.grasps;
+        self.colliding += other.colliding;
+        self.ruled_out += other.ruled_out;
+        self.trials += other.trials;
+        self.audited += other.audited;
+        self.audit_held += other.audit_held;
     }
 }
 
@@ -108,6 +149,9 @@ pub struct ObjectGrasps {
     pub friction: f64,
     /// Seed of the labelling.
     pub seed: u64,
+    /// What the labelling cost and saved.
+    #[serde(default)]
+    pub stats: LabelStats,
     /// The grasps.
     pub grasps: Vec<LabeledGrasp>,
 }
@@ -178,27 +222,27 @@ pub fn label_object(
     let object = PhysicalObject::of(spec, base, mass, friction)?;
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let candidates = antipodal_candidates(&mesh, &config.sampler, &mut rng)?;
-    let at = Isometry3::identity();
+    let mut labeller = Labeller {
+        object: &object,
+        closure: ClosureObject::new(&object.pieces),
+        // Rapier averages the two bodies' frictions at a contact.
+        friction: 0.5 * (friction + config.trial.finger_friction),
+        gripper,
+        config,
+        stats: LabelStats::default(),
+    };
     let total = candidates.len();
     let mut grasps = Vec::with_capacity(total * 2);
     for (k, c) in candidates.iter().enumerate() {
-        let outcome: Outcome = run_trial(
-            &object,
-            &at,
-            gripper,
-            &c.grasp,
-            &config.trial,
-            &Support::Floating,
-        )
-        .into();
         grasps.push(LabeledGrasp {
             pose: PoseSpec::from_isometry(&c.grasp.pose),
             width: c.grasp.width,
-            outcome,
+            outcome: labeller.label(&c.grasp),
             hard_negative: false,
         });
         progress(k + 1, total);
     }
+    let at = Isometry3::identity();
     let positives: Vec<Grasp> = grasps
         .iter()
         .filter(|g| g.outcome == Outcome::Success)
@@ -212,8 +256,7 @@ pub fn label_object(
                 config.perturb_rotation,
                 &mut rng,
             );
-            let outcome: Outcome =
-                run_trial(&object, &at, gripper, &g, &config.trial, &Support::Floating).into();
+            let outcome = labeller.label(&g);
             if outcome != Outcome::Success {
                 grasps.push(LabeledGrasp {
                     pose: PoseSpec::from_isometry(&g.pose),
@@ -229,8 +272,64 @@ pub fn label_object(
         mass,
         friction,
         seed: config.seed,
+        stats: labeller.stats,
         grasps,
     })
+}
+
+/// Labels grasps of one floating object: the open-hand check, the force-closure test, the
+/// trial; counting what each step cost and saved.
+struct Labeller<'a> {
+    object: &'a PhysicalObject,
+    closure: ClosureObject<'a>,
+    friction: f64,
+    gripper: &'a Gripper,
+    config: &'a LabelConfig,
+    stats: LabelStats,
+}
+
+impl Labeller<'_> {
+    fn label(&mut self, grasp: &Grasp) -> Outcome {
+        let at = Isometry3::identity();
+        self.stats.grasps += 1;
+        if self.object.collides_with_hand(&at, self.gripper, grasp) {
+            self.stats.colliding += 1;
+            return Outcome::Colliding;
+        }
+        let ruled_out = match self
+            .config
+            .closure
+            .as_ref()
+            .map(|c| self.closure.test(grasp, self.friction, c))
+        {
+            Some(Closure::NoContact) => Some(Outcome::Missed),
+            Some(Closure::Fails) => Some(Outcome::Dropped),
+            Some(Closure::Holds(_) | Closure::Unknown) | None => None,
+        };
+        if let Some(outcome) = ruled_out {
+            self.stats.ruled_out += 1;
+            let audit =
+                self.config.audit_every > 0 && self.stats.ruled_out % self.config.audit_every == 0;
+            if !audit {
+                return outcome;
+            }
+            self.stats.audited += 1;
+        }
+        self.stats.trials += 1;
+        let outcome: Outcome = run_trial(
+            self.object,
+            &at,
+            self.gripper,
+            grasp,
+            &self.config.trial,
+            &Support::Floating,
+        )
+        .into();
+        if ruled_out.is_some() && outcome == Outcome::Success {
+            self.stats.audit_held += 1;
+        }
+        outcome
+    }
 }
 
 /// FNV-1a of `bytes`: a hash that stays the same across builds, for cache file names.

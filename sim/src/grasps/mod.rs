@@ -1,6 +1,7 @@
 //! Ground-truth grasps: candidates sampled on an object's mesh, labelled by physics trials,
 //! with hard negatives, cached per mesh; and their collision labels in a scene.
 
+pub mod closure;
 pub mod label;
 pub mod physics;
 pub mod sampler;

@@ -1,7 +1,12 @@
-//! The object library: the paper's categories as procedural meshes with seeded random sizes
-//! that the Franka Hand can grasp somewhere (≤ 8 cm across), and users' own OBJ meshes.
+//! The object library: procedural families with seeded random shapes that the Franka Hand
+//! can grasp somewhere (some width under 8 cm) — the paper's categories, superquadrics,
+//! polytopes, unions of primitives, extrusions, blobs and tori — and users' own OBJ meshes.
 
+pub mod families;
 pub mod procedural;
+pub mod shapes;
+
+pub use families::Family;
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +15,6 @@ use kinematics::collision::mesh::{
 };
 use nalgebra::{Point3, Vector3};
 use parry3d::shape::ConvexPolyhedron;
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
@@ -60,6 +64,49 @@ pub enum MeshSpec {
         /// Wall thickness (m).
         thickness: f64,
     },
+    /// A superquadric centred on its frame: semi-axes, and exponents [ε1, ε2] (latitude,
+    /// longitude) in [0.1, 2] — a box with rounded edges near 0.1, an ellipsoid at 1, a
+    /// diamond at 2 (convex throughout).
+    Superquadric {
+        /// Semi-axes along x, y, z (m).
+        axes: [f64; 3],
+        /// Shape exponents [ε1, ε2].
+        exponents: [f64; 2],
+    },
+    /// A smooth blob centred on its frame: a sphere raised and lowered by bumps, stretched
+    /// per axis.
+    Blob {
+        /// Radius of the sphere before bumps and stretch (m).
+        radius: f64,
+        /// Stretch along x, y, z.
+        stretch: [f64; 3],
+        /// The bumps.
+        bumps: Vec<shapes::Bump>,
+    },
+    /// The convex hull of points (object frame, m).
+    Polytope {
+        /// The points.
+        points: Vec<[f64; 3]>,
+    },
+    /// Convex primitives fused into one object.
+    Union {
+        /// The parts.
+        parts: Vec<shapes::Part>,
+    },
+    /// Convex polygons (x, y; counter-clockwise, meeting edge to edge) extruded from z = 0.
+    Extrusion {
+        /// The polygons that tile the outline (m).
+        parts: Vec<Vec<[f64; 2]>>,
+        /// Height (m).
+        height: f64,
+    },
+    /// A torus lying on z = 0 around the z axis.
+    Torus {
+        /// Radius of the tube's centre line (m).
+        ring: f64,
+        /// Radius of the tube (m).
+        tube: f64,
+    },
     /// A user's OBJ mesh, relative to the scene file's folder, scaled uniformly.
     Obj {
         /// Path of the OBJ file.
@@ -69,77 +116,28 @@ pub enum MeshSpec {
     },
 }
 
-/// The procedural categories.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Category {
-    /// Boxes.
-    Box,
-    /// Cylinders (cans).
-    Cylinder,
-    /// Bottles.
-    Bottle,
-    /// Bowls.
-    Bowl,
-    /// Mugs with handles.
-    Mug,
-}
-
-impl Category {
-    /// Every category.
-    pub const ALL: [Category; 5] = [
-        Category::Box,
-        Category::Cylinder,
-        Category::Bottle,
-        Category::Bowl,
-        Category::Mug,
-    ];
-
-    /// A seeded random object of this category, graspable somewhere by the Franka Hand.
-    pub fn sample(self, rng: &mut impl Rng) -> MeshSpec {
-        let mut u = |lo: f64, hi: f64| rng.random_range(lo..hi);
-        match self {
-            Category::Box => MeshSpec::Box {
-                size: [u(0.03, 0.075), u(0.03, 0.075), u(0.03, 0.14)],
-            },
-            Category::Cylinder => MeshSpec::Cylinder {
-                radius: u(0.02, 0.037),
-                height: u(0.05, 0.14),
-            },
-            Category::Bottle => {
-                let radius = u(0.025, 0.037);
-                MeshSpec::Bottle {
-                    radius,
-                    height: u(0.12, 0.22),
-                    neck_radius: u(0.009, 0.015),
-                    neck_height: u(0.025, 0.045),
-                }
-            }
-            Category::Bowl => MeshSpec::Bowl {
-                radius: u(0.05, 0.075),
-                height: u(0.04, 0.065),
-                thickness: u(0.004, 0.008),
-            },
-            Category::Mug => MeshSpec::Mug {
-                radius: u(0.035, 0.045),
-                height: u(0.08, 0.11),
-                thickness: u(0.004, 0.007),
-            },
-        }
-    }
-}
-
 impl MeshSpec {
-    /// The shape's kind as scene files name it: `box`, `cylinder`, `bottle`, `bowl`, `mug`
-    /// or `obj`.
+    /// The shape's kind as scene files name it: its family's name, or `obj`.
     pub fn kind(&self) -> &'static str {
-        match self {
-            MeshSpec::Box { .. } => "box",
-            MeshSpec::Cylinder { .. } => "cylinder",
-            MeshSpec::Bottle { .. } => "bottle",
-            MeshSpec::Bowl { .. } => "bowl",
-            MeshSpec::Mug { .. } => "mug",
-            MeshSpec::Obj { .. } => "obj",
-        }
+        self.family().map_or("obj", Family::name)
+    }
+
+    /// The family of a procedural shape; None for an OBJ mesh.
+    pub fn family(&self) -> Option<Family> {
+        Some(match self {
+            MeshSpec::Box { .. } => Family::Box,
+            MeshSpec::Cylinder { .. } => Family::Cylinder,
+            MeshSpec::Bottle { .. } => Family::Bottle,
+            MeshSpec::Bowl { .. } => Family::Bowl,
+            MeshSpec::Mug { .. } => Family::Mug,
+            MeshSpec::Superquadric { .. } => Family::Superquadric,
+            MeshSpec::Blob { .. } => Family::Blob,
+            MeshSpec::Polytope { .. } => Family::Polytope,
+            MeshSpec::Union { .. } => Family::Union,
+            MeshSpec::Extrusion { .. } => Family::Extrusion,
+            MeshSpec::Torus { .. } => Family::Torus,
+            MeshSpec::Obj { .. } => return None,
+        })
     }
 
     /// Checks the dimensions; the error is `(field, reason)` relative to the spec.
@@ -206,6 +204,116 @@ impl MeshSpec {
                         format!("{kind}.thickness"),
                         "is too thick for the size".into(),
                     ));
+                }
+            }
+            MeshSpec::Superquadric { axes, exponents } => {
+                for (k, v) in axes.iter().enumerate() {
+                    positive(&format!("superquadric.axes[{k}]"), *v)?;
+                }
+                for (k, e) in exponents.iter().enumerate() {
+                    if !(e.is_finite() && (0.1..=2.0).contains(e)) {
+                        return Err((
+                            format!("superquadric.exponents[{k}]"),
+                            format!("{e} must lie in [0.1, 2]"),
+                        ));
+                    }
+                }
+            }
+            MeshSpec::Blob {
+                radius,
+                stretch,
+                bumps,
+            } => {
+                positive("blob.radius", *radius)?;
+                for (k, v) in stretch.iter().enumerate() {
+                    if !(v.is_finite() && (0.1..=10.0).contains(v)) {
+                        return Err((
+                            format!("blob.stretch[{k}]"),
+                            format!("{v} must lie in [0.1, 10]"),
+                        ));
+                    }
+                }
+                for (k, b) in bumps.iter().enumerate() {
+                    let norm = b.direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if !(norm.is_finite() && norm > 1e-6) {
+                        return Err((
+                            format!("blob.bumps[{k}].direction"),
+                            "must be a finite, non-zero vector".into(),
+                        ));
+                    }
+                    if !(b.amplitude.is_finite() && b.amplitude.abs() <= 1.0) {
+                        return Err((
+                            format!("blob.bumps[{k}].amplitude"),
+                            format!("{} must lie in [-1, 1]", b.amplitude),
+                        ));
+                    }
+                    if !(b.sharpness.is_finite() && (0.0..=50.0).contains(&b.sharpness)) {
+                        return Err((
+                            format!("blob.bumps[{k}].sharpness"),
+                            format!("{} must lie in [0, 50]", b.sharpness),
+                        ));
+                    }
+                }
+            }
+            MeshSpec::Polytope { points } => {
+                if points
+                    .iter()
+                    .flatten()
+                    .any(|v| !v.is_finite() || v.abs() > 1.0)
+                {
+                    return Err((
+                        "polytope.points".into(),
+                        "every coordinate must be finite and within 1 m".into(),
+                    ));
+                }
+                let points: Vec<Point3<f64>> = points.iter().map(|p| Point3::from(*p)).collect();
+                if shapes::hull_mesh(&points).is_none() {
+                    return Err(("polytope.points".into(), "span no volume".into()));
+                }
+            }
+            MeshSpec::Union { parts } => {
+                if parts.is_empty() {
+                    return Err(("union.parts".into(), "is empty".into()));
+                }
+                for (k, p) in parts.iter().enumerate() {
+                    let kind = serde_json::to_value(p.shape)
+                        .ok()
+                        .and_then(|v| v.as_object().and_then(|m| m.keys().next().cloned()))
+                        .unwrap_or_default();
+                    for (name, v) in p.shape.lengths() {
+                        positive(&format!("union.parts[{k}].shape.{kind}.{name}"), v)?;
+                    }
+                    if p.position.iter().any(|v| !v.is_finite() || v.abs() > 1.0) {
+                        return Err((
+                            format!("union.parts[{k}].position"),
+                            "must be finite and within 1 m".into(),
+                        ));
+                    }
+                    let norm = p.quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if !norm.is_finite() || (norm - 1.0).abs() > 1e-3 {
+                        return Err((
+                            format!("union.parts[{k}].quaternion"),
+                            format!("has norm {norm}, not 1"),
+                        ));
+                    }
+                }
+            }
+            MeshSpec::Extrusion { parts, height } => {
+                positive("extrusion.height", *height)?;
+                if parts.is_empty() {
+                    return Err(("extrusion.parts".into(), "is empty".into()));
+                }
+                for (k, p) in parts.iter().enumerate() {
+                    if let Some(problem) = shapes::convex_polygon_problem(p) {
+                        return Err((format!("extrusion.parts[{k}]"), problem));
+                    }
+                }
+            }
+            MeshSpec::Torus { ring, tube } => {
+                positive("torus.ring", *ring)?;
+                positive("torus.tube", *tube)?;
+                if tube >= ring {
+                    return Err(("torus.tube".into(), "must be smaller than the ring".into()));
                 }
             }
             MeshSpec::Obj { path, scale } => {
@@ -306,21 +414,34 @@ impl MeshSpec {
                 };
                 Some(hollow(radius, radius, height, thickness, Some(handle)))
             }
-            MeshSpec::Box { .. } | MeshSpec::Obj { .. } => None,
+            MeshSpec::Torus { ring, tube } => Some(shapes::torus(ring, tube)),
+            _ => None,
         }
     }
 
-    /// The object's closed triangle mesh in its own frame (procedural ones stand on z = 0).
+    /// The object's closed triangle mesh in its own frame (outward-facing; the parts of a
+    /// union overlap where they fuse).
     pub fn mesh(&self, base: &Path) -> Result<TriangleMesh> {
         use procedural::*;
-        Ok(match *self {
+        Ok(match self {
             MeshSpec::Box { size } => box_mesh(size[0], size[1], size[2]),
-            MeshSpec::Obj { ref path, scale } => {
+            MeshSpec::Obj { path, scale } => {
                 let full = base.join(path);
-                load_obj(&full, [scale; 3]).map_err(|e| SimError::Object {
+                load_obj(&full, [*scale; 3]).map_err(|e| SimError::Object {
                     reason: e.to_string(),
                 })?
             }
+            MeshSpec::Superquadric { .. } | MeshSpec::Polytope { .. } => {
+                let points = self.hull_points().expect("convex shapes have hull points");
+                shapes::hull_mesh(&points).ok_or_else(|| self.flat())?
+            }
+            MeshSpec::Blob {
+                radius,
+                stretch,
+                bumps,
+            } => shapes::blob(*radius, *stretch, bumps).0,
+            MeshSpec::Union { parts } => shapes::union(parts).ok_or_else(|| self.flat())?.0,
+            MeshSpec::Extrusion { parts, height } => shapes::extrusion(parts, *height).0,
             _ => self
                 .profile()
                 .expect("solids of revolution have a profile")
@@ -328,9 +449,31 @@ impl MeshSpec {
         })
     }
 
+    /// The points a convex shape is the hull of; None for the others.
+    fn hull_points(&self) -> Option<Vec<Point3<f64>>> {
+        match self {
+            MeshSpec::Superquadric { axes, exponents } => {
+                Some(shapes::superquadric_points(*axes, *exponents))
+            }
+            MeshSpec::Polytope { points } => {
+                Some(points.iter().map(|p| Point3::from(*p)).collect())
+            }
+            _ => None,
+        }
+    }
+
+    /// The error of a shape that spans no volume.
+    fn flat(&self) -> SimError {
+        SimError::Object {
+            reason: format!("{} spans no volume", self.kind()),
+        }
+    }
+
     /// The object as convex pieces in its own frame, for the physics: exact for the
-    /// procedural shapes (a box is one piece, a solid of revolution one per convex region of
-    /// its profile — walls split into wedges — and a handle one per segment), so the
+    /// procedural shapes (a box, a superquadric or a polytope is one piece, a solid of
+    /// revolution one per convex region of its profile — walls split into wedges — and a
+    /// handle one per segment, a union one per part, an extrusion one prism per polygon; a
+    /// blob one per patch of its surface, with the patch's shallow dents filled), so the
     /// physics' object is the rendered one; an OBJ mesh is decomposed with V-HACD
     /// (enclosing its surface, so concave parts can come out filled).
     pub fn convex_pieces(&self, base: &Path) -> Result<Vec<ConvexPolyhedron>> {
@@ -342,6 +485,16 @@ impl MeshSpec {
                 ));
             }
             MeshSpec::Box { .. } => vec![self.mesh(base)?.vertices],
+            MeshSpec::Superquadric { .. } | MeshSpec::Polytope { .. } => {
+                vec![self.hull_points().expect("convex shapes have hull points")]
+            }
+            MeshSpec::Blob {
+                radius,
+                stretch,
+                bumps,
+            } => shapes::blob(*radius, *stretch, bumps).1,
+            MeshSpec::Union { parts } => shapes::union(parts).ok_or_else(|| self.flat())?.1,
+            MeshSpec::Extrusion { parts, height } => shapes::extrusion(parts, *height).1,
             _ => self
                 .profile()
                 .expect("solids of revolution have a profile")
@@ -366,7 +519,7 @@ mod tests {
     #[test]
     fn a_shape_kind_is_the_tag_scene_files_give_it() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let mut specs: Vec<MeshSpec> = Category::ALL.iter().map(|c| c.sample(&mut rng)).collect();
+        let mut specs: Vec<MeshSpec> = Family::ALL.iter().map(|c| c.sample(&mut rng)).collect();
         specs.push(MeshSpec::Obj {
             path: "cup.obj".into(),
             scale: 1.0,
@@ -375,6 +528,10 @@ mod tests {
             let value = serde_json::to_value(&spec).unwrap();
             let tags: Vec<&String> = value.as_object().unwrap().keys().collect();
             assert_eq!(tags, vec![spec.kind()], "{spec:?}");
+            assert_eq!(
+                spec.family().and_then(|f| Family::from_name(f.name())),
+                spec.family()
+            );
         }
     }
 }

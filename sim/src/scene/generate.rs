@@ -1,19 +1,19 @@
-//! Clutter scene generation: seeded objects from the library at stable resting poses,
-//! placed by rejection sampling without interpenetration (loose) or side by side touching
-//! (packed, as on a shelf), then settled with rapier3d. The same configuration gives the
-//! same scene.
+//! Clutter scene generation: seeded objects of the chosen families, with random masses and
+//! frictions, at stable resting poses, placed by rejection sampling without
+//! interpenetration (loose) or side by side touching (packed, as on a shelf), then settled
+//! with rapier3d on their convex pieces. The same configuration gives the same scene.
 
 use kinematics::collision::mesh::TriangleMesh;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::query;
-use parry3d::shape::ConvexPolyhedron;
+use parry3d::shape::{ConvexPolyhedron, Shape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d::prelude::*;
 
 use super::{PoseSpec, SCENE_VERSION, Scene, SceneObject, Table};
 use crate::error::{Result, SimError};
-use crate::objects::{Category, MeshSpec};
+use crate::objects::{Family, MeshSpec};
 
 /// What scene to generate.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,17 +24,20 @@ pub struct GenerateConfig {
     pub packed: bool,
     /// The table.
     pub table: Table,
+    /// The families objects are drawn from, uniformly.
+    pub families: Vec<Family>,
     /// Seed of every random choice.
     pub seed: u64,
 }
 
 impl GenerateConfig {
-    /// `objects` loose objects on the default table.
+    /// `objects` loose objects of every family on the default table.
     pub fn new(seed: u64, objects: usize) -> Self {
         Self {
             objects,
             packed: false,
             table: Table::default(),
+            families: Family::ALL.to_vec(),
             seed,
         }
     }
@@ -44,15 +47,21 @@ impl GenerateConfig {
 const EDGE_MARGIN: f64 = 0.06;
 /// Smallest gap between loose objects (m): wide enough to tell them apart in a cloud.
 const LOOSE_GAP: f64 = 0.02;
-/// Density used for procedural objects' masses (kg/m³).
-const DENSITY: f64 = 500.0;
-/// Friction of generated objects.
-const FRICTION: f64 = 0.8;
+/// Densities objects' masses are drawn with (kg/m³): foam to wood.
+const DENSITY: std::ops::Range<f64> = 200.0..900.0;
+/// Masses objects are kept within (kg).
+const MASS: (f64, f64) = (0.03, 1.2);
+/// Frictions objects are drawn from.
+const FRICTION: std::ops::Range<f64> = 0.5..1.0;
 
-/// An object being placed: its spec, mesh, orientation and hull.
+/// An object being placed: its spec, mass and friction, mesh, convex pieces, orientation and
+/// hull.
 struct Candidate {
     spec: MeshSpec,
+    mass: f64,
+    friction: f64,
     mesh: TriangleMesh,
+    pieces: Vec<ConvexPolyhedron>,
     rotation: UnitQuaternion<f64>,
     hull: ConvexPolyhedron,
     /// Height of the object's frame above its lowest point once rotated.
@@ -62,8 +71,9 @@ struct Candidate {
     offset: [f64; 2],
 }
 
-/// A stable resting orientation for the spec: boxes on any face, cylinders and bottles
-/// upright or on their side, bowls and mugs upright; any yaw.
+/// A resting orientation for the spec: boxes on any face, cylinders, bottles and
+/// extrusions upright or on their side, bowls, mugs and tori upright, the rounder families
+/// any way up (the settling finds where they rest); any yaw.
 fn resting_rotation(spec: &MeshSpec, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
     use std::f64::consts::{FRAC_PI_2, PI};
     let tip = match spec {
@@ -72,8 +82,24 @@ fn resting_rotation(spec: &MeshSpec, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64
             1 => UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
             _ => UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2),
         },
-        MeshSpec::Cylinder { .. } | MeshSpec::Bottle { .. } if rng.random_bool(0.3) => {
+        MeshSpec::Cylinder { .. } | MeshSpec::Bottle { .. } | MeshSpec::Extrusion { .. }
+            if rng.random_bool(0.3) =>
+        {
             UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2)
+        }
+        MeshSpec::Superquadric { .. }
+        | MeshSpec::Blob { .. }
+        | MeshSpec::Polytope { .. }
+        | MeshSpec::Union { .. } => {
+            let axis = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            match nalgebra::Unit::try_new(axis, 1e-3) {
+                Some(axis) => UnitQuaternion::from_axis_angle(&axis, rng.random_range(0.0..PI)),
+                None => UnitQuaternion::identity(),
+            }
         }
         _ => UnitQuaternion::identity(),
     };
@@ -81,12 +107,38 @@ fn resting_rotation(spec: &MeshSpec, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64
     yaw * tip
 }
 
+/// A random object of `config`'s families with its mass and friction, turned to a resting
+/// orientation by `turn`.
+fn draw(
+    config: &GenerateConfig,
+    rng: &mut ChaCha8Rng,
+    base: &std::path::Path,
+    turn: impl FnOnce(UnitQuaternion<f64>, &mut ChaCha8Rng) -> UnitQuaternion<f64>,
+) -> Result<Candidate> {
+    if config.families.is_empty() {
+        return Err(SimError::Generation {
+            reason: "no object family to draw from".into(),
+        });
+    }
+    let family = config.families[rng.random_range(0..config.families.len())];
+    let spec = family.sample(rng);
+    let density = rng.random_range(DENSITY);
+    let friction = rng.random_range(FRICTION);
+    let rotation = resting_rotation(&spec, rng);
+    let rotation = turn(rotation, rng);
+    candidate(spec, density, friction, rotation, base)
+}
+
 fn candidate(
     spec: MeshSpec,
+    density: f64,
+    friction: f64,
     rotation: UnitQuaternion<f64>,
     base: &std::path::Path,
 ) -> Result<Candidate> {
     let mesh = spec.mesh(base)?;
+    let pieces = spec.convex_pieces(base)?;
+    let mass = (mesh_volume(&mesh) * density).clamp(MASS.0, MASS.1);
     let rotated: Vec<Point3<f64>> = mesh.vertices.iter().map(|v| rotation * v).collect();
     let hull = ConvexPolyhedron::from_convex_hull(&rotated).ok_or_else(|| SimError::Object {
         reason: "the mesh has no volume".into(),
@@ -101,7 +153,10 @@ fn candidate(
     }
     Ok(Candidate {
         spec,
+        mass,
+        friction,
         mesh,
+        pieces,
         rotation,
         hull,
         lift: -lo.z,
@@ -163,10 +218,7 @@ fn place_loose(
     let t = &config.table;
     let mut placed: Placed = Vec::new();
     for _ in 0..config.objects {
-        let category = Category::ALL[rng.random_range(0..Category::ALL.len())];
-        let spec = category.sample(rng);
-        let rotation = resting_rotation(&spec, rng);
-        let c = candidate(spec, rotation, base)?;
+        let c = draw(config, rng, base, |r, _| r)?;
         let mut ok = None;
         for _ in 0..300 {
             let hx = 0.5 * t.size[0] - EDGE_MARGIN - c.half[0];
@@ -220,11 +272,8 @@ fn place_packed(
     let mut y = y_min;
     let mut row_depth: f64 = 0.0;
     for _ in 0..config.objects {
-        let category = Category::ALL[rng.random_range(0..Category::ALL.len())];
-        let spec = category.sample(rng);
         // Packed objects stand square to the row, as on a shelf.
-        let rotation = {
-            let r = resting_rotation(&spec, rng);
+        let c = draw(config, rng, base, |r, rng| {
             let (roll, pitch, _) = r.euler_angles();
             let yaw = if rng.random_bool(0.5) {
                 0.0
@@ -232,8 +281,7 @@ fn place_packed(
                 std::f64::consts::FRAC_PI_2
             };
             UnitQuaternion::from_euler_angles(roll, pitch, yaw)
-        };
-        let c = candidate(spec, rotation, base)?;
+        })?;
         let gap = rng.random_range(0.001..0.004);
         if y + 2.0 * c.half[1] > y_max {
             // Next row, behind the first.
@@ -265,27 +313,29 @@ fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
     let mut colliders = ColliderSet::new();
     let table = ColliderBuilder::cuboid(0.5 * t.size[0], 0.5 * t.size[1], 0.05)
         .translation(vector![t.center[0], t.center[1], t.top_height - 0.05])
-        .friction(FRICTION)
+        .friction(0.8)
         .build();
     colliders.insert(table);
     let mut handles = Vec::with_capacity(placed.len());
-    let mut masses = Vec::with_capacity(placed.len());
     for (c, pose) in &placed {
-        let mass = (mesh_volume(&c.mesh) * DENSITY).clamp(0.05, 1.5);
-        masses.push(mass);
-        // The hull is in the rotated frame; the body carries the position only.
+        // The pieces are turned into the rotated frame; the body carries the position only.
         let body = RigidBodyBuilder::dynamic()
             .translation(pose.translation.vector)
             .build();
         let h = bodies.insert(body);
-        let collider = ColliderBuilder::convex_hull(c.hull.points())
-            .ok_or_else(|| SimError::Object {
-                reason: "convex hull failed".into(),
-            })?
-            .mass(mass)
-            .friction(FRICTION)
-            .build();
-        colliders.insert_with_parent(collider, h, &mut bodies);
+        let volume: f64 = c.pieces.iter().map(|p| p.mass_properties(1.0).mass()).sum();
+        let density = c.mass / volume.max(1e-12);
+        for piece in &c.pieces {
+            let turned: Vec<Point3<f64>> = piece.points().iter().map(|p| c.rotation * p).collect();
+            let collider = ColliderBuilder::convex_hull(&turned)
+                .ok_or_else(|| SimError::Object {
+                    reason: "convex hull failed".into(),
+                })?
+                .density(density)
+                .friction(c.friction)
+                .build();
+            colliders.insert_with_parent(collider, h, &mut bodies);
+        }
         handles.push(h);
     }
     let params = IntegrationParameters {
@@ -350,8 +400,8 @@ fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
             id: i as u32 + 1,
             mesh: c.spec,
             pose: PoseSpec::from_isometry(&pose),
-            mass: masses[i],
-            friction: FRICTION,
+            mass: c.mass,
+            friction: c.friction,
         });
     }
     let scene = Scene {

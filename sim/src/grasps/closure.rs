@@ -1,0 +1,415 @@
+//! Force closure before physics: where the closing finger pads first meet an object, and
+//! whether those contacts can resist every wrench — the Ferrari–Canny question, "is the
+//! origin inside the convex hull of the contact wrenches, and how deep", with friction cones
+//! linearized and soft-finger torsion, solved as one linear program with clarabel. A
+//! candidate whose pads meet nothing, or whose contacts cannot resist some wrench, is ruled
+//! out without a trial.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use kinematics::gripper::Grasp;
+use nalgebra::{Isometry3, Point3, Vector3, Vector6};
+use parry3d::query::{Ray, RayCast};
+use parry3d::shape::{ConvexPolyhedron, Shape};
+
+/// How the pads and contacts are modelled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosureConfig {
+    /// Half-width of a pad across the closing plane, along the grasp's y (m).
+    pub pad_half_width: f64,
+    /// The pads' extent along the approach, from the palm (m).
+    pub pad_depth: [f64; 2],
+    /// Rays cast across a pad's width and along its depth.
+    pub rays: (usize, usize),
+    /// How much farther than a pad's first touch a ray may meet the object and still count
+    /// as a contact of that pad (m): the pads squeeze a little.
+    pub contact_band: f64,
+    /// Most contacts kept per pad (the patch's extremes).
+    pub max_contacts: usize,
+    /// Edges of each linearized friction cone.
+    pub cone_edges: usize,
+    /// Torsional friction of a soft finger, as a radius (m): a contact resists a moment
+    /// about its normal up to this times its friction times its normal force.
+    pub torsion_radius: f64,
+    /// Smallest depth of the origin inside the wrench hull (along every wrench axis, the
+    /// torques scaled by the object's radius) for force closure.
+    pub min_depth: f64,
+}
+
+impl Default for ClosureConfig {
+    fn default() -> Self {
+        Self {
+            pad_half_width: 0.009,
+            pad_depth: [0.072, 0.11],
+            rays: (3, 5),
+            contact_band: 0.0015,
+            max_contacts: 4,
+            cone_edges: 8,
+            torsion_radius: 0.004,
+            min_depth: 1e-3,
+        }
+    }
+}
+
+/// One point where a pad touches the object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Where (object frame).
+    pub point: Point3<f64>,
+    /// The surface normal there, pointing into the object.
+    pub normal: Vector3<f64>,
+}
+
+/// What the test finds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Closure {
+    /// The contacts resist every wrench; the depth of the origin inside their wrench hull
+    /// (a lower bound of the Ferrari–Canny ε is depth / √6).
+    Holds(f64),
+    /// One pad or both meet nothing.
+    NoContact,
+    /// The contacts cannot resist some wrench.
+    Fails,
+    /// The solver gave no answer: the test rules nothing out.
+    Unknown,
+}
+
+/// An object as the test sees it: its convex pieces, centre of mass and radius.
+#[derive(Debug, Clone)]
+pub struct ClosureObject<'a> {
+    pieces: &'a [ConvexPolyhedron],
+    centre: Point3<f64>,
+    radius: f64,
+}
+
+impl<'a> ClosureObject<'a> {
+    /// The object made of `pieces` (its frame), of uniform density.
+    pub fn new(pieces: &'a [ConvexPolyhedron]) -> Self {
+        let (mut mass, mut moment) = (0.0, Vector3::zeros());
+        for p in pieces {
+            let m = p.mass_properties(1.0);
+            mass += m.mass();
+            moment += m.local_com.coords * m.mass();
+        }
+        let centre = Point3::from(moment / mass.max(1e-12));
+        let radius = pieces
+            .iter()
+            .flat_map(|p| p.points().iter())
+            .map(|q| (q - centre).norm())
+            .fold(1e-3, f64::max);
+        Self {
+            pieces,
+            centre,
+            radius,
+        }
+    }
+
+    /// Where a ray first meets the object, with the outward normal there.
+    fn cast(&self, ray: &Ray, max: f64) -> Option<(f64, Vector3<f64>)> {
+        let at = Isometry3::identity();
+        self.pieces
+            .iter()
+            .filter_map(|p| p.cast_ray_and_get_normal(&at, ray, max, true))
+            .map(|hit| (hit.time_of_impact, hit.normal))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// The contacts of each pad as the fingers of `grasp` (object frame) close: rays from
+    /// each pad's face towards the other, the first touch and those within the band of it.
+    pub fn contacts(&self, grasp: &Grasp, config: &ClosureConfig) -> [Vec<Contact>; 2] {
+        let (ny, nz) = config.rays;
+        let spread = |k: usize, n: usize, lo: f64, hi: f64| {
+            if n <= 1 {
+                0.5 * (lo + hi)
+            } else {
+                lo + (hi - lo) * k as f64 / (n - 1) as f64
+            }
+        };
+        let half = 0.5 * grasp.width;
+        let closing = grasp.pose.rotation * Vector3::x();
+        [(-half, 1.0), (half, -1.0)].map(|(x, sign)| {
+            let direction = closing * sign;
+            let mut hits = Vec::with_capacity(ny * nz);
+            for i in 0..ny {
+                for j in 0..nz {
+                    let y = spread(i, ny, -config.pad_half_width, config.pad_half_width);
+                    let z = spread(j, nz, config.pad_depth[0], config.pad_depth[1]);
+                    let origin = grasp.pose * Point3::new(x, y, z);
+                    let ray = Ray::new(origin, direction);
+                    if let Some((t, n)) = self.cast(&ray, grasp.width) {
+                        hits.push((t, y, z, ray.point_at(t), -n));
+                    }
+                }
+            }
+            let first = hits.iter().map(|h| h.0).fold(f64::INFINITY, f64::min);
+            hits.retain(|h| h.0 <= first + config.contact_band);
+            extremes(&mut hits, config.max_contacts);
+            hits.into_iter()
+                .map(|(_, _, _, point, normal)| Contact { point, normal })
+                .collect()
+        })
+    }
+
+    /// The force-closure test of `grasp` on the object, with contact friction `friction`.
+    pub fn test(&self, grasp: &Grasp, friction: f64, config: &ClosureConfig) -> Closure {
+        let [left, right] = self.contacts(grasp, config);
+        if left.is_empty() || right.is_empty() {
+            return Closure::NoContact;
+        }
+        let wrenches = self.wrenches(left.iter().chain(&right), friction, config);
+        match hull_depth(&wrenches) {
+            Some(depth) if depth >= config.min_depth => Closure::Holds(depth),
+            Some(_) => Closure::Fails,
+            None => Closure::Unknown,
+        }
+    }
+
+    /// The wrench generators of the contacts: each friction cone's edges (unit normal force)
+    /// with plus and minus the torsion a soft finger resists, torques about the centre of
+    /// mass divided by the object's radius.
+    fn wrenches<'c>(
+        &self,
+        contacts: impl Iterator<Item = &'c Contact>,
+        friction: f64,
+        config: &ClosureConfig,
+    ) -> Vec<Vector6<f64>> {
+        let mut out = Vec::new();
+        for c in contacts {
+            let n = c.normal.normalize();
+            let t1 = if n.x.abs() < 0.9 {
+                n.cross(&Vector3::x())
+            } else {
+                n.cross(&Vector3::y())
+            }
+            .normalize();
+            let t2 = n.cross(&t1);
+            let arm = c.point - self.centre;
+            for k in 0..config.cone_edges {
+                let a = std::f64::consts::TAU * k as f64 / config.cone_edges as f64;
+                let f = n + friction * (t1 * a.cos() + t2 * a.sin());
+                let torque = arm.cross(&f);
+                for s in [1.0, -1.0] {
+                    let twist = torque + n * (s * friction * config.torsion_radius);
+                    let t = twist / self.radius;
+                    out.push(Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Keeps at most `max` hits: those at the patch's extremes across and along the pad, then
+/// the rest in order.
+fn extremes<T: Copy>(hits: &mut Vec<(f64, f64, f64, T, Vector3<f64>)>, max: usize) {
+    if hits.len() <= max {
+        return;
+    }
+    let pick = |key: &dyn Fn(&(f64, f64, f64, T, Vector3<f64>)) -> f64,
+                hits: &[(f64, f64, f64, T, Vector3<f64>)]| {
+        (0..hits.len())
+            .max_by(|&a, &b| key(&hits[a]).total_cmp(&key(&hits[b])))
+            .expect("hits are not empty")
+    };
+    let mut kept = Vec::with_capacity(max);
+    let keys: [&dyn Fn(&(f64, f64, f64, T, Vector3<f64>)) -> f64; 4] =
+        [&|h| h.1 + h.2, &|h| -h.1 - h.2, &|h| h.1 - h.2, &|h| {
+            h.2 - h.1
+        }];
+    for key in keys {
+        let k = pick(key, hits);
+        if !kept.contains(&k) {
+            kept.push(k);
+        }
+    }
+    for k in 0..hits.len() {
+        if kept.len() >= max {
+            break;
+        }
+        if !kept.contains(&k) {
+            kept.push(k);
+        }
+    }
+    kept.truncate(max);
+    kept.sort_unstable();
+    let chosen: Vec<_> = kept.iter().map(|&k| hits[k]).collect();
+    *hits = chosen;
+}
+
+/// How deep the origin lies inside the convex hull of `wrenches`: the largest r such that
+/// r·e and −r·e lie in the hull for each of the six wrench axes e (the hull then holds the
+/// ball of radius r/√6 about the origin, and no ball wider than r). One LP over twelve
+/// convex combinations sharing r; None when the solver gives no answer, a negative depth
+/// when the origin lies outside.
+pub fn hull_depth(wrenches: &[Vector6<f64>]) -> Option<f64> {
+    let k = wrenches.len();
+    if k == 0 {
+        return Some(-1.0);
+    }
+    const DIRECTIONS: usize = 12;
+    const BOUND: f64 = 10.0;
+    let n = DIRECTIONS * k + 1;
+    let eq_rows = DIRECTIONS * 7;
+    let rows = eq_rows + DIRECTIONS * k + 1;
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for d in 0..DIRECTIONS {
+        for (j, w) in wrenches.iter().enumerate() {
+            for i in 0..6 {
+                if w[i] != 0.0 {
+                    rowval.push(d * 7 + i);
+                    nzval.push(w[i]);
+                }
+            }
+            rowval.push(d * 7 + 6);
+            nzval.push(1.0);
+            rowval.push(eq_rows + d * k + j);
+            nzval.push(-1.0);
+            colptr.push(rowval.len());
+        }
+    }
+    // r: −r·(±e_i) in each direction's equality rows, and r ≤ BOUND.
+    for d in 0..DIRECTIONS {
+        let sign = if d % 2 == 0 { 1.0 } else { -1.0 };
+        rowval.push(d * 7 + d / 2);
+        nzval.push(-sign);
+    }
+    rowval.push(rows - 1);
+    nzval.push(1.0);
+    colptr.push(rowval.len());
+    let a = CscMatrix::new(rows, n, colptr, rowval, nzval);
+    let mut b = vec![0.0; rows];
+    for d in 0..DIRECTIONS {
+        b[d * 7 + 6] = 1.0;
+    }
+    b[rows - 1] = BOUND;
+    let mut q = vec![0.0; n];
+    q[n - 1] = -1.0;
+    let p = CscMatrix::zeros((n, n));
+    let cones = [
+        SupportedConeT::ZeroConeT(eq_rows),
+        SupportedConeT::NonnegativeConeT(DIRECTIONS * k + 1),
+    ];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .build()
+        .ok()?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.x[n - 1]),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Some(-1.0),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objects::MeshSpec;
+    use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion};
+
+    /// A grasp closing along `axis` through `centre`, approaching along `approach`, the
+    /// pads' middle at the centre.
+    fn grasp(centre: Point3<f64>, axis: Vector3<f64>, approach: Vector3<f64>, width: f64) -> Grasp {
+        let x = axis.normalize();
+        let z = approach.normalize();
+        let y = z.cross(&x);
+        let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_columns(&[x, y, z]),
+        ));
+        Grasp {
+            pose: Isometry3::from_parts(Translation3::from(centre.coords - z * 0.091), r),
+            width,
+        }
+    }
+
+    fn pieces(spec: &MeshSpec) -> Vec<ConvexPolyhedron> {
+        spec.convex_pieces(std::path::Path::new(".")).unwrap()
+    }
+
+    #[test]
+    fn a_box_squeezed_across_its_faces_is_held() {
+        let b = pieces(&MeshSpec::Box {
+            size: [0.04, 0.06, 0.1],
+        });
+        let object = ClosureObject::new(&b);
+        let g = grasp(
+            Point3::new(0.0, 0.0, 0.05),
+            Vector3::x(),
+            -Vector3::z(),
+            0.07,
+        );
+        let [l, r] = object.contacts(&g, &ClosureConfig::default());
+        assert_eq!(
+            (l.len(), r.len()),
+            (4, 4),
+            "a flat face meets the whole pad"
+        );
+        assert!(l.iter().all(|c| (c.normal - Vector3::x()).norm() < 1e-6));
+        match object.test(&g, 0.8, &ClosureConfig::default()) {
+            Closure::Holds(depth) => assert!(depth > 0.01, "{depth}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn pads_beside_the_object_meet_nothing() {
+        let b = pieces(&MeshSpec::Box {
+            size: [0.04, 0.06, 0.1],
+        });
+        let object = ClosureObject::new(&b);
+        let g = grasp(
+            Point3::new(0.0, 0.2, 0.05),
+            Vector3::x(),
+            -Vector3::z(),
+            0.07,
+        );
+        assert_eq!(
+            object.test(&g, 0.8, &ClosureConfig::default()),
+            Closure::NoContact
+        );
+    }
+
+    #[test]
+    fn a_wedge_steeper_than_the_friction_cone_slips_out() {
+        // A triangular prism whose two faces the pads meet lean 25° off the closing axis:
+        // outside a friction cone of μ = 0.3 (16.7°), well inside one of μ = 1 (45°).
+        let a = 0.03;
+        let apex = a / 25f64.to_radians().tan();
+        let wedge = MeshSpec::Extrusion {
+            parts: vec![vec![[-a, 0.0], [a, 0.0], [0.0, apex]]],
+            height: 0.06,
+        };
+        let p = pieces(&wedge);
+        let object = ClosureObject::new(&p);
+        let g = grasp(
+            Point3::new(0.0, 0.02, 0.03),
+            Vector3::x(),
+            -Vector3::z(),
+            0.08,
+        );
+        let config = ClosureConfig::default();
+        assert_eq!(object.test(&g, 0.3, &config), Closure::Fails);
+        assert!(matches!(object.test(&g, 1.0, &config), Closure::Holds(_)));
+    }
+
+    #[test]
+    fn the_depth_is_that_of_the_hull() {
+        // The cross-polytope of radius 2: depth 2; shifted off the origin: outside.
+        let mut w: Vec<Vector6<f64>> = (0..12)
+            .map(|d| {
+                let mut v = Vector6::zeros();
+                v[d / 2] = if d % 2 == 0 { 2.0 } else { -2.0 };
+                v
+            })
+            .collect();
+        assert!((hull_depth(&w).unwrap() - 2.0).abs() < 1e-5);
+        for v in &mut w {
+            v[0] += 3.0;
+        }
+        assert!(hull_depth(&w).unwrap() < 0.0);
+    }
+}
