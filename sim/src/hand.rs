@@ -126,18 +126,21 @@ impl PhysicalHand {
         }
     }
 
-    /// Drives both fingers towards an opening of `width` with at most `force` each.
+    /// Drives both fingers towards an opening of `width` with at most `force` each. Closing
+    /// (`width` 0) aims past the closed stop, so that fingers stopped by an object press on it
+    /// with the whole `force`, however thin it is (a spring towards the stop alone would
+    /// press a 6 mm wall with 6 N).
     pub fn drive(&self, joints: &mut ImpulseJointSet, width: f64, force: f64) {
+        let target = if width <= 0.0 {
+            -force / MOTOR_STIFFNESS
+        } else {
+            0.5 * width
+        };
         for handle in self.joints {
             if let Some(joint) = joints.get_mut(handle, true) {
                 joint
                     .data
-                    .set_motor_position(
-                        JointAxis::LinX,
-                        0.5 * width,
-                        MOTOR_STIFFNESS,
-                        MOTOR_DAMPING,
-                    )
+                    .set_motor_position(JointAxis::LinX, target, MOTOR_STIFFNESS, MOTOR_DAMPING)
                     .set_motor_max_force(JointAxis::LinX, force);
             }
         }

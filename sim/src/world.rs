@@ -22,6 +22,24 @@ const FINGER_FRICTION: f64 = 1.0;
 /// Thickness of the simulated table slab (m).
 const TABLE_THICKNESS: f64 = 0.05;
 
+/// Natural frequency of the contacts' soft constraints (Hz; rapier's default 30): at 30 Hz
+/// a 50 g finger pressing with 20 N sinks a centimetre into what it grips, through a bowl's
+/// wall; at 120 Hz half a millimetre.
+const CONTACT_FREQUENCY: f64 = 120.0;
+
+/// The integration parameters of every simulation of grasps: steps of `dt` and stiff
+/// contacts.
+pub(crate) fn integration(dt: f64) -> IntegrationParameters {
+    IntegrationParameters {
+        dt,
+        contact_softness: SpringCoefficients::new(
+            CONTACT_FREQUENCY,
+            SpringCoefficients::<f64>::contact_defaults().damping_ratio,
+        ),
+        ..Default::default()
+    }
+}
+
 /// The rapier pipeline state.
 #[derive(Default)]
 pub(crate) struct Pipeline {
@@ -171,10 +189,7 @@ impl SimWorld {
             colliders,
             joints,
             pipeline: Pipeline::default(),
-            params: IntegrationParameters {
-                dt,
-                ..Default::default()
-            },
+            params: integration(dt),
             objects,
             links,
             hand,

@@ -84,3 +84,54 @@ fn off_centre_wide_and_penetrating_grasps_fail() {
         TrialOutcome::Colliding
     );
 }
+
+#[test]
+fn thin_walls_are_pinched_with_the_whole_force() {
+    // A 6 mm plate and a mug's 5 mm wall, 150 g each, pinched from above 1 cm below the
+    // top (the mug 2.5 cm): the fingers press with 20 N however thin the wall, and the stiff contacts keep
+    // them from sinking through it (they fell through at rapier's default softness, or
+    // pressed a 6 mm wall with 6 N).
+    let config = TrialConfig::default();
+    let (plate, pose) = floating_box([0.08, 0.006, 0.1]);
+    let pinch = top_down(Vector3::new(0.0, 0.0, 0.34), 0.026);
+    let pinch = Grasp {
+        pose: pinch.pose
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2),
+        ..pinch
+    };
+    assert_eq!(
+        run_trial(
+            &plate,
+            &pose,
+            gripper(),
+            &pinch,
+            &config,
+            &Support::Floating
+        ),
+        TrialOutcome::Success
+    );
+    let mug = MeshSpec::Mug {
+        radius: 0.04,
+        height: 0.1,
+        thickness: 0.005,
+    };
+    let object = PhysicalObject::of(&mug, std::path::Path::new("."), 0.15, 0.8).unwrap();
+    // The wall on the mug's −y side (the handle is on +x), the fingers closing along y.
+    let rim = top_down(Vector3::new(0.0, -0.0375, 0.075), 0.025);
+    let rim = Grasp {
+        pose: rim.pose
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2),
+        ..rim
+    };
+    assert_eq!(
+        run_trial(
+            &object,
+            &Isometry3::identity(),
+            gripper(),
+            &rim,
+            &config,
+            &Support::Floating
+        ),
+        TrialOutcome::Success
+    );
+}

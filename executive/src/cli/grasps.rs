@@ -127,8 +127,14 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
     );
     let s = labels.stats;
     println!(
-        "{} physics trials; {} grasps in the open hand, {} ruled out by force closure ({} trialled anyway: {} held)",
-        s.trials, s.colliding, s.ruled_out, s.audited, s.audit_held
+        "{} physics trials; {} grasps in the open hand, {} ruled out by force closure ({} for no closure; {} trialled anyway: {} held, {} of them for no closure)",
+        s.trials,
+        s.colliding,
+        s.ruled_out,
+        s.no_closure,
+        s.audited,
+        s.audit_held,
+        s.audit_held_no_closure
     );
     Ok(())
 }

@@ -21,7 +21,7 @@ pub struct ClosureConfig {
     pub pad_half_width: f64,
     /// The pads' extent along the approach, from the palm (m).
     pub pad_depth: [f64; 2],
-    /// Rays cast across a pad's width and along its depth.
+    /// Rays cast across a pad's width and along its depth (4.5 mm × 4.75 mm apart).
     pub rays: (usize, usize),
     /// How much farther than a pad's first touch a ray may meet the object and still count
     /// as a contact of that pad (m): the pads squeeze a little.
@@ -33,6 +33,10 @@ pub struct ClosureConfig {
     /// Torsional friction of a soft finger, as a radius (m): a contact resists a moment
     /// about its normal up to this times its friction times its normal force.
     pub torsion_radius: f64,
+    /// How much more friction than the contacts' the test grants them (≥ 1): the rays see
+    /// a few points of what are compliant patches, so only grasps that fail even with this
+    /// much more friction are ruled out.
+    pub friction_margin: f64,
     /// Smallest depth of the origin inside the wrench hull (along every wrench axis, the
     /// torques scaled by the object's radius) for force closure.
     pub min_depth: f64,
@@ -43,11 +47,12 @@ impl Default for ClosureConfig {
         Self {
             pad_half_width: 0.009,
             pad_depth: [0.072, 0.11],
-            rays: (3, 5),
+            rays: (5, 9),
             contact_band: 0.0015,
             max_contacts: 4,
             cone_edges: 8,
             torsion_radius: 0.004,
+            friction_margin: 1.5,
             min_depth: 1e-3,
         }
     }
@@ -65,10 +70,13 @@ pub struct Contact {
 /// What the test finds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Closure {
+    /// A contact of each pad sees the other inside its friction cone: two soft-finger
+    /// contacts in force closure (Nguyen's condition), no program needed.
+    Antipodal,
     /// The contacts resist every wrench; the depth of the origin inside their wrench hull
     /// (a lower bound of the Ferrari–Canny ε is depth / √6).
     Holds(f64),
-    /// One pad or both meet nothing.
+    /// Nothing of the object lies between the pads: the fingers close on nothing.
     NoContact,
     /// The contacts cannot resist some wrench.
     Fails,
@@ -104,6 +112,22 @@ impl<'a> ClosureObject<'a> {
             centre,
             radius,
         }
+    }
+
+    /// True when some of the object lies in the box the pads sweep as they close.
+    fn between_pads(&self, grasp: &Grasp, config: &ClosureConfig) -> bool {
+        let half = Vector3::new(
+            0.5 * grasp.width,
+            config.pad_half_width,
+            0.5 * (config.pad_depth[1] - config.pad_depth[0]),
+        );
+        let centre = 0.5 * (config.pad_depth[0] + config.pad_depth[1]);
+        let swept = grasp.pose * nalgebra::Translation3::new(0.0, 0.0, centre);
+        let cuboid = parry3d::shape::Cuboid::new(half);
+        let at = Isometry3::identity();
+        self.pieces
+            .iter()
+            .any(|p| parry3d::query::intersection_test(&swept, &cuboid, &at, p).unwrap_or(true))
     }
 
     /// Where a ray first meets the object, with the outward normal there.
@@ -154,12 +178,33 @@ impl<'a> ClosureObject<'a> {
 
     /// The force-closure test of `grasp` on the object, with contact friction `friction`.
     pub fn test(&self, grasp: &Grasp, friction: f64, config: &ClosureConfig) -> Closure {
+        let friction = friction * config.friction_margin;
         let [left, right] = self.contacts(grasp, config);
         if left.is_empty() || right.is_empty() {
-            return Closure::NoContact;
+            // The rays may pass beside a thin part (a wire, a tube) that the pads still
+            // meet: only an empty space between the pads is no contact for sure.
+            return if self.between_pads(grasp, config) {
+                Closure::Unknown
+            } else {
+                Closure::NoContact
+            };
         }
-        let wrenches = self.wrenches(left.iter().chain(&right), friction, config);
-        match hull_depth(&wrenches) {
+        let cos = (1.0 / (1.0 + friction * friction)).sqrt();
+        let within = |c: &Contact, towards: &Point3<f64>| {
+            (towards - c.point).normalize().dot(&c.normal.normalize()) > cos
+        };
+        if left.iter().any(|a| {
+            right
+                .iter()
+                .any(|b| within(a, &b.point) && within(b, &a.point))
+        }) {
+            return Closure::Antipodal;
+        }
+        let axis = grasp.pose.rotation * Vector3::x();
+        let wrenches = self.wrenches(left.iter().chain(&right), friction, &axis, config);
+        // A pinched object may turn about the line between the pads and still hang in the
+        // hand: the torque about the closing axis need not be resisted.
+        match hull_depth(&wrenches, 5) {
             Some(depth) if depth >= config.min_depth => Closure::Holds(depth),
             Some(_) => Closure::Fails,
             None => Closure::Unknown,
@@ -168,22 +213,22 @@ impl<'a> ClosureObject<'a> {
 
     /// The wrench generators of the contacts: each friction cone's edges (unit normal force)
     /// with plus and minus the torsion a soft finger resists, torques about the centre of
-    /// mass divided by the object's radius.
+    /// mass divided by the object's radius; the force in the object's frame, the torque in a
+    /// frame whose last axis is `axis` (the closing axis).
     fn wrenches<'c>(
         &self,
         contacts: impl Iterator<Item = &'c Contact>,
         friction: f64,
+        axis: &Vector3<f64>,
         config: &ClosureConfig,
     ) -> Vec<Vector6<f64>> {
+        let a3 = axis.normalize();
+        let a1 = perpendicular(&a3);
+        let a2 = a3.cross(&a1);
         let mut out = Vec::new();
         for c in contacts {
             let n = c.normal.normalize();
-            let t1 = if n.x.abs() < 0.9 {
-                n.cross(&Vector3::x())
-            } else {
-                n.cross(&Vector3::y())
-            }
-            .normalize();
+            let t1 = perpendicular(&n);
             let t2 = n.cross(&t1);
             let arm = c.point - self.centre;
             for k in 0..config.cone_edges {
@@ -193,12 +238,29 @@ impl<'a> ClosureObject<'a> {
                 for s in [1.0, -1.0] {
                     let twist = torque + n * (s * friction * config.torsion_radius);
                     let t = twist / self.radius;
-                    out.push(Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z));
+                    out.push(Vector6::new(
+                        f.x,
+                        f.y,
+                        f.z,
+                        t.dot(&a1),
+                        t.dot(&a2),
+                        t.dot(&a3),
+                    ));
                 }
             }
         }
         out
     }
+}
+
+/// A unit vector perpendicular to the unit vector `v`.
+fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+    let other = if v.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    v.cross(&other).normalize()
 }
 
 /// Keeps at most `max` hits: those at the patch's extremes across and along the pad, then
@@ -238,31 +300,33 @@ fn extremes<T: Copy>(hits: &mut Vec<(f64, f64, f64, T, Vector3<f64>)>, max: usiz
     *hits = chosen;
 }
 
-/// How deep the origin lies inside the convex hull of `wrenches`: the largest r such that
-/// r·e and −r·e lie in the hull for each of the six wrench axes e (the hull then holds the
-/// ball of radius r/√6 about the origin, and no ball wider than r). One LP over twelve
-/// convex combinations sharing r; None when the solver gives no answer, a negative depth
-/// when the origin lies outside.
-pub fn hull_depth(wrenches: &[Vector6<f64>]) -> Option<f64> {
+/// How deep the origin lies inside the convex hull of `wrenches` restricted to their first
+/// `dims` components (≤ 6): the largest r such that r·e and −r·e lie in the hull for each of
+/// those axes e (the hull then holds the ball of radius r/√dims about the origin, and no
+/// ball wider than r). One LP over 2·dims convex combinations sharing r; None when the
+/// solver gives no answer, a negative depth when the origin lies outside.
+pub fn hull_depth(wrenches: &[Vector6<f64>], dims: usize) -> Option<f64> {
     let k = wrenches.len();
+    let dims = dims.clamp(1, 6);
     if k == 0 {
         return Some(-1.0);
     }
-    const DIRECTIONS: usize = 12;
+    let directions = 2 * dims;
     const BOUND: f64 = 10.0;
-    let n = DIRECTIONS * k + 1;
-    let eq_rows = DIRECTIONS * 7;
-    let rows = eq_rows + DIRECTIONS * k + 1;
+    let per = dims + 1;
+    let n = directions * k + 1;
+    let eq_rows = directions * per;
+    let rows = eq_rows + directions * k + 1;
     let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
-    for d in 0..DIRECTIONS {
+    for d in 0..directions {
         for (j, w) in wrenches.iter().enumerate() {
-            for i in 0..6 {
+            for i in 0..dims {
                 if w[i] != 0.0 {
-                    rowval.push(d * 7 + i);
+                    rowval.push(d * per + i);
                     nzval.push(w[i]);
                 }
             }
-            rowval.push(d * 7 + 6);
+            rowval.push(d * per + dims);
             nzval.push(1.0);
             rowval.push(eq_rows + d * k + j);
             nzval.push(-1.0);
@@ -270,9 +334,9 @@ pub fn hull_depth(wrenches: &[Vector6<f64>]) -> Option<f64> {
         }
     }
     // r: −r·(±e_i) in each direction's equality rows, and r ≤ BOUND.
-    for d in 0..DIRECTIONS {
+    for d in 0..directions {
         let sign = if d % 2 == 0 { 1.0 } else { -1.0 };
-        rowval.push(d * 7 + d / 2);
+        rowval.push(d * per + d / 2);
         nzval.push(-sign);
     }
     rowval.push(rows - 1);
@@ -280,8 +344,8 @@ pub fn hull_depth(wrenches: &[Vector6<f64>]) -> Option<f64> {
     colptr.push(rowval.len());
     let a = CscMatrix::new(rows, n, colptr, rowval, nzval);
     let mut b = vec![0.0; rows];
-    for d in 0..DIRECTIONS {
-        b[d * 7 + 6] = 1.0;
+    for d in 0..directions {
+        b[d * per + dims] = 1.0;
     }
     b[rows - 1] = BOUND;
     let mut q = vec![0.0; n];
@@ -289,7 +353,7 @@ pub fn hull_depth(wrenches: &[Vector6<f64>]) -> Option<f64> {
     let p = CscMatrix::zeros((n, n));
     let cones = [
         SupportedConeT::ZeroConeT(eq_rows),
-        SupportedConeT::NonnegativeConeT(DIRECTIONS * k + 1),
+        SupportedConeT::NonnegativeConeT(directions * k + 1),
     ];
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
@@ -348,11 +412,29 @@ mod tests {
             (4, 4),
             "a flat face meets the whole pad"
         );
+        // A 2 mm rod along the closing axis, between two rows of rays (4.5 mm apart across
+        // the pad): the rays miss it, the fingers would not.
+        let rod = pieces(&MeshSpec::Box {
+            size: [0.02, 0.002, 0.002],
+        });
+        let rod = ClosureObject::new(&rod);
+        let between = grasp(
+            Point3::new(0.0, 0.00225, 0.001),
+            Vector3::x(),
+            -Vector3::z(),
+            0.07,
+        );
+        assert_ne!(
+            rod.test(&between, 0.8, &ClosureConfig::default()),
+            Closure::NoContact
+        );
         assert!(l.iter().all(|c| (c.normal - Vector3::x()).norm() < 1e-6));
-        match object.test(&g, 0.8, &ClosureConfig::default()) {
-            Closure::Holds(depth) => assert!(depth > 0.01, "{depth}"),
-            other => panic!("{other:?}"),
-        }
+        let config = ClosureConfig::default();
+        assert_eq!(object.test(&g, 0.8, &config), Closure::Antipodal);
+        // The program agrees, and the box's contacts lie deep inside.
+        let wrenches = object.wrenches(l.iter().chain(&r), 0.8, &Vector3::x(), &config);
+        let depth = hull_depth(&wrenches, 6).unwrap();
+        assert!(depth > 0.01, "{depth}");
     }
 
     #[test]
@@ -393,7 +475,11 @@ mod tests {
         );
         let config = ClosureConfig::default();
         assert_eq!(object.test(&g, 0.3, &config), Closure::Fails);
-        assert!(matches!(object.test(&g, 1.0, &config), Closure::Holds(_)));
+        assert_eq!(object.test(&g, 1.0, &config), Closure::Antipodal);
+        // The program agrees: the origin lies inside the wrench hull.
+        let [l, r] = object.contacts(&g, &config);
+        let wrenches = object.wrenches(l.iter().chain(&r), 1.0, &Vector3::x(), &config);
+        assert!(hull_depth(&wrenches, 5).unwrap() > 0.0);
     }
 
     #[test]
@@ -406,10 +492,12 @@ mod tests {
                 v
             })
             .collect();
-        assert!((hull_depth(&w).unwrap() - 2.0).abs() < 1e-5);
+        assert!((hull_depth(&w, 6).unwrap() - 2.0).abs() < 1e-5);
+        // Restricted to five axes the same points are as deep.
+        assert!((hull_depth(&w, 5).unwrap() - 2.0).abs() < 1e-5);
         for v in &mut w {
             v[0] += 3.0;
         }
-        assert!(hull_depth(&w).unwrap() < 0.0);
+        assert!(hull_depth(&w, 6).unwrap() < 0.0);
     }
 }

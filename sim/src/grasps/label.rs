@@ -20,7 +20,8 @@ use crate::scene::{PoseSpec, write_atomically};
 
 /// The version of the physics' object model in the label cache's keys: labels cached under
 /// an older one are computed again (2: exact convex pieces of the procedural shapes; 3: the
-/// force-closure test and its statistics).
+/// force-closure test and its statistics, pairs counted once a candidate is reachable, the
+/// fingers pressing with the whole force and stiff contacts).
 const PHYSICS_VERSION: u32 = 3;
 
 /// How an object's grasps are labelled.
@@ -68,14 +69,21 @@ pub struct LabelStats {
     pub grasps: usize,
     /// Of which the open hand already collided with the object (no trial needed).
     pub colliding: usize,
-    /// Of which the force-closure test ruled out (no trial, unless audited).
+    /// Of which the force-closure test ruled out (no trial, unless audited): nothing between
+    /// the pads, or contacts that cannot resist some wrench.
     pub ruled_out: usize,
+    /// Of those, ruled out for contacts that cannot resist some wrench.
+    #[serde(default)]
+    pub no_closure: usize,
     /// Physics trials run.
     pub trials: usize,
     /// Ruled-out grasps trialled anyway.
     pub audited: usize,
     /// Of which the trial lifted and held the object: the test was wrong.
     pub audit_held: usize,
+    /// Of those, ruled out for contacts that cannot resist some wrench.
+    #[serde(default)]
+    pub audit_held_no_closure: usize,
 }
 
 impl LabelStats {
@@ -84,9 +92,11 @@ impl LabelStats {
         self.grasps += other.grasps;
         self.colliding += other.colliding;
         self.ruled_out += other.ruled_out;
+        self.no_closure += other.no_closure;
         self.trials += other.trials;
         self.audited += other.audited;
         self.audit_held += other.audit_held;
+        self.audit_held_no_closure += other.audit_held_no_closure;
     }
 }
 
@@ -221,7 +231,13 @@ pub fn label_object(
     let mesh = spec.mesh(base)?;
     let object = PhysicalObject::of(spec, base, mass, friction)?;
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let candidates = antipodal_candidates(&mesh, &config.sampler, &mut rng)?;
+    let at = Isometry3::identity();
+    let candidates = antipodal_candidates(
+        &mesh,
+        &config.sampler,
+        |g| !object.collides_with_hand(&at, gripper, g),
+        &mut rng,
+    )?;
     let mut labeller = Labeller {
         object: &object,
         closure: ClosureObject::new(&object.pieces),
@@ -242,7 +258,6 @@ pub fn label_object(
         });
         progress(k + 1, total);
     }
-    let at = Isometry3::identity();
     let positives: Vec<Grasp> = grasps
         .iter()
         .filter(|g| g.outcome == Outcome::Success)
@@ -304,10 +319,11 @@ impl Labeller<'_> {
         {
             Some(Closure::NoContact) => Some(Outcome::Missed),
             Some(Closure::Fails) => Some(Outcome::Dropped),
-            Some(Closure::Holds(_) | Closure::Unknown) | None => None,
+            Some(Closure::Antipodal | Closure::Holds(_) | Closure::Unknown) | None => None,
         };
         if let Some(outcome) = ruled_out {
             self.stats.ruled_out += 1;
+            self.stats.no_closure += (outcome == Outcome::Dropped) as usize;
             let audit =
                 self.config.audit_every > 0 && self.stats.ruled_out % self.config.audit_every == 0;
             if !audit {
@@ -325,8 +341,9 @@ impl Labeller<'_> {
             &Support::Floating,
         )
         .into();
-        if ruled_out.is_some() && outcome == Outcome::Success {
+        if let (Some(reason), Outcome::Success) = (ruled_out, outcome) {
             self.stats.audit_held += 1;
+            self.stats.audit_held_no_closure += (reason == Outcome::Dropped) as usize;
         }
         outcome
     }

@@ -188,10 +188,7 @@ pub fn run_trial(
     physical.drive(&mut joints, 0.0, config.force);
     let hand = physical.palm;
 
-    let params = IntegrationParameters {
-        dt: config.dt,
-        ..Default::default()
-    };
+    let params = crate::world::integration(config.dt);
     let mut world = Pipeline::default();
     let mut step = |bodies: &mut RigidBodySet,
                     colliders: &mut ColliderSet,

@@ -1,6 +1,9 @@
 //! Antipodal grasp candidates on a mesh: a surface point, a ray into the object inside the
 //! friction cone of its normal, the exit point whose normal also lies in the cone; then
-//! approach directions around that contact axis and several depths.
+//! approach directions around that contact axis and several depths. A pair counts once one
+//! of its candidates is clear of the open hand, so that shapes the hand reaches only in a
+//! few places (a mug's or a bowl's wall near the rim, a ring's tube) get as many reachable
+//! candidates as a box; pairs without one are kept as negatives, at most as many as count.
 
 use kinematics::collision::mesh::TriangleMesh;
 use kinematics::gripper::Grasp;
@@ -90,10 +93,13 @@ pub fn grasp_at(
     Grasp { pose, width }
 }
 
-/// Samples candidates on `mesh` (object frame).
+/// Samples candidates on `mesh` (object frame) until `config.contact_pairs` pairs have a
+/// candidate for which `clear` holds (the open hand clear of the object), or the tries run
+/// out.
 pub fn antipodal_candidates(
     mesh: &TriangleMesh,
     config: &SamplerConfig,
+    clear: impl Fn(&Grasp) -> bool,
     rng: &mut impl Rng,
 ) -> Result<Vec<Candidate>> {
     let tri = TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone()).map_err(|e| {
@@ -123,9 +129,9 @@ pub fn antipodal_candidates(
         cumulative.push(acc);
     }
     let mut out = Vec::new();
-    let mut pairs = 0;
+    let (mut pairs, mut blocked) = (0, 0);
     let mut tries = 0;
-    while pairs < config.contact_pairs && tries < config.contact_pairs * 200 {
+    while pairs < config.contact_pairs && tries < config.contact_pairs * 400 {
         tries += 1;
         let r = rng.random_range(0.0..total);
         let t = cumulative
@@ -157,23 +163,31 @@ pub fn antipodal_candidates(
         {
             continue;
         }
-        pairs += 1;
         let centre = Point3::from((p1.coords + p2.coords) * 0.5);
         let axis = (p2 - p1).normalize();
         let u0 = perpendicular(&axis);
         let w0 = axis.cross(&u0);
         let offset = rng.random_range(0.0..std::f64::consts::TAU);
         let opening = (width + config.clearance).min(config.max_width);
+        let mut these = Vec::with_capacity(config.approaches * config.depths.len());
         for k in 0..config.approaches {
             let theta = offset + std::f64::consts::TAU * k as f64 / config.approaches as f64;
             let approach = u0 * theta.cos() + w0 * theta.sin();
             for &depth in &config.depths {
-                out.push(Candidate {
+                these.push(Candidate {
                     grasp: grasp_at(&centre, &axis, &approach, depth, opening),
                     contacts: [p1, p2],
                 });
             }
         }
+        if these.iter().any(|c| clear(&c.grasp)) {
+            pairs += 1;
+        } else if blocked < config.contact_pairs {
+            blocked += 1;
+        } else {
+            continue;
+        }
+        out.extend(these);
     }
     Ok(out)
 }
