@@ -163,16 +163,22 @@ impl<'a> ClosureObject<'a> {
                     let origin = grasp.pose * Point3::new(x, y, z);
                     let ray = Ray::new(origin, direction);
                     if let Some((t, n)) = self.cast(&ray, grasp.width) {
-                        hits.push((t, y, z, ray.point_at(t), -n));
+                        hits.push(Hit {
+                            travel: t,
+                            y,
+                            z,
+                            contact: Contact {
+                                point: ray.point_at(t),
+                                normal: -n,
+                            },
+                        });
                     }
                 }
             }
-            let first = hits.iter().map(|h| h.0).fold(f64::INFINITY, f64::min);
-            hits.retain(|h| h.0 <= first + config.contact_band);
+            let first = hits.iter().map(|h| h.travel).fold(f64::INFINITY, f64::min);
+            hits.retain(|h| h.travel <= first + config.contact_band);
             extremes(&mut hits, config.max_contacts);
-            hits.into_iter()
-                .map(|(_, _, _, point, normal)| Contact { point, normal })
-                .collect()
+            hits.into_iter().map(|h| h.contact).collect()
         })
     }
 
@@ -263,41 +269,40 @@ fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
     v.cross(&other).normalize()
 }
 
+/// One ray's touch of a pad: how far the pad moved, where on the pad (y across, z along),
+/// and the contact.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    travel: f64,
+    y: f64,
+    z: f64,
+    contact: Contact,
+}
+
 /// Keeps at most `max` hits: those at the patch's extremes across and along the pad, then
 /// the rest in order.
-fn extremes<T: Copy>(hits: &mut Vec<(f64, f64, f64, T, Vector3<f64>)>, max: usize) {
+fn extremes(hits: &mut Vec<Hit>, max: usize) {
     if hits.len() <= max {
         return;
     }
-    let pick = |key: &dyn Fn(&(f64, f64, f64, T, Vector3<f64>)) -> f64,
-                hits: &[(f64, f64, f64, T, Vector3<f64>)]| {
-        (0..hits.len())
-            .max_by(|&a, &b| key(&hits[a]).total_cmp(&key(&hits[b])))
-            .expect("hits are not empty")
-    };
-    let mut kept = Vec::with_capacity(max);
-    let keys: [&dyn Fn(&(f64, f64, f64, T, Vector3<f64>)) -> f64; 4] =
-        [&|h| h.1 + h.2, &|h| -h.1 - h.2, &|h| h.1 - h.2, &|h| {
-            h.2 - h.1
-        }];
+    let keys: [fn(&Hit) -> f64; 4] = [|h| h.y + h.z, |h| -h.y - h.z, |h| h.y - h.z, |h| h.z - h.y];
+    let mut kept: Vec<usize> = Vec::with_capacity(max);
     for key in keys {
-        let k = pick(key, hits);
+        let k = (0..hits.len())
+            .max_by(|&a, &b| key(&hits[a]).total_cmp(&key(&hits[b])))
+            .expect("hits are not empty");
         if !kept.contains(&k) {
             kept.push(k);
         }
     }
-    for k in 0..hits.len() {
-        if kept.len() >= max {
-            break;
-        }
-        if !kept.contains(&k) {
-            kept.push(k);
-        }
-    }
+    kept.extend(
+        (0..hits.len())
+            .filter(|k| !kept.contains(k))
+            .collect::<Vec<_>>(),
+    );
     kept.truncate(max);
     kept.sort_unstable();
-    let chosen: Vec<_> = kept.iter().map(|&k| hits[k]).collect();
-    *hits = chosen;
+    *hits = kept.iter().map(|&k| hits[k]).collect();
 }
 
 /// How deep the origin lies inside the convex hull of `wrenches` restricted to their first

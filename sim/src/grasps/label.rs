@@ -324,8 +324,8 @@ impl Labeller<'_> {
         if let Some(outcome) = ruled_out {
             self.stats.ruled_out += 1;
             self.stats.no_closure += (outcome == Outcome::Dropped) as usize;
-            let audit =
-                self.config.audit_every > 0 && self.stats.ruled_out % self.config.audit_every == 0;
+            let audit = self.config.audit_every > 0
+                && self.stats.ruled_out.is_multiple_of(self.config.audit_every);
             if !audit {
                 return outcome;
             }
