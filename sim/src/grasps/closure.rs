@@ -206,7 +206,20 @@ impl<'a> ClosureObject<'a> {
         }) {
             return Closure::Antipodal;
         }
+        // A flat pad presses along its own normal wherever the object meets it (the object's
+        // facets near the first touch press into the compliant pad, not along their own
+        // normals): the program tests the contacts' places, the antipodal test above their
+        // surface normals.
         let axis = grasp.pose.rotation * Vector3::x();
+        let pressed = |side: &[Contact], along: Vector3<f64>| -> Vec<Contact> {
+            side.iter()
+                .map(|c| Contact {
+                    normal: along,
+                    ..*c
+                })
+                .collect()
+        };
+        let (left, right) = (pressed(&left, axis), pressed(&right, -axis));
         let wrenches = self.wrenches(left.iter().chain(&right), friction, &axis, config);
         // A pinched object may turn about the line between the pads and still hang in the
         // hand: the torque about the closing axis need not be resisted.
@@ -461,30 +474,26 @@ mod tests {
     }
 
     #[test]
-    fn a_wedge_steeper_than_the_friction_cone_slips_out() {
-        // A triangular prism whose two faces the pads meet lean 25° off the closing axis:
-        // outside a friction cone of μ = 0.3 (16.7°), well inside one of μ = 1 (45°).
-        let a = 0.03;
-        let apex = a / 25f64.to_radians().tan();
-        let wedge = MeshSpec::Extrusion {
-            parts: vec![vec![[-a, 0.0], [a, 0.0], [0.0, apex]]],
-            height: 0.06,
-        };
-        let p = pieces(&wedge);
+    fn a_bar_met_at_its_ends_off_the_closing_line_slips_out() {
+        // A slanted bar whose end faces (normals along the closing axis) the pads meet 3 cm
+        // apart across the pads' depth, 6 cm apart along the closing axis: the line between
+        // the contacts leans 26.6° off the axis, outside a friction cone of μ = 0.3 (the test
+        // grants 1.5 × μ: 24.2°), inside one of μ = 1.
+        let points = [
+            (-0.03, 0.012),
+            (-0.03, 0.018),
+            (0.03, -0.018),
+            (0.03, -0.012),
+        ]
+        .iter()
+        .flat_map(|&(x, z)| [[x, -0.005, z], [x, 0.005, z]])
+        .collect();
+        let p = pieces(&MeshSpec::Polytope { points });
         let object = ClosureObject::new(&p);
-        let g = grasp(
-            Point3::new(0.0, 0.02, 0.03),
-            Vector3::x(),
-            -Vector3::z(),
-            0.08,
-        );
+        let g = grasp(Point3::origin(), Vector3::x(), -Vector3::z(), 0.08);
         let config = ClosureConfig::default();
         assert_eq!(object.test(&g, 0.3, &config), Closure::Fails);
         assert_eq!(object.test(&g, 1.0, &config), Closure::Antipodal);
-        // The program agrees: the origin lies inside the wrench hull.
-        let [l, r] = object.contacts(&g, &config);
-        let wrenches = object.wrenches(l.iter().chain(&r), 1.0, &Vector3::x(), &config);
-        assert!(hull_depth(&wrenches, 5).unwrap() > 0.0);
     }
 
     #[test]
