@@ -21,13 +21,14 @@ pub struct ClusterConfig {
 
 impl Default for ClusterConfig {
     /// 1.5 cm tolerance (edge dropouts open gaps of about a centimetre inside one object;
-    /// loose scenes keep 2 cm between objects), 60 points, and the lowest centimetre counted
-    /// as table (it holds the inner floors of bowls and mugs, which no object is shorter than).
+    /// loose scenes keep 2 cm between objects), 60 points, and the lowest 6 mm counted as
+    /// table (flat plates and rings stand 1.2 cm tall; the inner floors of bowls and mugs
+    /// above it join their walls).
     fn default() -> Self {
         Self {
             tolerance: 0.015,
             min_points: 60,
-            above_table: 0.01,
+            above_table: 0.006,
         }
     }
 }

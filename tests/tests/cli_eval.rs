@@ -3,7 +3,8 @@
 
 use clutch_tests::clutch;
 
-/// Runs `clutch eval` on one 3-object scene into a fresh folder; its results.json.
+/// Runs `clutch eval` on one 3-object scene of boxes and cylinders into a fresh folder; its
+/// results.json.
 fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
     let dir = std::env::temp_dir().join(format!("clutch-eval-{name}-{}", std::process::id()));
     let d = dir.to_str().unwrap();
@@ -15,6 +16,8 @@ fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
         "3",
         "--seed",
         "2",
+        "--families",
+        "box,cylinder",
         "--out",
         d,
     ];

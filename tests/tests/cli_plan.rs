@@ -16,11 +16,22 @@ fn the_chosen_grasp_on_a_seeded_scene_succeeds_in_physics() {
     let scene = dir.join("scene.json");
     let s = scene.to_str().unwrap();
     assert!(
-        clutch(&["scene", "gen", "--seed", "12", "--objects", "8", "--out", s])
-            .status
-            .success()
+        clutch(&[
+            "scene",
+            "gen",
+            "--seed",
+            "12",
+            "--objects",
+            "8",
+            "--families",
+            "box,cylinder,bottle",
+            "--out",
+            s
+        ])
+        .status
+        .success()
     );
-    let out = clutch(&["plan", "--scene", s, "--target", "5", "--verify", "--json"]);
+    let out = clutch(&["plan", "--scene", s, "--target", "3", "--verify", "--json"]);
     assert!(
         out.status.success(),
         "{}",

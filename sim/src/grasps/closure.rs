@@ -14,6 +14,8 @@ use nalgebra::{Isometry3, Point3, Vector3, Vector6};
 use parry3d::query::{Ray, RayCast};
 use parry3d::shape::{ConvexPolyhedron, Shape};
 
+use super::sampler::perpendicular;
+
 /// How the pads and contacts are modelled.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosureConfig {
@@ -270,16 +272,6 @@ impl<'a> ClosureObject<'a> {
         }
         out
     }
-}
-
-/// A unit vector perpendicular to the unit vector `v`.
-fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let other = if v.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    v.cross(&other).normalize()
 }
 
 /// One ray's touch of a pad: how far the pad moved, where on the pad (y across, z along),

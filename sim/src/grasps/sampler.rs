@@ -54,7 +54,7 @@ pub struct Candidate {
 }
 
 /// A unit vector perpendicular to `v`.
-fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
     let other = if v.x.abs() < 0.9 {
         Vector3::x()
     } else {

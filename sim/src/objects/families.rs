@@ -308,10 +308,10 @@ fn extrusion(rng: &mut impl Rng) -> MeshSpec {
                 u(rng, 0.02, 0.06),
             )
         }
-        // A thin plate, lying flat.
+        // A thin plate, lying flat (thick enough for the fingertips to reach under its top).
         3 => (
             vec![rect(0.0, 0.0, u(rng, 0.05, 0.14), u(rng, 0.04, 0.1))],
-            u(rng, 0.008, 0.02),
+            u(rng, 0.012, 0.025),
         ),
         // A polygonal ring: trapezoids around a hole.
         4 => {

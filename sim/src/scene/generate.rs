@@ -125,8 +125,31 @@ fn draw(
     let density = rng.random_range(DENSITY);
     let friction = rng.random_range(FRICTION);
     let rotation = resting_rotation(&spec, rng);
+    let c = candidate(spec, density, friction, rotation, base)?;
+    // The rounder families fall from any way up: let each come to rest alone first, so
+    // that it lies still where it is placed instead of rolling into its neighbours.
+    let rotation = if matches!(
+        c.spec,
+        MeshSpec::Superquadric { .. }
+            | MeshSpec::Blob { .. }
+            | MeshSpec::Polytope { .. }
+            | MeshSpec::Union { .. }
+    ) {
+        let at = Isometry3::from_parts(
+            Translation3::new(
+                config.table.center[0],
+                config.table.center[1],
+                config.table.top_height + c.lift + 0.001,
+            ),
+            UnitQuaternion::identity(),
+        );
+        let rest = drop_onto_table(&config.table, &[(&c, at)])?;
+        rest[0].rotation * c.rotation
+    } else {
+        c.rotation
+    };
     let rotation = turn(rotation, rng);
-    candidate(spec, density, friction, rotation, base)
+    candidate(c.spec, density, friction, rotation, base)
 }
 
 fn candidate(
@@ -305,10 +328,13 @@ fn place_packed(
     Ok(Some(placed))
 }
 
-/// Drops the objects onto the table in rapier3d and returns the scene at rest, or `None`
-/// when an object ends up off the table.
-fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
-    let t = &config.table;
+/// Drops the candidates at their poses onto the table `t` in rapier3d until they rest (or
+/// four seconds pass); each one's body pose then (the body carries the position, its pieces
+/// the candidate's rotation).
+fn drop_onto_table(
+    t: &Table,
+    placed: &[(&Candidate, Isometry3<f64>)],
+) -> Result<Vec<Isometry3<f64>>> {
     let mut bodies = RigidBodySet::new();
     let mut colliders = ColliderSet::new();
     let table = ColliderBuilder::cuboid(0.5 * t.size[0], 0.5 * t.size[1], 0.05)
@@ -317,7 +343,7 @@ fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
         .build();
     colliders.insert(table);
     let mut handles = Vec::with_capacity(placed.len());
-    for (c, pose) in &placed {
+    for (c, pose) in placed {
         // The pieces are turned into the rotated frame; the body carries the position only.
         let body = RigidBodyBuilder::dynamic()
             .translation(pose.translation.vector)
@@ -374,13 +400,18 @@ fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
             break;
         }
     }
+    Ok(handles.iter().map(|h| *bodies[*h].position()).collect())
+}
+
+/// Drops the objects onto the table in rapier3d and returns the scene at rest, or `None`
+/// when an object ends up off the table.
+fn settle(config: &GenerateConfig, placed: Placed) -> Result<Option<Scene>> {
+    let t = &config.table;
+    let refs: Vec<(&Candidate, Isometry3<f64>)> = placed.iter().map(|(c, p)| (c, *p)).collect();
+    let rest = drop_onto_table(t, &refs)?;
     let mut objects = Vec::with_capacity(placed.len());
-    for (i, ((c, _), h)) in placed.into_iter().zip(&handles).enumerate() {
-        let body = &bodies[*h];
-        let pose = Isometry3::from_parts(
-            Translation3::from(*body.translation()),
-            *body.rotation() * c.rotation,
-        );
+    for (i, ((c, _), body)) in placed.into_iter().zip(&rest).enumerate() {
+        let pose = Isometry3::from_parts(body.translation, body.rotation * c.rotation);
         // Lift out of any contact penetration so the lowest point is on the table.
         let lowest = c
             .mesh
