@@ -20,8 +20,11 @@ use planner::motion::{LineSampling, Motion, MotionLimits};
 pub const CANDIDATES: usize = 30;
 /// Lowest score of a grasp worth trying (quality × (1 − collision)).
 pub const MIN_SCORE: f64 = 0.1;
-/// Voxel of the observed scene for the path check (m).
-const PATH_VOXEL: f64 = 0.01;
+/// Voxel of the observed scene for the path check (m): at 1 cm the target's voxels grew into
+/// the palm of rim pinches (a mug's, a bowl's), which were refused; at 5 mm the first choice
+/// rose from 0.317 to 0.383 and from 0.375 to 0.417 of the targets on two sets of held-out
+/// scenes, none of them blocked.
+const PATH_VOXEL: f64 = 0.005;
 /// Shortest lift (m).
 const MIN_LIFT: f64 = 0.10;
 /// Longest lift (m): the drop zone's height above the table.
