@@ -253,7 +253,7 @@ pub fn label_object(
         grasps.push(LabeledGrasp {
             pose: PoseSpec::from_isometry(&c.grasp.pose),
             width: c.grasp.width,
-            outcome: labeller.label(&c.grasp),
+            outcome: labeller.label(&c.grasp, Some(c.clear)),
             hard_negative: false,
         });
         progress(k + 1, total);
@@ -271,7 +271,7 @@ pub fn label_object(
                 config.perturb_rotation,
                 &mut rng,
             );
-            let outcome = labeller.label(&g);
+            let outcome = labeller.label(&g, None);
             if outcome != Outcome::Success {
                 grasps.push(LabeledGrasp {
                     pose: PoseSpec::from_isometry(&g.pose),
@@ -304,10 +304,14 @@ struct Labeller<'a> {
 }
 
 impl Labeller<'_> {
-    fn label(&mut self, grasp: &Grasp) -> Outcome {
+    /// The label of `grasp`; `clear` says whether the open hand is known to be clear of the
+    /// object already (the sampler checked it), None to check.
+    fn label(&mut self, grasp: &Grasp, clear: Option<bool>) -> Outcome {
         let at = Isometry3::identity();
         self.stats.grasps += 1;
-        if self.object.collides_with_hand(&at, self.gripper, grasp) {
+        let clear =
+            clear.unwrap_or_else(|| !self.object.collides_with_hand(&at, self.gripper, grasp));
+        if !clear {
             self.stats.colliding += 1;
             return Outcome::Colliding;
         }

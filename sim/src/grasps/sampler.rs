@@ -51,6 +51,8 @@ pub struct Candidate {
     pub grasp: Grasp,
     /// The two contacts.
     pub contacts: [Point3<f64>; 2],
+    /// Whether the open hand at the grasp is clear of the object (the sampler's `clear`).
+    pub clear: bool,
 }
 
 /// A unit vector perpendicular to `v`.
@@ -174,13 +176,15 @@ pub fn antipodal_candidates(
             let theta = offset + std::f64::consts::TAU * k as f64 / config.approaches as f64;
             let approach = u0 * theta.cos() + w0 * theta.sin();
             for &depth in &config.depths {
+                let grasp = grasp_at(&centre, &axis, &approach, depth, opening);
                 these.push(Candidate {
-                    grasp: grasp_at(&centre, &axis, &approach, depth, opening),
+                    clear: clear(&grasp),
+                    grasp,
                     contacts: [p1, p2],
                 });
             }
         }
-        if these.iter().any(|c| clear(&c.grasp)) {
+        if these.iter().any(|c| c.clear) {
             pairs += 1;
         } else if blocked < config.contact_pairs {
             blocked += 1;

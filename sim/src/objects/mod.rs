@@ -435,18 +435,29 @@ impl MeshSpec {
                 let points = self.hull_points().expect("convex shapes have hull points");
                 shapes::hull_mesh(&points).ok_or_else(|| self.flat())?
             }
-            MeshSpec::Blob {
-                radius,
-                stretch,
-                bumps,
-            } => shapes::blob(*radius, *stretch, bumps).0,
-            MeshSpec::Union { parts } => shapes::union(parts).ok_or_else(|| self.flat())?.0,
-            MeshSpec::Extrusion { parts, height } => shapes::extrusion(parts, *height).0,
+            MeshSpec::Blob { .. } | MeshSpec::Union { .. } | MeshSpec::Extrusion { .. } => {
+                self.built()?.0
+            }
             _ => self
                 .profile()
                 .expect("solids of revolution have a profile")
                 .mesh(),
         })
+    }
+
+    /// The mesh and the convex pieces' points of a blob, a union or an extrusion, which
+    /// build both at once.
+    fn built(&self) -> Result<(TriangleMesh, Vec<Vec<Point3<f64>>>)> {
+        match self {
+            MeshSpec::Blob {
+                radius,
+                stretch,
+                bumps,
+            } => Ok(shapes::blob(*radius, *stretch, bumps)),
+            MeshSpec::Union { parts } => shapes::union(parts).ok_or_else(|| self.flat()),
+            MeshSpec::Extrusion { parts, height } => Ok(shapes::extrusion(parts, *height)),
+            _ => unreachable!("only blobs, unions and extrusions are built"),
+        }
     }
 
     /// The points a convex shape is the hull of; None for the others.
@@ -488,13 +499,9 @@ impl MeshSpec {
             MeshSpec::Superquadric { .. } | MeshSpec::Polytope { .. } => {
                 vec![self.hull_points().expect("convex shapes have hull points")]
             }
-            MeshSpec::Blob {
-                radius,
-                stretch,
-                bumps,
-            } => shapes::blob(*radius, *stretch, bumps).1,
-            MeshSpec::Union { parts } => shapes::union(parts).ok_or_else(|| self.flat())?.1,
-            MeshSpec::Extrusion { parts, height } => shapes::extrusion(parts, *height).1,
+            MeshSpec::Blob { .. } | MeshSpec::Union { .. } | MeshSpec::Extrusion { .. } => {
+                self.built()?.1
+            }
             _ => self
                 .profile()
                 .expect("solids of revolution have a profile")

@@ -149,7 +149,7 @@ fn draw(
         c.rotation
     };
     let rotation = turn(rotation, rng);
-    candidate(c.spec, density, friction, rotation, base)
+    c.turned(rotation)
 }
 
 fn candidate(
@@ -162,6 +162,43 @@ fn candidate(
     let mesh = spec.mesh(base)?;
     let pieces = spec.convex_pieces(base)?;
     let mass = (mesh_volume(&mesh) * density).clamp(MASS.0, MASS.1);
+    let (hull, lift, half, offset) = extents(&mesh, &rotation)?;
+    Ok(Candidate {
+        spec,
+        mass,
+        friction,
+        mesh,
+        pieces,
+        rotation,
+        hull,
+        lift,
+        half,
+        offset,
+    })
+}
+
+impl Candidate {
+    /// The candidate turned to `rotation`: its hull and extents recomputed, its mesh and
+    /// pieces kept.
+    fn turned(self, rotation: UnitQuaternion<f64>) -> Result<Candidate> {
+        let (hull, lift, half, offset) = extents(&self.mesh, &rotation)?;
+        Ok(Candidate {
+            rotation,
+            hull,
+            lift,
+            half,
+            offset,
+            ..self
+        })
+    }
+}
+
+/// The hull of `mesh` turned by `rotation`, the height of its frame above its lowest point,
+/// and the half-extents and centre offset of its bounding box in x and y.
+fn extents(
+    mesh: &TriangleMesh,
+    rotation: &UnitQuaternion<f64>,
+) -> Result<(ConvexPolyhedron, f64, [f64; 2], [f64; 2])> {
     let rotated: Vec<Point3<f64>> = mesh.vertices.iter().map(|v| rotation * v).collect();
     let hull = ConvexPolyhedron::from_convex_hull(&rotated).ok_or_else(|| SimError::Object {
         reason: "the mesh has no volume".into(),
@@ -174,18 +211,12 @@ fn candidate(
         lo = lo.inf(&v.coords);
         hi = hi.sup(&v.coords);
     }
-    Ok(Candidate {
-        spec,
-        mass,
-        friction,
-        mesh,
-        pieces,
-        rotation,
+    Ok((
         hull,
-        lift: -lo.z,
-        half: [0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y)],
-        offset: [0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y)],
-    })
+        -lo.z,
+        [0.5 * (hi.x - lo.x), 0.5 * (hi.y - lo.y)],
+        [0.5 * (hi.x + lo.x), 0.5 * (hi.y + lo.y)],
+    ))
 }
 
 /// Volume of a closed, outward-facing mesh (m³).
