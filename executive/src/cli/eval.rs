@@ -10,8 +10,9 @@ use sim::scene::write_atomically;
 use super::CliError;
 use super::progress::Progress;
 use crate::eval::metrics::{
-    CurvePoint, OutcomeCounts, TargetResult, auc, best_coverage_succeeding, best_success_covering,
-    by_shape, by_split, choice_share, curve, first_pick, outcomes, ranking_auroc,
+    Choice, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc, best_coverage_succeeding,
+    best_success_covering, by_shape, by_split, choice_share, curve, first_pick, outcomes,
+    ranking_auroc, unchosen,
 };
 use crate::eval::{EvalConfig, chart, evaluate};
 use sim::grasps::physics::TrialOutcome;
@@ -110,6 +111,8 @@ struct Summary {
     chosen_blocked: f64,
     /// Share of the targets with no chosen grasp.
     none_chosen: f64,
+    /// Why none was chosen, each reason's share of the targets.
+    unchosen: Unchosen,
     /// How well the method's scores rank its own proposals (ROC area; null when they all
     /// succeed or all fail).
     ranking_auroc: Option<f64>,
@@ -125,8 +128,12 @@ impl Summary {
             coverage: curve[0].coverage,
             first_pick: first_pick(targets),
             chosen_blocked: choice_share(targets, TrialOutcome::Blocked),
-            none_chosen: targets.iter().filter(|t| t.choice.is_none()).count() as f64
+            none_chosen: targets
+                .iter()
+                .filter(|t| !matches!(t.choice, Choice::Tried(_)))
+                .count() as f64
                 / targets.len().max(1) as f64,
+            unchosen: unchosen(targets),
             ranking_auroc: ranking_auroc(targets),
         }
     }
@@ -373,6 +380,19 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                     rank(s.summary.ranking_auroc)
                 );
             }
+        }
+    }
+    println!(
+        "\nwhy none was chosen (shares of the targets)\n{:<18} {:<12} {:>8} {:>11} {:>9}",
+        "method", "split", "no grasp", "unreachable", "colliding"
+    );
+    for m in &out.methods {
+        for s in &m.by_split {
+            let u = &s.summary.unchosen;
+            println!(
+                "{:<18} {:<12} {:>8.3} {:>11.3} {:>9.3}",
+                m.method, s.shape, u.no_grasp, u.unreachable, u.colliding
+            );
         }
     }
     if let Some(r) = out.methods.iter().find(|m| m.method == reference) {

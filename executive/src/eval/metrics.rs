@@ -31,9 +31,47 @@ pub struct TargetResult {
     pub shape: &'static str,
     /// True when the target's family is held out of training.
     pub held_out: bool,
-    /// How the trial of the grasp the executive chooses ended ([`crate::pick_motion::first_pick`]:
-    /// the best-scoring grasp with a clear pick motion); None when it chooses none.
-    pub choice: Option<TrialOutcome>,
+    /// What came of the grasp the executive chooses ([`crate::pick_motion::first_pick`]: the
+    /// best-scoring grasp with a clear pick motion).
+    pub choice: Choice,
+}
+
+/// What came of the executive's choice for one target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Choice {
+    /// A grasp was chosen; its trial in the scene ended so.
+    Tried(TrialOutcome),
+    /// No grasp scored high enough to be tried (or the planner proposed none).
+    #[default]
+    NoGrasp,
+    /// Grasps scored, and none has a pick motion (IK, joint limits).
+    Unreachable,
+    /// Every reachable grasp's pick motion meets the observed scene.
+    Colliding,
+}
+
+/// Why no grasp was chosen, as shares of the targets.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Unchosen {
+    /// No grasp scored high enough to be tried.
+    pub no_grasp: f64,
+    /// Grasps scored, none reachable.
+    pub unreachable: f64,
+    /// Every reachable grasp's motion meets the observed scene.
+    pub colliding: f64,
+}
+
+/// Why `targets` had no grasp chosen, each reason's share of them.
+pub fn unchosen(targets: &[TargetResult]) -> Unchosen {
+    let share = |c: Choice| {
+        let n = targets.iter().filter(|t| t.choice == c).count();
+        n as f64 / targets.len().max(1) as f64
+    };
+    Unchosen {
+        no_grasp: share(Choice::NoGrasp),
+        unreachable: share(Choice::Unreachable),
+        colliding: share(Choice::Colliding),
+    }
 }
 
 /// A point of the curve.
@@ -171,7 +209,10 @@ pub fn choice_share(targets: &[TargetResult], outcome: TrialOutcome) -> f64 {
     if targets.is_empty() {
         return 0.0;
     }
-    let n = targets.iter().filter(|t| t.choice == Some(outcome)).count();
+    let n = targets
+        .iter()
+        .filter(|t| t.choice == Choice::Tried(outcome))
+        .count();
     n as f64 / targets.len() as f64
 }
 
@@ -376,14 +417,17 @@ mod tests {
             choice,
         };
         // The executive chose the 0.4 grasp (the 0.8 one's motion ran into the clutter).
-        let picked = t(Some(TrialOutcome::Success), false);
-        let blocked = t(Some(TrialOutcome::Blocked), true);
-        let none = t(None, true);
+        let picked = t(Choice::Tried(TrialOutcome::Success), false);
+        let blocked = t(Choice::Tried(TrialOutcome::Blocked), true);
+        let none = t(Choice::Colliding, true);
         assert_eq!(first_pick(std::slice::from_ref(&picked)), 1.0);
         let all = [picked.clone(), blocked, none];
         assert!((first_pick(&all) - 1.0 / 3.0).abs() < 1e-12);
         assert!((choice_share(&all, TrialOutcome::Blocked) - 1.0 / 3.0).abs() < 1e-12);
         assert_eq!(first_pick(&[]), 0.0);
+        let why = unchosen(&all);
+        assert!((why.colliding - 1.0 / 3.0).abs() < 1e-12, "{why:?}");
+        assert_eq!((why.no_grasp, why.unreachable), (0.0, 0.0));
         let split = by_split(&all);
         assert_eq!(
             split.iter().map(|g| (g.0, g.1.len())).collect::<Vec<_>>(),

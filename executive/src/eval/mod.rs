@@ -12,7 +12,7 @@ pub mod metrics;
 
 use kinematics::PandaModel;
 use kinematics::camera::{Intrinsics, LabelImage};
-use metrics::{Evaluated, TargetResult};
+use metrics::{Choice, Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::PlannerError;
 use planner::grasp::learned::{Models, default_models_dir};
@@ -28,7 +28,7 @@ use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 
 use crate::cli::CliError;
-use crate::pick_motion::{ArmModels, Candidate, first_pick};
+use crate::pick_motion::{ArmModels, Candidate, MIN_SCORE, first_pick};
 
 /// First seed of evaluation scenes; training scenes use lower seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_000;
@@ -130,7 +130,7 @@ fn eval_scene(
                         ground_truth: ground_truth.clone(),
                         shape,
                         held_out,
-                        choice: None,
+                        choice: Choice::NoGrasp,
                     });
                     continue;
                 }
@@ -144,12 +144,15 @@ fn eval_scene(
                     position: Point3::from(s.grasp.pose.translation.vector),
                 });
             }
+            let scored = plan.ranked.iter().any(|s| s.score >= MIN_SCORE);
             let choice =
                 match first_pick(&plan, label, &arms.planning(observe_q, &plan_cfg.quality)) {
                     Candidate::Found(_, _, _, grasp) => {
-                        Some(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
+                        Choice::Tried(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
                     }
-                    _ => None,
+                    Candidate::Colliding(_) => Choice::Colliding,
+                    Candidate::Unreachable if scored => Choice::Unreachable,
+                    Candidate::Unreachable | Candidate::NoScene(_) => Choice::NoGrasp,
                 };
             per_method[m].push(TargetResult {
                 proposals,
