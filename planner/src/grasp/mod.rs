@@ -10,5 +10,6 @@ pub mod pipeline;
 pub mod quality;
 pub mod ranking;
 pub mod sampler;
+pub mod standoff;
 
 pub use kinematics::gripper::{CONTROL_POINTS, Grasp, Gripper};

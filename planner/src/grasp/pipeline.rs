@@ -17,6 +17,7 @@ use super::learned::{Clouds, Models, Need};
 use super::quality::BetweenFingers;
 use super::ranking::{ScoredGrasp, rank};
 use super::sampler::SurfaceNormalSampler;
+use super::standoff::TableStandoff;
 use crate::error::{PlannerError, Result};
 
 /// A grasp-planning method: sampler + scorers.
@@ -159,6 +160,8 @@ pub struct GraspPlanConfig {
     pub voxel: VoxelConfig,
     /// The learned cascade.
     pub learned: LearnedConfig,
+    /// Grasps moved clear of the table.
+    pub standoff: TableStandoff,
 }
 
 impl GraspPlanConfig {
@@ -267,7 +270,10 @@ fn plan_geometric(
         .sampler
         .sample(&clouds.object, eye)
         .iter()
-        .map(|g| config.quality.preshape(g, &clouds.object))
+        .map(|g| {
+            let g = config.quality.preshape(g, &clouds.object);
+            config.standoff.apply(gripper, &g, &clouds.plane)
+        })
         .collect();
     timing.sampling = lap(&mut clock);
     let quality: Vec<f64> = grasps
@@ -358,11 +364,24 @@ fn plan_learned(
         seed,
         ..lc.refinement
     };
-    let (refined, quality, _) = refinement.run(&proposals, &initial, gated)?;
-    let grasps: Vec<Grasp> = refined
+    let (refined, mut quality, _) = refinement.run(&proposals, &initial, gated)?;
+    let mut grasps: Vec<Grasp> = refined
         .iter()
         .map(|g| config.quality.preshape(g, &clouds.object))
         .collect();
+    // Grasps moved clear of the table are scored again where they are now.
+    let mut moved = Vec::new();
+    for (i, g) in grasps.iter_mut().enumerate() {
+        let kept = config.standoff.apply(gripper, g, &clouds.plane);
+        if kept != *g {
+            *g = kept;
+            moved.push(i);
+        }
+    }
+    let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
+    for (&i, q) in moved.iter().zip(rescored) {
+        quality[i] = q;
+    }
     timing.evaluation = lap(&mut clock);
     let survivors: Vec<usize> = (0..grasps.len())
         .filter(|&i| quality[i] >= lc.quality_threshold)
