@@ -10,11 +10,12 @@ use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use perception::observation::TargetClouds;
+use planner::PlannerError;
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
 use planner::motion::path_check::{PathChecker, SceneObstacles};
 use planner::motion::pick::{PickRequest, plan_pick};
-use planner::motion::{LineSampling, Motion, MotionLimits};
+use planner::motion::{LineSampling, Motion, MotionLimits, SegmentKind};
 
 /// How many of the best-scored grasps get a motion planned before giving up.
 pub const CANDIDATES: usize = 30;
@@ -125,7 +126,9 @@ pub enum Candidate {
 }
 
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
-/// [`CANDIDATES`]) with a pick motion that stays clear of the observed scene.
+/// [`CANDIDATES`]) with a pick motion that stays clear of the observed scene; a candidate
+/// whose transit meets the scene is tried once more with the transit coming down onto the
+/// pre-grasp from the carry height.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
     let scene = match SceneObstacles::observed(
         &plan.clouds.cloud,
@@ -145,12 +148,22 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
         .filter(|s| s.score >= MIN_SCORE)
         .take(CANDIDATES)
     {
-        let request = PickRequest {
+        let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
             ..PickRequest::new(arm.start, s.grasp.pose)
         };
-        if let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) {
+        // A transit that sweeps the hand through the clutter is tried again coming down
+        // onto the pre-grasp from the carry height.
+        let hovering = PickRequest {
+            hover: Some(lift),
+            ..direct
+        };
+        let mut refused = None;
+        for request in [direct, hovering] {
+            let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) else {
+                break;
+            };
             match checker.check(&pick.motion, &scene) {
                 Ok(()) => {
                     let width = arm
@@ -159,9 +172,20 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
                         .unwrap_or(s.grasp.width);
                     return Candidate::Found(s.score, width, pick.motion, s.grasp);
                 }
-                Err(e) => colliding.push(e.to_string()),
+                Err(e) => {
+                    let in_transit = matches!(
+                        &e,
+                        PlannerError::Collision { segment, .. }
+                            if segment == SegmentKind::Transit.name()
+                    );
+                    refused = Some(e.to_string());
+                    if !in_transit {
+                        break;
+                    }
+                }
             }
         }
+        colliding.extend(refused);
     }
     if colliding.is_empty() {
         Candidate::Unreachable

@@ -192,3 +192,48 @@ fn a_motion_stopped_part_way_goes_on_from_where_the_arm_came_to_rest() {
         }
     }
 }
+
+#[test]
+fn a_hovering_transit_comes_down_onto_the_pregrasp_from_above() {
+    let ik = solver();
+    let limits = MotionLimits::default();
+    let sampling = LineSampling::default();
+    // A tilted grasp low beside the robot, its pre-grasp 10 cm back along the approach.
+    let grasp = Isometry3::from_parts(
+        Translation3::new(0.45, -0.25, 0.12),
+        UnitQuaternion::from_euler_angles(2.6, 0.3, -0.8),
+    );
+    let direct = PickRequest::new(READY, grasp);
+    let hovering = PickRequest {
+        hover: Some(0.2),
+        ..direct
+    };
+    let above = hovering.hovering().unwrap();
+    assert!((above.translation.z - direct.pregrasp().translation.z - 0.2).abs() < 1e-12);
+    let a = plan_pick(&ik, &limits, &sampling, &direct).unwrap();
+    let b = plan_pick(&ik, &limits, &sampling, &hovering).unwrap();
+    assert_passes_checker(&b.motion, &limits);
+    // Both end the transit at a pre-grasp configuration of the same pose.
+    let (dp, dr) = pose_error(&ik.model().grasp_pose(&b.pregrasp), &direct.pregrasp());
+    assert!(dp < 1e-5 && dr < 1e-4, "{dp} {dr}");
+    // The hovering transit passes within a millimetre of the raised pose; the direct one
+    // does not come near it.
+    let nearest = |m: &Motion| {
+        let end = m.segment_starts()[1];
+        (0..=1000)
+            .map(|k| m.sample(end * k as f64 / 1000.0).q)
+            .map(|q| pose_error(&ik.model().grasp_pose(&q), &above).0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(nearest(&b.motion) < 1e-3, "{}", nearest(&b.motion));
+    assert!(nearest(&a.motion) > 0.05, "{}", nearest(&a.motion));
+    // A hover height outside the valid range is refused.
+    let bad = PickRequest {
+        hover: Some(2.0),
+        ..direct
+    };
+    assert!(matches!(
+        plan_pick(&ik, &limits, &sampling, &bad),
+        Err(PlannerError::InvalidInput { .. })
+    ));
+}

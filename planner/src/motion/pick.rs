@@ -23,6 +23,10 @@ pub struct PickRequest {
     pub approach_distance: f64,
     /// Height of the lift along world +z (m).
     pub lift_height: f64,
+    /// When set, the transit passes through the pre-grasp raised this far along world +z
+    /// (m) without stopping: the hand comes down onto the pre-grasp from above instead of
+    /// sweeping across the clutter beside it.
+    pub hover: Option<f64>,
 }
 
 impl PickRequest {
@@ -34,6 +38,7 @@ impl PickRequest {
             opening: 0.08,
             approach_distance: 0.10,
             lift_height: 0.10,
+            hover: None,
         }
     }
 
@@ -45,6 +50,12 @@ impl PickRequest {
     /// The pose after the lift: the grasp moved up along world +z.
     pub fn lifted(&self) -> Isometry3<f64> {
         Translation3::from(Vector3::z() * self.lift_height) * self.grasp
+    }
+
+    /// The pose the transit passes through on its way down to the pre-grasp, if any.
+    pub fn hovering(&self) -> Option<Isometry3<f64>> {
+        self.hover
+            .map(|h| Translation3::from(Vector3::z() * h) * self.pregrasp())
     }
 }
 
@@ -79,6 +90,7 @@ pub fn plan_pick(
     for (what, v) in [
         ("approach distance", request.approach_distance),
         ("lift height", request.lift_height),
+        ("hover height", request.hover.unwrap_or(0.1)),
     ] {
         if !(v.is_finite() && (0.005..=0.5).contains(&v)) {
             return Err(PlannerError::InvalidInput {
@@ -119,7 +131,20 @@ fn plan_from_pregrasp(
     request: &PickRequest,
     pregrasp: &JointVector,
 ) -> Result<PickMotion> {
-    let transit = JointTrajectory::plan(&request.start, pregrasp, limits)?;
+    let transit = match request.hovering() {
+        Some(pose) => {
+            let above = ik
+                .solve(&pose, pregrasp)?
+                .first()
+                .map(|s| s.q)
+                .ok_or_else(|| PlannerError::InvalidInput {
+                    what: "hover".into(),
+                    reason: "no configuration reaches the pose above the pre-grasp".into(),
+                })?;
+            JointTrajectory::plan_through(&[request.start, above, *pregrasp], limits)?
+        }
+        None => JointTrajectory::plan(&request.start, pregrasp, limits)?,
+    };
     let approach = CartesianPath::plan(ik, pregrasp, &request.grasp, limits, sampling, "approach")?;
     let grasp = *approach.goal();
     let lift = CartesianPath::plan(ik, &grasp, &request.lifted(), limits, sampling, "lift")?;
