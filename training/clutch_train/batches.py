@@ -35,17 +35,16 @@ def draw(task: Task, t: Target, m: int, rng: np.random.Generator, balance: bool,
     if mined_share > 0:
         mined = t.category[idx] == MINED
         if mined.any():
-            k = int(round(m * mined_share))
+            # A target whose only examples are mined (none of its own grasps is in this
+            # task's categories) draws all of them there.
+            k = int(round(m * mined_share)) if (~mined).any() else m
             picks.append(rng.choice(idx[mined], k))
             idx, labels, m = idx[~mined], labels[~mined], m - k
-    if balance and task.kind != "vae":
-        pos, neg = idx[labels > 0.5], idx[labels <= 0.5]
-        if len(pos) and len(neg):
-            k = m // 2
-            picks += [rng.choice(pos, k), rng.choice(neg, m - k)]
-        else:
-            picks.append(rng.choice(idx, m))
-    else:
+    pos, neg = idx[labels > 0.5], idx[labels <= 0.5]
+    if m > 0 and balance and task.kind != "vae" and len(pos) and len(neg):
+        k = m // 2
+        picks += [rng.choice(pos, k), rng.choice(neg, m - k)]
+    elif m > 0:
         picks.append(rng.choice(idx, m))
     pick = np.concatenate(picks)
     lab = np.array([lookup[j] for j in pick.tolist()], np.float32)
