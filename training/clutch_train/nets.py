@@ -98,16 +98,11 @@ class GraspHead(nn.Module):
         rot = grasps[..., :3, :3]
         t = grasps[..., :3, 3]
         p = torch.einsum("bmij,pj->bmpi", rot, self.points) + t.unsqueeze(2)  # (B,M,P,3)
-        b, m, n, _ = p.shape
-        # Squared distances as |p|² + |c|² − 2 p·c: one matrix product instead of the
-        # (B,M,P,S,3) differences (the head's largest tensor by far).
-        cross = torch.matmul(p.reshape(b, m * n, 3), c1.transpose(1, 2)).reshape(b, m, n, -1)
-        pp = (p * p).sum(-1, keepdim=True)  # (B,M,P,1)
-        cc = (c1 * c1).sum(-1)[:, None, None]  # (B,1,1,S)
-        d2 = (pp + cc - 2.0 * cross).clamp_min(0.0)  # (B,M,P,S)
+        d2 = ((p.unsqueeze(3) - c1[:, None, None]) ** 2).sum(-1)  # (B,M,P,S)
         w = torch.exp(-d2 * self.inv)
         density = w.sum(-1, keepdim=True)
         feat = torch.einsum("bmps,bsc->bmpc", w, self.project(f1)) / (density + 1e-2)
+        b, m, n, _ = p.shape
         # The first layer reads the hand point's own coordinates too; being constant per
         # point, that part is a per-point bias (so no constant enters the concatenation,
         # which tract's optimiser cannot split).
