@@ -3,8 +3,8 @@
 
 use clutch_tests::clutch;
 
-/// Runs `clutch eval` on one 3-object scene of boxes and cylinders into a fresh folder; its
-/// results.json.
+/// Runs `clutch eval` on one 3-object held-out scene (objects of every family) into a fresh
+/// folder; its results.json.
 fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
     let dir = std::env::temp_dir().join(format!("clutch-eval-{name}-{}", std::process::id()));
     let d = dir.to_str().unwrap();
@@ -15,9 +15,7 @@ fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
         "--objects",
         "3",
         "--seed",
-        "2",
-        "--families",
-        "box,cylinder",
+        "6",
         "--out",
         d,
     ];

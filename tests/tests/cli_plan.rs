@@ -23,15 +23,14 @@ fn the_chosen_grasp_on_a_seeded_scene_succeeds_in_physics() {
             "12",
             "--objects",
             "8",
-            "--families",
-            "box,cylinder,bottle",
             "--out",
             s
         ])
         .status
         .success()
     );
-    let out = clutch(&["plan", "--scene", s, "--target", "3", "--verify", "--json"]);
+    // Object 7 is a blob, of a family held out of training.
+    let out = clutch(&["plan", "--scene", s, "--target", "7", "--verify", "--json"]);
     assert!(
         out.status.success(),
         "{}",
