@@ -16,18 +16,9 @@ fn the_chosen_grasp_on_a_seeded_scene_succeeds_in_physics() {
     let scene = dir.join("scene.json");
     let s = scene.to_str().unwrap();
     assert!(
-        clutch(&[
-            "scene",
-            "gen",
-            "--seed",
-            "12",
-            "--objects",
-            "8",
-            "--out",
-            s
-        ])
-        .status
-        .success()
+        clutch(&["scene", "gen", "--seed", "12", "--objects", "8", "--out", s])
+            .status
+            .success()
     );
     // Object 7 is a blob, of a family held out of training.
     let out = clutch(&["plan", "--scene", s, "--target", "7", "--verify", "--json"]);
