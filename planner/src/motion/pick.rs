@@ -87,11 +87,12 @@ pub fn plan_pick(
     sampling: &LineSampling,
     request: &PickRequest,
 ) -> Result<PickMotion> {
-    for (what, v) in [
-        ("approach distance", request.approach_distance),
-        ("lift height", request.lift_height),
-        ("hover height", request.hover.unwrap_or(0.1)),
-    ] {
+    let lengths = [
+        ("approach distance", Some(request.approach_distance)),
+        ("lift height", Some(request.lift_height)),
+        ("hover height", request.hover),
+    ];
+    for (what, v) in lengths.iter().filter_map(|(w, v)| Some((*w, (*v)?))) {
         if !(v.is_finite() && (0.005..=0.5).contains(&v)) {
             return Err(PlannerError::InvalidInput {
                 what: what.into(),
