@@ -29,7 +29,7 @@ fn the_chosen_grasp_on_a_seeded_scene_succeeds_in_physics() {
     );
     let v = json_of(&out);
     assert_eq!(v["method"], "cascaded");
-    assert_eq!(v["proposals"], 200);
+    assert_eq!(v["proposals"], 300);
     let chosen = &v["chosen"];
     assert!(chosen["score"].as_f64().unwrap() > 0.0);
     assert_eq!(chosen["pose"]["matrix"].as_array().unwrap().len(), 4);

@@ -23,7 +23,8 @@ use crate::error::{PlannerError, Result};
 /// A grasp-planning method: sampler + scorers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// The paper's cascade: VAE sampler, evaluator, Metropolis–Hastings, CollisionNet.
+    /// The paper's cascade: VAE sampler (with surface-normal proposals beside its own),
+    /// evaluator, Metropolis–Hastings, CollisionNet.
     Cascaded,
     /// The cascade with the voxel checker in place of CollisionNet.
     CascadedVoxel,
@@ -112,6 +113,10 @@ impl Method {
 pub struct LearnedConfig {
     /// Latents sampled (one batch).
     pub samples: usize,
+    /// Surface-normal proposals added to the VAE's for the methods that sample with it on
+    /// the target (cascaded, voxel, single-stage): proposals square to the faces the camera
+    /// sees, for the shapes whose grasps the VAE never learned; the evaluator ranks both.
+    pub surface_normal_proposals: usize,
     /// Metropolis–Hastings refinement.
     pub refinement: Refinement,
     /// Grasps whose evaluator probability is below this are dropped before the collision
@@ -127,6 +132,7 @@ impl Default for LearnedConfig {
     fn default() -> Self {
         LearnedConfig {
             samples: 200,
+            surface_normal_proposals: 100,
             refinement: Refinement::default(),
             quality_threshold: 0.5,
             collision_threshold: 0.5,
@@ -332,18 +338,28 @@ fn plan_learned(
     let view = Clouds::of(clouds, target);
     let lc = &config.learned;
     let seed = config.sampler.seed;
+    let surface_normal = |samples: usize| -> Vec<Grasp> {
+        SurfaceNormalSampler {
+            samples,
+            ..config.sampler
+        }
+        .sample(&clouds.object, eye)
+        .into_iter()
+        .map(|g| Grasp { width: OPEN, ..g })
+        .collect()
+    };
     let proposals = match method {
-        Method::SurfaceNormalCollisionNet => config
-            .sampler
-            .sample(&clouds.object, eye)
-            .into_iter()
-            .map(|g| Grasp { width: OPEN, ..g })
-            .collect(),
+        Method::SurfaceNormalCollisionNet => surface_normal(config.sampler.samples),
         Method::InstanceAgnostic => {
             loaded(&models.sampler_agnostic, Need::SamplerAgnostic, method)?
                 .sample(&view, lc.samples, seed)?
         }
-        _ => loaded(&models.sampler, Need::Sampler, method)?.sample(&view, lc.samples, seed)?,
+        _ => {
+            let mut vae =
+                loaded(&models.sampler, Need::Sampler, method)?.sample(&view, lc.samples, seed)?;
+            vae.extend(surface_normal(lc.surface_normal_proposals));
+            vae
+        }
     };
     timing.sampling = lap(&mut clock);
     let evaluator = match method {
