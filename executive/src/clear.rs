@@ -22,6 +22,26 @@ impl ClearReport {
             .filter(|p| p.result == PickResult::Picked)
             .count()
     }
+
+    /// How many objects were taken off the table: the picks' targets and the blockers
+    /// picked out of their way.
+    pub fn cleared(&self) -> usize {
+        let removed = self
+            .picks
+            .iter()
+            .flat_map(|p| &p.blockers)
+            .filter(|(_, r)| *r == PickResult::Picked)
+            .count();
+        self.picked() + removed
+    }
+
+    /// Of the `objects` on the table at the start, how many left it without being picked
+    /// (knocked off, or dropped on the way): neither cleared nor still seen at the end. None
+    /// after a fault or an abort (nothing was looked at).
+    pub fn knocked_off(&self, objects: usize) -> Option<usize> {
+        self.left
+            .map(|left| objects.saturating_sub(self.cleared() + left))
+    }
 }
 
 /// Whether `label` found no grasp since the last object `picks` took off the table.
@@ -89,6 +109,25 @@ mod tests {
             stage_seconds: Vec::new(),
             blockers: Vec::new(),
         }
+    }
+
+    #[test]
+    fn objects_gone_without_a_pick_count_as_knocked_off() {
+        let mut with_removal = pick(2, PickResult::Picked);
+        with_removal.blockers.push((3, PickResult::Picked));
+        let report = ClearReport {
+            picks: vec![with_removal, pick(4, PickResult::Missed)],
+            left: Some(1),
+        };
+        // Six objects: 2 and 3 cleared, one still seen, three gone without a pick.
+        assert_eq!(report.cleared(), 2);
+        assert_eq!(report.knocked_off(6), Some(3));
+        assert_eq!(report.knocked_off(3), Some(0));
+        let faulted = ClearReport {
+            left: None,
+            ..report
+        };
+        assert_eq!(faulted.knocked_off(6), None);
     }
 
     #[test]

@@ -23,7 +23,9 @@ use sim::camera::observation::observation_configuration;
 use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
-use crate::pick_motion::{ArmPlanning, Candidate, MIN_SCORE, first_pick};
+use crate::pick_motion::{
+    ArmPlanning, Candidate, MIN_SCORE, first_pick, path_blockers, refused_summary,
+};
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
 use crate::robot::{CameraView, Robot, RobotError};
@@ -679,12 +681,17 @@ impl Executive {
             Candidate::NoScene(e) => {
                 return Planned::NoGrasp(format!("no scene for the path check: {e}"));
             }
-            Candidate::Colliding(colliding) => {
-                return Planned::NoGrasp(format!(
-                    "{} reachable grasps run the arm into the scene (first: {})",
-                    colliding.len(),
-                    colliding[0]
-                ));
+            Candidate::Colliding(refused) => {
+                // The path check is the collision judgement the executive acts on: the
+                // objects whose removal lets refused motions through are the blockers.
+                let why = refused_summary(&refused);
+                return match path_blockers(plan, target, &refused, &arm) {
+                    Ok(blockers) if blockers.first().is_some_and(|b| b.alpha > 0.0) => {
+                        Planned::Blocked(blockers)
+                    }
+                    Ok(_) => Planned::NoGrasp(why),
+                    Err(e) => Planned::NoGrasp(format!("{why}; blockers not ranked: {e}")),
+                };
             }
             Candidate::Unreachable => {}
         }

@@ -11,6 +11,7 @@ use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use perception::observation::TargetClouds;
 use planner::PlannerError;
+use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
 use planner::motion::path_check::{PathChecker, SceneObstacles};
@@ -117,12 +118,35 @@ pub enum Candidate {
     /// The best grasp the arm reaches: its score, the object's width between the fingers
     /// (where they should stop), the pick motion and the grasp.
     Found(f64, f64, Motion, Grasp),
-    /// Reachable grasps exist and each runs the arm into the scene: why, per grasp.
-    Colliding(Vec<String>),
+    /// Reachable grasps exist and each runs the arm into the scene: each grasp's refusal.
+    Colliding(Vec<Refusal>),
     /// No candidate has a pick motion.
     Unreachable,
     /// The observed scene could not be built for the path check.
     NoScene(String),
+}
+
+/// A reachable grasp whose pick motions all run the arm into the observed scene.
+#[derive(Debug, Clone)]
+pub struct Refusal {
+    /// The grasp's score.
+    pub score: f64,
+    /// Why the last motion tried was refused (the path check's collision).
+    pub why: String,
+    /// The motions tried (direct, and hovering when the direct transit collided).
+    pub motions: Vec<Motion>,
+}
+
+/// What the refusals of [`Candidate::Colliding`] say, in one line.
+pub fn refused_summary(refused: &[Refusal]) -> String {
+    match refused.first() {
+        Some(first) => format!(
+            "{} reachable grasps run the arm into the scene (first: {})",
+            refused.len(),
+            first.why
+        ),
+        None => "no reachable grasp was refused".into(),
+    }
 }
 
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
@@ -130,12 +154,7 @@ pub enum Candidate {
 /// whose transit meets the scene is tried once more with the transit coming down onto the
 /// pre-grasp from the carry height.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
-    let scene = match SceneObstacles::observed(
-        &plan.clouds.cloud,
-        &plan.clouds.plane,
-        target,
-        PATH_VOXEL,
-    ) {
+    let scene = match observed_without(plan, target, None) {
         Ok(scene) => scene,
         Err(e) => return Candidate::NoScene(e.to_string()),
     };
@@ -160,6 +179,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
             ..direct
         };
         let mut refused = None;
+        let mut motions = Vec::new();
         for request in [direct, hovering] {
             let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) else {
                 break;
@@ -179,19 +199,68 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
                             if segment == SegmentKind::Transit.name()
                     );
                     refused = Some(e.to_string());
+                    motions.push(pick.motion);
                     if !in_transit {
                         break;
                     }
                 }
             }
         }
-        colliding.extend(refused);
+        colliding.extend(refused.map(|why| Refusal {
+            score: s.score,
+            why,
+            motions,
+        }));
     }
     if colliding.is_empty() {
         Candidate::Unreachable
     } else {
         Candidate::Colliding(colliding)
     }
+}
+
+/// The observed scene of `plan` for the path check, without `target` among the clutter and
+/// without the object labelled `removed`, if any.
+fn observed_without(
+    plan: &GraspPlan,
+    target: u16,
+    removed: Option<u16>,
+) -> planner::Result<SceneObstacles> {
+    let clouds = &plan.clouds;
+    SceneObstacles::observed_without(&clouds.cloud, &clouds.plane, target, removed, PATH_VOXEL)
+}
+
+/// The objects in the way of the pick motions the path check `refused` (from [`first_pick`]
+/// on `plan`), most blocking first (ties by label): the paper's α with the path check as the
+/// collision judgement, α_j = Σ_g s(g) · [a motion of g clears the scene without j] / Σ_g s(g)
+/// over the refused grasps g and their scores s; `freed` counts those grasps.
+pub fn path_blockers(
+    plan: &GraspPlan,
+    target: u16,
+    refused: &[Refusal],
+    arm: &ArmPlanning<'_>,
+) -> planner::Result<Vec<Blocker>> {
+    let checker = PathChecker::new(arm.ik.model(), arm.arm);
+    let total: f64 = refused.iter().map(|r| r.score).sum();
+    let labels = other_objects(&plan.clouds.cloud.labels, target);
+    let mut out = Vec::with_capacity(labels.len());
+    for label in labels {
+        let scene = observed_without(plan, target, Some(label))?;
+        let (mut freed, mut weight) = (0, 0.0);
+        for r in refused {
+            if r.motions.iter().any(|m| checker.check(m, &scene).is_ok()) {
+                freed += 1;
+                weight += r.score;
+            }
+        }
+        out.push(Blocker {
+            label,
+            alpha: if total > 0.0 { weight / total } else { 0.0 },
+            freed,
+        });
+    }
+    most_blocking_first(&mut out);
+    Ok(out)
 }
 
 #[cfg(test)]

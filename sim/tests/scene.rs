@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::generate::{GenerateConfig, Layout, generate};
 use sim::{Scene, SimError};
 
 fn tmp(name: &str) -> PathBuf {
@@ -13,14 +13,19 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn generated_scenes_are_valid_reproducible_and_round_trip() {
-    for (seed, packed) in [(1, false), (2, false), (3, true), (4, true)] {
+    for (seed, layout) in [
+        (1, Layout::Loose),
+        (2, Layout::Loose),
+        (3, Layout::Packed),
+        (4, Layout::Packed),
+    ] {
         let config = GenerateConfig {
-            packed,
+            layout,
             ..GenerateConfig::new(seed, 8)
         };
         let t = std::time::Instant::now();
         let scene = generate(&config).unwrap();
-        eprintln!("seed {seed} packed {packed}: {:?}", t.elapsed());
+        eprintln!("seed {seed} {}: {:?}", layout.name(), t.elapsed());
         assert_eq!(scene.objects.len(), 8);
         scene.validate("<generated>").unwrap();
         assert_eq!(generate(&config).unwrap(), scene, "same seed, same scene");
@@ -39,6 +44,57 @@ fn generated_scenes_are_valid_reproducible_and_round_trip() {
     assert_ne!(
         generate(&GenerateConfig::new(1, 8)).unwrap(),
         generate(&GenerateConfig::new(2, 8)).unwrap()
+    );
+}
+
+/// A pile: most objects touching another (within 1 cm; one that rolls away is a pile's too),
+/// some resting on others rather than on the table.
+#[test]
+fn a_pile_is_stacked_and_touching_on_its_patch() {
+    use parry3d::query;
+    use parry3d::shape::ConvexPolyhedron;
+    let (mut stacked, mut apart) = (0, 0);
+    for seed in [1, 2, 3] {
+        let config = GenerateConfig {
+            layout: Layout::Pile,
+            ..GenerateConfig::new(seed, 6)
+        };
+        let scene = generate(&config).unwrap();
+        assert_eq!(scene.objects.len(), 6);
+        scene.validate("<generated>").unwrap();
+        assert_eq!(generate(&config).unwrap(), scene, "same seed, same pile");
+        let hulls: Vec<ConvexPolyhedron> = (0..6)
+            .map(|i| {
+                let m = scene.world_mesh(i).unwrap();
+                ConvexPolyhedron::from_convex_hull(&m.vertices).unwrap()
+            })
+            .collect();
+        let t = &scene.table;
+        for (i, hull) in hulls.iter().enumerate() {
+            let nearest = hulls
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, other)| {
+                    let id = nalgebra::Isometry3::identity();
+                    query::distance(&id, hull, &id, other).unwrap()
+                })
+                .fold(f64::INFINITY, f64::min);
+            if nearest > 0.01 {
+                eprintln!("seed {seed}: object {i} rests {nearest:.3} m from the rest");
+                apart += 1;
+            }
+            let m = scene.world_mesh(i).unwrap();
+            let low = m.vertices.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+            if low > t.top_height + 0.01 {
+                stacked += 1;
+            }
+        }
+    }
+    assert!(stacked > 0, "no object of three piles rests on another");
+    assert!(
+        apart <= 6,
+        "{apart} of 18 objects rolled away from their piles"
     );
 }
 

@@ -106,3 +106,51 @@ fn a_user_obj_plans_the_same_and_bad_requests_fail() {
     assert_eq!(out.status.code(), Some(1));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A long box with a tall one close along its side: every grasp closes across the long box's
+/// width, and each pick motion runs a finger into the wall. With no collision scorer
+/// (`geometric-free`) the path check is the only judgement, and it names the wall — not the
+/// far box — as the object in the way.
+#[test]
+fn a_target_walled_in_names_the_object_in_the_way() {
+    let dir = workdir("walled");
+    let boxed = |id: u32, size: [f64; 3], at: [f64; 2]| {
+        serde_json::json!({"id": id, "mesh": {"box": {"size": size}},
+            "pose": {"position": [at[0], at[1], 0.0], "quaternion": [0, 0, 0, 1]},
+            "mass": 0.2, "friction": 0.8})
+    };
+    let scene = serde_json::json!({
+        "version": 1,
+        "table": {"center": [0.55, 0.0], "size": [0.6, 0.8], "top_height": 0.0},
+        "objects": [
+            boxed(1, [0.12, 0.05, 0.06], [0.5, 0.0]),
+            boxed(2, [0.16, 0.04, 0.16], [0.5, 0.055]),
+            boxed(3, [0.05, 0.05, 0.05], [0.45, -0.25]),
+        ]
+    });
+    let file = dir.join("walled.json");
+    std::fs::write(&file, scene.to_string()).unwrap();
+    let f = file.to_str().unwrap();
+    let out = clutch(&[
+        "plan",
+        "--scene",
+        f,
+        "--target",
+        "1",
+        "--method",
+        "geometric-free",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json_of(&out);
+    assert!(v["chosen"].is_null(), "{v}");
+    let why = v["unchosen"].as_str().unwrap();
+    assert!(why.contains("run the arm into the scene"), "{why}");
+    assert!(why.contains("in the way: object 2 (α"), "{why}");
+    assert!(!why.contains("object 3"), "{why}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -13,6 +13,34 @@ fn the_demo_over_real_processes() {
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
     a_reflex_brings_the_executive_to_fault_with_its_name();
     a_dropped_link_is_recovered_and_the_pick_goes_on();
+    bench_clear_accounts_for_every_object_of_a_pile();
+}
+
+/// `clutch bench clear --pile` on one pile of three: at least one object picked, and every
+/// object accounted for — cleared, left on the table, or knocked off.
+fn bench_clear_accounts_for_every_object_of_a_pile() {
+    let out = clutch(&[
+        "bench",
+        "clear",
+        "--scenes",
+        "1",
+        "--pile",
+        "--pile-objects",
+        "3",
+        "--json",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let s = &v["scenes"][0];
+    let n = |k: &str| s[k].as_u64().unwrap_or_else(|| panic!("no {k} in {s}"));
+    assert_eq!(s["layout"], "pile");
+    assert_eq!(n("objects"), 3);
+    assert!(n("picked") >= 1, "{s}");
+    assert!(n("picked_first_attempt") <= n("picked") && n("picked") <= n("picks"));
+    assert_eq!(n("cleared") + n("left") + n("knocked_off"), 3, "{s}");
+    assert!(n("attempts") >= n("picks"), "{s}");
 }
 
 /// `clutch demo` on the scene at `path`, its pictures beside it, with `extra` flags.
@@ -108,7 +136,8 @@ fn the_quick_start_clears_the_demo_table() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
     assert!(
-        stdout.contains("cleared 5 of 5 objects") && stdout.contains(", 0 still on the table"),
+        stdout.contains("cleared 5 of 5 objects")
+            && stdout.contains(", 0 still on the table, 0 knocked off"),
         "{stdout}\n{stderr}"
     );
 }

@@ -1,7 +1,9 @@
 //! `clutch bench clear`: clutter clearing in the spirit of the paper's real-robot test —
 //! several seeded scenes, every other one packed so that about half of the targets are
-//! occluded, each cleared over the simulated robot in a fixed random order of its objects.
-//! Reports the success rate over picks, the attempts per pick and the planning time per pick.
+//! occluded (or, with `--pile`, every one a pile), each cleared over the simulated robot in a
+//! fixed random order of its objects, two grasp attempts per pick as the paper counts them.
+//! Reports the picks that succeeded within one attempt and within two, the objects left,
+//! knocked off and removed as blockers, and the planning time per pick.
 
 use std::path::Path;
 use std::time::Duration;
@@ -13,7 +15,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::generate::{GenerateConfig, Layout, generate};
 
 use super::CliError;
 use crate::adapter_process::AdapterProcess;
@@ -26,6 +28,12 @@ pub struct ClearBenchArgs {
     /// Scenes to clear (2 or 3 objects each; odd ones packed).
     #[arg(long, default_value_t = 9)]
     scenes: usize,
+    /// Every scene a pile of `--pile-objects` objects, touching and stacked.
+    #[arg(long)]
+    pile: bool,
+    /// Objects of each pile.
+    #[arg(long, default_value_t = 6, requires = "pile")]
+    pile_objects: usize,
     /// Seed of the scenes and of the order of the picks.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -40,13 +48,16 @@ pub struct ClearBenchArgs {
 #[derive(Debug, Serialize)]
 struct SceneResult {
     seed: u64,
-    packed: bool,
+    layout: &'static str,
     objects: usize,
     picks: usize,
     picked: usize,
+    picked_first_attempt: usize,
+    cleared: usize,
     attempts: u32,
     blockers_removed: usize,
     left: usize,
+    knocked_off: usize,
     plan_seconds: Vec<f64>,
     seconds: f64,
 }
@@ -59,8 +70,12 @@ struct ClearBench {
     objects: usize,
     picks: usize,
     picked: usize,
+    success_rate_first_attempt: f64,
     success_rate: f64,
     attempts_per_pick: f64,
+    left: usize,
+    knocked_off: usize,
+    blockers_removed: usize,
     plan_seconds_median: f64,
 }
 
@@ -70,8 +85,21 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
     let mut scenes = Vec::with_capacity(args.scenes);
     for i in 0..args.scenes {
         let seed = args.seed + i as u64;
-        let mut config = GenerateConfig::new(seed, 2 + i % 2);
-        config.packed = i % 2 == 1;
+        let config = if args.pile {
+            GenerateConfig {
+                layout: Layout::Pile,
+                ..GenerateConfig::new(seed, args.pile_objects)
+            }
+        } else {
+            GenerateConfig {
+                layout: if i % 2 == 1 {
+                    Layout::Packed
+                } else {
+                    Layout::Loose
+                },
+                ..GenerateConfig::new(seed, 2 + i % 2)
+            }
+        };
         let scene = generate(&config)?;
         let path = std::env::temp_dir().join(format!(
             "clutch-bench-clear-{}-{seed}.json",
@@ -95,13 +123,20 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         }
         let r = SceneResult {
             seed,
-            packed: config.packed,
+            layout: config.layout.name(),
             objects: scene.objects.len(),
             picks: report.picks.len(),
             picked: report.picked(),
+            picked_first_attempt: report
+                .picks
+                .iter()
+                .filter(|p| p.result == PickResult::Picked && p.attempts == 1)
+                .count(),
+            cleared: report.cleared(),
             attempts: report.picks.iter().map(|p| p.attempts).sum(),
             blockers_removed: report.picks.iter().map(|p| p.blockers.len()).sum(),
             left: report.left.unwrap_or(0),
+            knocked_off: report.knocked_off(scene.objects.len()).unwrap_or(0),
             plan_seconds: report
                 .picks
                 .iter()
@@ -117,12 +152,15 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         };
         if !args.json {
             eprintln!(
-                "scene {seed} ({}, {} objects): {} of {} picks succeeded, {} left, {:.0} s",
-                if r.packed { "packed" } else { "loose" },
+                "scene {seed} ({}, {} objects): {} of {} picks succeeded ({} at the first attempt), {} blockers removed, {} left, {} knocked off, {:.0} s",
+                r.layout,
                 r.objects,
                 r.picked,
                 r.picks,
+                r.picked_first_attempt,
+                r.blockers_removed,
                 r.left,
+                r.knocked_off,
                 r.seconds
             );
         }
@@ -130,6 +168,7 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
     }
     let picks: usize = scenes.iter().map(|s| s.picks).sum();
     let picked: usize = scenes.iter().map(|s| s.picked).sum();
+    let first: usize = scenes.iter().map(|s| s.picked_first_attempt).sum();
     let attempts: u32 = scenes.iter().map(|s| s.attempts).sum();
     let mut plan: Vec<f64> = scenes.iter().flat_map(|s| s.plan_seconds.clone()).collect();
     plan.sort_by(f64::total_cmp);
@@ -138,8 +177,12 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         objects: scenes.iter().map(|s| s.objects).sum(),
         picks,
         picked,
+        success_rate_first_attempt: first as f64 / picks.max(1) as f64,
         success_rate: picked as f64 / picks.max(1) as f64,
         attempts_per_pick: f64::from(attempts) / picks.max(1) as f64,
+        left: scenes.iter().map(|s| s.left).sum(),
+        knocked_off: scenes.iter().map(|s| s.knocked_off).sum(),
+        blockers_removed: scenes.iter().map(|s| s.blockers_removed).sum(),
         plan_seconds_median: plan.get(plan.len() / 2).copied().unwrap_or(0.0),
         scenes,
     };
@@ -147,13 +190,18 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         println!("{}", serde_json::to_string_pretty(&bench)?);
     } else {
         println!(
-            "{} scenes, {} objects, {} picks: {} succeeded ({:.1} %), {:.2} attempts per pick, planning {:.3} s per pick (median), grasps by {}",
+            "{} scenes, {} objects, {} picks: {} succeeded within two attempts ({:.1} %), {} at the first ({:.1} %), {:.2} attempts per pick; {} blockers removed, {} objects left, {} knocked off; planning {:.3} s per pick (median), grasps by {}",
             bench.scenes.len(),
             bench.objects,
             bench.picks,
             bench.picked,
             100.0 * bench.success_rate,
+            first,
+            100.0 * bench.success_rate_first_attempt,
             bench.attempts_per_pick,
+            bench.blockers_removed,
+            bench.left,
+            bench.knocked_off,
             bench.plan_seconds_median,
             bench.method
         );

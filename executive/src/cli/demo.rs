@@ -119,11 +119,12 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         return Err(format!("the robot faulted: {e}").into());
     }
     println!(
-        "cleared {} of {} objects in {} picks, {} still on the table, {:.0} s, {} transitions; planning pictures in {}",
-        report.picked(),
+        "cleared {} of {} objects in {} picks, {} still on the table, {} knocked off, {:.0} s, {} transitions; planning pictures in {}",
+        report.cleared(),
         scene.objects.len(),
         report.picks.len(),
         report.left.unwrap_or(0),
+        report.knocked_off(scene.objects.len()).unwrap_or(0),
         started.elapsed().as_secs_f64(),
         executive.log().len(),
         args.pictures.display()

@@ -31,9 +31,8 @@ pub struct EvalArgs {
     /// `held-out` or `all`.
     #[arg(long, default_value = "all")]
     families: String,
-    /// Objects side by side and touching, as on a shelf.
-    #[arg(long)]
-    packed: bool,
+    #[command(flatten)]
+    layout: super::LayoutArgs,
     /// Comma-separated methods: cascaded, voxel, surface-normal, single-stage,
     /// instance-agnostic, geometric, geometric-target, geometric-free.
     #[arg(long, default_value = "cascaded,geometric")]
@@ -169,7 +168,7 @@ struct EvalOut {
     objects_per_scene: usize,
     families: Vec<&'static str>,
     held_out_families: Vec<&'static str>,
-    packed: bool,
+    layout: &'static str,
     seed: u64,
     quality_threshold: f64,
     collision_threshold: f64,
@@ -217,7 +216,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         scenes: args.scenes,
         objects: args.objects,
         families: families.clone(),
-        packed: args.packed,
+        layout: args.layout.layout(),
         methods,
         seed: args.seed,
         truth_pairs: args.truth_pairs,
@@ -265,7 +264,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
             .filter(|f| f.is_held_out())
             .map(|f| f.name())
             .collect(),
-        packed: args.packed,
+        layout: args.layout.layout().name(),
         seed: args.seed,
         quality_threshold: learned.quality_threshold,
         collision_threshold: learned.collision_threshold,

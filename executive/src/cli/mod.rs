@@ -155,3 +155,26 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Abort => operator::run_operator(operator::OperatorCommand::Abort),
     }
 }
+
+/// How generated scenes arrange their objects (`--packed`, `--pile`; loose without either).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct LayoutArgs {
+    /// Objects side by side and touching, as on a shelf.
+    #[arg(long, conflicts_with = "pile")]
+    packed: bool,
+    /// Objects dropped one above the other around the table's centre: touching and stacked.
+    #[arg(long)]
+    pile: bool,
+}
+
+impl LayoutArgs {
+    /// The layout the flags ask for.
+    pub fn layout(&self) -> sim::scene::generate::Layout {
+        use sim::scene::generate::Layout;
+        match (self.packed, self.pile) {
+            (true, _) => Layout::Packed,
+            (_, true) => Layout::Pile,
+            _ => Layout::Loose,
+        }
+    }
+}

@@ -21,7 +21,9 @@ use sim::grasps::scene_labels::trial_in_scene;
 
 use super::CliError;
 use super::output::PoseOut;
-use crate::pick_motion::{ArmModels, Candidate, first_pick};
+use crate::pick_motion::{
+    ArmModels, ArmPlanning, Candidate, Refusal, first_pick, path_blockers, refused_summary,
+};
 
 /// `clutch plan` arguments.
 #[derive(Debug, Args)]
@@ -83,6 +85,41 @@ struct PlanOut {
     verified: Option<&'static str>,
 }
 
+/// Why the path check refused every reachable grasp, and the objects in the way (those
+/// whose removal lets a refused motion through), as the executive would rank them.
+fn in_the_way(
+    scene: &Scene,
+    plan: &planner::grasp::pipeline::GraspPlan,
+    target: u16,
+    refused: &[Refusal],
+    arm: &ArmPlanning<'_>,
+) -> String {
+    let why = refused_summary(refused);
+    match path_blockers(plan, target, refused, arm) {
+        Ok(blockers) => {
+            let ranked: Vec<String> = blockers
+                .iter()
+                .filter(|b| b.alpha > 0.0)
+                .map(|b| {
+                    format!(
+                        "object {} (α {:.3})",
+                        LabelImage::object_index(b.label)
+                            .and_then(|i| scene.objects.get(i))
+                            .map_or(0, |o| o.id),
+                        b.alpha
+                    )
+                })
+                .collect();
+            if ranked.is_empty() {
+                format!("{why}; no one object's removal clears a motion")
+            } else {
+                format!("{why}; in the way: {}", ranked.join(", "))
+            }
+        }
+        Err(e) => format!("{why}; blockers not ranked: {e}"),
+    }
+}
+
 fn grasp_out(rank: usize, g: &Grasp, quality: f64, collision: f64, score: f64) -> GraspOut {
     GraspOut {
         rank,
@@ -138,7 +175,8 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
     )?;
     // The executive's choice: the best-scoring grasp whose pick motion is clear.
     let target = LabelImage::object_label(index);
-    let (chosen, unchosen) = match first_pick(&plan, target, &arms.planning(q, &config.quality)) {
+    let arm = arms.planning(q, &config.quality);
+    let (chosen, unchosen) = match first_pick(&plan, target, &arm) {
         Candidate::Found(_, _, _, grasp) => (
             plan.ranked
                 .iter()
@@ -146,13 +184,9 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
                 .find(|(_, s)| s.grasp == grasp),
             None,
         ),
-        Candidate::Colliding(why) => (
+        Candidate::Colliding(refused) => (
             None,
-            Some(format!(
-                "{} reachable grasps run the arm into the scene (first: {})",
-                why.len(),
-                why[0]
-            )),
+            Some(in_the_way(&scene, &plan, target, &refused, &arm)),
         ),
         Candidate::Unreachable => (
             None,

@@ -30,9 +30,8 @@ pub enum SceneCommand {
         /// Number of objects.
         #[arg(long, default_value_t = 8)]
         objects: usize,
-        /// Objects side by side and touching, as on a shelf.
-        #[arg(long)]
-        packed: bool,
+        #[command(flatten)]
+        layout: super::LayoutArgs,
         /// Families to draw objects from, comma-separated: names, `training`, `held-out` or
         /// `all`.
         #[arg(long, default_value = "all")]
@@ -147,22 +146,22 @@ pub fn run_scene(command: &SceneCommand) -> Result<(), CliError> {
         SceneCommand::Gen {
             seed,
             objects,
-            packed,
+            layout,
             families,
             out,
         } => {
             let config = GenerateConfig {
-                packed: *packed,
+                layout: layout.layout(),
                 families: Family::parse_list(families).map_err(|e| format!("--families: {e}"))?,
                 ..GenerateConfig::new(*seed, *objects)
             };
             let scene = generate(&config)?;
             scene.save(out)?;
             println!(
-                "wrote {} ({} {} objects, seed {seed})",
+                "wrote {} ({} objects, {}, seed {seed})",
                 out.display(),
                 scene.objects.len(),
-                if *packed { "packed" } else { "loose" }
+                config.layout.name()
             );
         }
         SceneCommand::Check { file } => {

@@ -25,7 +25,7 @@ use sim::grasps::physics::TrialConfig;
 use sim::grasps::sampler::SamplerConfig;
 use sim::grasps::scene_labels::{label_in_scene, trial_in_scene};
 use sim::objects::Family;
-use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::generate::{GenerateConfig, Layout, generate};
 
 use crate::cli::CliError;
 use crate::pick_motion::{ArmModels, Candidate, MIN_SCORE, first_pick};
@@ -42,8 +42,8 @@ pub struct EvalConfig {
     pub objects: usize,
     /// The families the scenes' objects are drawn from.
     pub families: Vec<Family>,
-    /// Objects side by side and touching instead of scattered.
-    pub packed: bool,
+    /// How the objects are arranged.
+    pub layout: Layout,
     /// Methods to compare.
     pub methods: Vec<Method>,
     /// Offset of the scene seeds (within the held-out range).
@@ -82,7 +82,7 @@ fn eval_scene(
     let seed = EVAL_SEED_BASE + config.seed * 100_000 + index as u64;
     let scene = generate(&GenerateConfig {
         families: config.families.clone(),
-        packed: config.packed,
+        layout: config.layout,
         ..GenerateConfig::new(seed, config.objects)
     })?;
     let intrinsics = Intrinsics::d415();

@@ -21,10 +21,13 @@ use crate::error::Result;
 pub struct Blocker {
     /// Its instance label.
     pub label: u16,
-    /// α: the quality-weighted drop of the collision score when it is gone, in [−1, 1].
+    /// α: how much its removal frees the target's grasps, in [−1, 1]: the quality-weighted
+    /// drop of the collision score when it is gone ([`rank_blockers`]), or the score-weighted
+    /// share of the refused pick motions that clear the scene without it (the executive's
+    /// path check).
     pub alpha: f64,
     /// Grasps of the target that collide now and are free without it (collision score
-    /// ≥ 0.5 with it, < 0.5 without).
+    /// ≥ 0.5 with it, < 0.5 without; or a motion refused with it, clear without).
     pub freed: usize,
 }
 
@@ -72,14 +75,7 @@ pub fn rank_blockers(
     } else {
         &clouds.cloud
     };
-    let mut labels: Vec<u16> = searched
-        .labels
-        .iter()
-        .copied()
-        .filter(|l| *l != target && LabelImage::object_index(*l).is_some())
-        .collect();
-    labels.sort_unstable();
-    labels.dedup();
+    let labels = other_objects(&searched.labels, target);
     let mut out = Vec::with_capacity(labels.len());
     for label in labels {
         let after = collisions(Some(label))?;
@@ -96,6 +92,24 @@ pub fn rank_blockers(
             freed,
         });
     }
-    out.sort_by(|a, b| b.alpha.total_cmp(&a.alpha).then(a.label.cmp(&b.label)));
+    most_blocking_first(&mut out);
     Ok(out)
+}
+
+/// The objects among `labels` (a cloud's point labels) other than `target`, each once, in
+/// label order: the candidate blockers.
+pub fn other_objects(labels: &[u16], target: u16) -> Vec<u16> {
+    let mut out: Vec<u16> = labels
+        .iter()
+        .copied()
+        .filter(|l| *l != target && LabelImage::object_index(*l).is_some())
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// Sorts `blockers` most blocking first, ties by label.
+pub fn most_blocking_first(blockers: &mut [Blocker]) {
+    blockers.sort_by(|a, b| b.alpha.total_cmp(&a.alpha).then(a.label.cmp(&b.label)));
 }

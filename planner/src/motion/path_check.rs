@@ -28,6 +28,18 @@ impl SceneObstacles {
     /// The scene as one observation shows it: the table under `plane`, and voxels of
     /// `voxel` metres over the observed points of the other objects and of `target`.
     pub fn observed(cloud: &LabeledCloud, plane: &Plane, target: u16, voxel: f64) -> Result<Self> {
+        Self::observed_without(cloud, plane, target, None, voxel)
+    }
+
+    /// As [`SceneObstacles::observed`], with the object labelled `removed` (if any) gone:
+    /// the scene as it would be once that object is picked out of the way.
+    pub fn observed_without(
+        cloud: &LabeledCloud,
+        plane: &Plane,
+        target: u16,
+        removed: Option<u16>,
+        voxel: f64,
+    ) -> Result<Self> {
         let points = |keep: &dyn Fn(u16) -> bool| -> Vec<Point3<f64>> {
             cloud
                 .points
@@ -39,7 +51,8 @@ impl SceneObstacles {
         };
         let mut table = ShapeObstacles::new();
         push_table(&mut table, plane, 0.0);
-        let others = points(&|l| l != target && LabelImage::object_index(l).is_some());
+        let others =
+            points(&|l| l != target && Some(l) != removed && LabelImage::object_index(l).is_some());
         Ok(Self {
             table,
             clutter: VoxelGrid::from_points(&others, voxel)?,

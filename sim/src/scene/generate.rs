@@ -1,7 +1,8 @@
 //! Clutter scene generation: seeded objects of the chosen families, with random masses and
 //! frictions, at stable resting poses, placed by rejection sampling without
-//! interpenetration (loose) or side by side touching (packed, as on a shelf), then settled
-//! with rapier3d on their convex pieces. The same configuration gives the same scene.
+//! interpenetration (loose), side by side touching (packed, as on a shelf), or dropped one
+//! above the other onto a small patch (a pile), then settled with rapier3d on their convex
+//! pieces. The same configuration gives the same scene.
 
 use kinematics::collision::mesh::TriangleMesh;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -20,8 +21,8 @@ use crate::objects::{Family, MeshSpec};
 pub struct GenerateConfig {
     /// Number of objects.
     pub objects: usize,
-    /// Side by side and touching instead of scattered.
-    pub packed: bool,
+    /// How the objects are arranged.
+    pub layout: Layout,
     /// The table.
     pub table: Table,
     /// The families objects are drawn from, uniformly.
@@ -35,13 +36,42 @@ impl GenerateConfig {
     pub fn new(seed: u64, objects: usize) -> Self {
         Self {
             objects,
-            packed: false,
+            layout: Layout::Loose,
             table: Table::default(),
             families: Family::ALL.to_vec(),
             seed,
         }
     }
 }
+
+/// How a scene's objects are arranged on the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// Scattered over the table, apart.
+    #[default]
+    Loose,
+    /// Side by side and touching in rows, standing square to them, as on a shelf.
+    Packed,
+    /// Dropped one above the other over a square of [`PILE_DROP`] around the table's
+    /// centre: they settle touching and stacked, in a pile about twice as wide.
+    Pile,
+}
+
+impl Layout {
+    /// The layout's name, as the command line and the reports spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Loose => "loose",
+            Layout::Packed => "packed",
+            Layout::Pile => "pile",
+        }
+    }
+}
+
+/// Side of the square around the table's centre over which a pile's objects are dropped (m).
+pub const PILE_DROP: f64 = 0.06;
+/// How far above the pile so far the next object of a pile is dropped from (m).
+const PILE_GAP: f64 = 0.005;
 
 /// Margin kept between objects and the table's edge (m).
 const EDGE_MARGIN: f64 = 0.06;
@@ -244,10 +274,10 @@ pub fn generate(config: &GenerateConfig) -> Result<Scene> {
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let base = std::path::PathBuf::from(".");
     for _attempt in 0..10 {
-        let placed = if config.packed {
-            place_packed(config, &mut rng, &base)?
-        } else {
-            place_loose(config, &mut rng, &base)?
+        let placed = match config.layout {
+            Layout::Loose => place_loose(config, &mut rng, &base)?,
+            Layout::Packed => place_packed(config, &mut rng, &base)?,
+            Layout::Pile => place_pile(config, &mut rng, &base)?,
         };
         let Some(placed) = placed else { continue };
         if let Some(scene) = settle(config, placed)? {
@@ -262,6 +292,7 @@ pub fn generate(config: &GenerateConfig) -> Result<Scene> {
     })
 }
 
+/// Candidates and their body poses (the pieces carry each candidate's rotation).
 type Placed = Vec<(Candidate, Isometry3<f64>)>;
 
 fn place_loose(
@@ -282,23 +313,8 @@ fn place_loose(
             }
             let x = t.center[0] + rng.random_range(-hx..hx) - c.offset[0];
             let y = t.center[1] + rng.random_range(-hy..hy) - c.offset[1];
-            let pose = Isometry3::from_parts(
-                Translation3::new(x, y, t.top_height + c.lift + 0.001),
-                c.rotation,
-            );
-            let clear = placed.iter().all(|(other, other_pose)| {
-                let p1 = Isometry3::translation(
-                    pose.translation.x,
-                    pose.translation.y,
-                    pose.translation.z,
-                );
-                let p2 = Isometry3::translation(
-                    other_pose.translation.x,
-                    other_pose.translation.y,
-                    other_pose.translation.z,
-                );
-                query::distance(&p1, &c.hull, &p2, &other.hull).is_ok_and(|d| d >= LOOSE_GAP)
-            });
+            let pose = Isometry3::translation(x, y, t.top_height + c.lift + 0.001);
+            let clear = apart(&placed, &c, &pose, LOOSE_GAP);
             if clear {
                 ok = Some(pose);
                 break;
@@ -307,6 +323,47 @@ fn place_loose(
         match ok {
             Some(pose) => placed.push((c, pose)),
             None => return Ok(None),
+        }
+    }
+    Ok(Some(placed))
+}
+
+/// Whether `c` at `pose` keeps at least `gap` from every object `placed` (bodies not yet
+/// turned: the hulls are of the rotated meshes).
+fn apart(placed: &Placed, c: &Candidate, pose: &Isometry3<f64>, gap: f64) -> bool {
+    placed.iter().all(|(other, other_pose)| {
+        query::distance(pose, &c.hull, other_pose, &other.hull).is_ok_and(|d| d >= gap)
+    })
+}
+
+/// A pile built one object at a time: each dropped from just above the pile so far, over a
+/// random point of the drop square, and everything settled before the next.
+fn place_pile(
+    config: &GenerateConfig,
+    rng: &mut ChaCha8Rng,
+    base: &std::path::Path,
+) -> Result<Option<Placed>> {
+    let t = &config.table;
+    let mut placed: Placed = Vec::new();
+    for _ in 0..config.objects {
+        let c = draw(config, rng, base, |r, _| r)?;
+        let top = placed
+            .iter()
+            .flat_map(|(o, body)| {
+                o.mesh
+                    .vertices
+                    .iter()
+                    .map(move |v| (body * (o.rotation * v)).z)
+            })
+            .fold(t.top_height, f64::max);
+        let x = t.center[0] + PILE_DROP * rng.random_range(-0.5..0.5) - c.offset[0];
+        let y = t.center[1] + PILE_DROP * rng.random_range(-0.5..0.5) - c.offset[1];
+        let z = top + c.lift + PILE_GAP;
+        placed.push((c, Isometry3::translation(x, y, z)));
+        let refs: Vec<(&Candidate, Isometry3<f64>)> = placed.iter().map(|(c, p)| (c, *p)).collect();
+        let rest = drop_onto_table(t, &refs)?;
+        for ((_, body), at_rest) in placed.iter_mut().zip(rest) {
+            *body = at_rest;
         }
     }
     Ok(Some(placed))
@@ -348,10 +405,7 @@ fn place_packed(
             return Ok(None);
         }
         let cy = y + c.half[1] - c.offset[1];
-        let pose = Isometry3::from_parts(
-            Translation3::new(x, cy, t.top_height + c.lift + 0.001),
-            c.rotation,
-        );
+        let pose = Isometry3::translation(x, cy, t.top_height + c.lift + 0.001);
         y += 2.0 * c.half[1] + gap;
         row_depth = row_depth.max(2.0 * c.half[0]);
         placed.push((c, pose));
@@ -359,9 +413,9 @@ fn place_packed(
     Ok(Some(placed))
 }
 
-/// Drops the candidates at their poses onto the table `t` in rapier3d until they rest (or
-/// four seconds pass); each one's body pose then (the body carries the position, its pieces
-/// the candidate's rotation).
+/// Drops the candidates at their body poses onto the table `t` in rapier3d until they rest
+/// (or four seconds pass); each one's body pose then (its pieces carry the candidate's
+/// rotation, the body the rest).
 fn drop_onto_table(
     t: &Table,
     placed: &[(&Candidate, Isometry3<f64>)],
@@ -375,10 +429,8 @@ fn drop_onto_table(
     colliders.insert(table);
     let mut handles = Vec::with_capacity(placed.len());
     for (c, pose) in placed {
-        // The pieces are turned into the rotated frame; the body carries the position only.
-        let body = RigidBodyBuilder::dynamic()
-            .translation(pose.translation.vector)
-            .build();
+        // The pieces are turned into the candidate's rotation; the body carries the pose.
+        let body = RigidBodyBuilder::dynamic().pose(*pose).build();
         let h = bodies.insert(body);
         let volume: f64 = c.pieces.iter().map(|p| p.mass_properties(1.0).mass()).sum();
         let density = c.mass / volume.max(1e-12);
