@@ -188,6 +188,22 @@ const MAX_REMOVALS: usize = 2;
 /// level), so that two objects blocking each other cannot recurse.
 const MAX_DEPTH: usize = 1;
 
+/// The objects other than `target` seen `before` a pick and not `after` it, as the end of a
+/// transition's reason ("" when there are none): knocked off the table, or hidden now.
+fn no_longer_seen(before: &CameraView, after: &CameraView, target: u16) -> String {
+    let now = Executive::visible(after);
+    let gone: Vec<String> = Executive::visible(before)
+        .iter()
+        .filter(|(l, _)| *l != target && !now.iter().any(|(n, _)| n == l))
+        .map(|(l, _)| id_of_label(*l).to_string())
+        .collect();
+    if gone.is_empty() {
+        String::new()
+    } else {
+        format!("; no longer seen: object {}", gone.join(", "))
+    }
+}
+
 /// What sees every transition.
 type Watcher = Box<dyn FnMut(&Transition)>;
 
@@ -568,16 +584,23 @@ impl Executive {
             self.go(Stage::Verify, "back to look");
             let after = self.timed(Stage::Verify, report, |s| s.observe())?;
             let left = after.labels.data.iter().filter(|l| **l == target).count();
+            let also = no_longer_seen(&view, &after, target);
             return Ok(if left == 0 {
                 self.go(
                     Stage::Done,
-                    format!("object {} is gone from the table", id_of_label(target)),
+                    format!(
+                        "object {} is gone from the table{also}",
+                        id_of_label(target)
+                    ),
                 );
                 PickResult::Picked
             } else {
                 self.go(
                     Stage::Done,
-                    format!("object {} still seen ({left} px)", id_of_label(target)),
+                    format!(
+                        "object {} still seen ({left} px){also}",
+                        id_of_label(target)
+                    ),
                 );
                 PickResult::Missed
             });
