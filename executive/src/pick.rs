@@ -9,10 +9,9 @@ use std::time::Instant;
 
 use kinematics::camera::LabelImage;
 use kinematics::collision::mesh::DecompositionParams;
-use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel, SafetyScale};
-use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::Isometry3;
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
@@ -24,7 +23,7 @@ use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
 use crate::pick_motion::{
-    ArmPlanning, Candidate, MIN_SCORE, first_pick, path_blockers, refused_summary,
+    ArmPlanning, Candidate, MIN_SCORE, drop_zone, first_pick, path_blockers, refused_summary,
 };
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
@@ -216,7 +215,8 @@ pub struct Executive {
     limits: MotionLimits,
     sampling: LineSampling,
     observe_q: JointVector,
-    drop_q: JointVector,
+    /// Where picked objects are let go of (grasp frame).
+    drop: Isometry3<f64>,
     method: Method,
     models: Models,
     config: GraspPlanConfig,
@@ -248,19 +248,9 @@ impl Executive {
             &intrinsics,
             table,
         )?;
-        // The drop zone: beside the table on its +y side, hand pointing down.
-        let drop = Isometry3::from_parts(
-            Vector3::new(
-                table.center[0] - 0.15,
-                0.5 * table.size[1] + 0.15,
-                table.top_height + 0.3,
-            )
-            .into(),
-            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-                Matrix3::from_columns(&[-Vector3::x(), Vector3::y(), -Vector3::z()]),
-            )),
-        );
-        let drop_q = ik.solve_nearest(&grasp_from_hand(&drop), &observe_q)?.q;
+        let drop = drop_zone(table);
+        // The drop zone must be reachable from where the arm looks.
+        ik.solve_nearest(&drop, &observe_q)?;
         let models = Method::load_models(&[method], &default_models_dir())?;
         Ok(Self {
             robot,
@@ -270,7 +260,7 @@ impl Executive {
             limits: motion_limits()?,
             sampling: LineSampling::default(),
             observe_q,
-            drop_q,
+            drop,
             method,
             models,
             config: GraspPlanConfig::default(),
@@ -562,8 +552,9 @@ impl Executive {
                 Stage::Lift,
                 format!("fingers stopped at {:.3} m", closed.width),
             );
+            let (lift, after) = segments[2..].split_at(1);
             self.timed(Stage::Lift, report, |s| {
-                s.execute_segments(&segments[2..], segments[1].goal())
+                s.execute_segments(lift, segments[1].goal())
             })?;
             if closed.grasped == 0 {
                 self.go(
@@ -575,12 +566,19 @@ impl Executive {
                 })?;
                 continue;
             }
+            let back = after.partition_point(|s| s.kind == SegmentKind::Carry);
+            let (carry, back) = after.split_at(back);
             self.go(Stage::Place, "lifted");
             self.timed(Stage::Place, report, |s| {
-                s.move_to(&s.drop_q.clone())?;
+                s.execute_segments(carry, lift[0].goal())?;
                 s.robot.move_fingers(0.08).map(|_| ())
             })?;
             self.go(Stage::Retreat, "dropped beside the table");
+            if let Some(dropped) = carry.last() {
+                self.timed(Stage::Retreat, report, |s| {
+                    s.execute_segments(back, dropped.goal())
+                })?;
+            }
             self.go(Stage::Verify, "back to look");
             let after = self.timed(Stage::Verify, report, |s| s.observe())?;
             let left = after.labels.data.iter().filter(|l| **l == target).count();
@@ -696,6 +694,7 @@ impl Executive {
             sampling: &self.sampling,
             start: self.observe_q,
             quality: &self.config.quality,
+            drop: self.drop,
         };
         match first_pick(plan, target, &arm) {
             Candidate::Found(score, width, motion, grasp) => {

@@ -1,22 +1,27 @@
 //! From ranked grasps to a pick the arm can run: IK and the pick motion (transit, approach,
-//! lift) for the best-scored candidates in turn, each swept through the observed scene, the
-//! first that passes is the one. The lift raises the held object over the tallest object seen,
-//! so that the carry to the drop zone passes above the clutter. The one choice of a grasp:
+//! lift, carry to the drop zone, return to look) for the best-scored candidates in turn, each
+//! swept through the observed scene with the held object swept along while carried; the
+//! first that passes is the one. The lift raises the held object over the tallest object
+//! seen, so that the carry to the drop zone passes above the clutter. The one choice of a grasp:
 //! the executive, `clutch plan`, `clutch eval`'s first choice and `clutch bench plan` all
 //! choose by [`first_pick`].
 
 use kinematics::camera::LabelImage;
 use kinematics::collision::mesh::DecompositionParams;
+use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
+use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use perception::observation::TargetClouds;
 use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
+use planner::motion::carry::{CarryRequest, plan_carries};
 use planner::motion::path_check::{PathChecker, SceneObstacles};
-use planner::motion::pick::{PickRequest, plan_pick};
+use planner::motion::pick::{PickMotion, PickRequest, plan_pick};
 use planner::motion::{LineSampling, Motion, MotionLimits, SegmentKind};
+use sim::scene::Table;
 
 /// How many of the best-scored grasps get a motion planned before giving up.
 pub const CANDIDATES: usize = 30;
@@ -46,6 +51,26 @@ pub fn lift_height(clouds: &TargetClouds, target: u16) -> f64 {
         .map(|(p, _)| f64::from(clouds.plane.height(p)))
         .fold(0.0, f64::max);
     (tallest + CARRY_CLEARANCE).clamp(MIN_LIFT, MAX_LIFT)
+}
+
+/// Opening of the hand on its way back from the drop zone (m).
+const OPEN: f64 = 0.08;
+
+/// Where picked objects go: beside `table` on its +y side, 30 cm above its top, the hand
+/// pointing down (the grasp frame's pose).
+pub fn drop_zone(table: &Table) -> Isometry3<f64> {
+    let hand = Isometry3::from_parts(
+        Vector3::new(
+            table.center[0] - 0.15,
+            0.5 * table.size[1] + 0.15,
+            table.top_height + MAX_LIFT,
+        )
+        .into(),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_columns(&[-Vector3::x(), Vector3::y(), -Vector3::z()]),
+        )),
+    );
+    grasp_from_hand(&hand)
 }
 
 /// The arm's models for planning picks, built once: IK, the collision model, the hand, the
@@ -78,11 +103,13 @@ impl ArmModels {
         })
     }
 
-    /// What [`first_pick`] needs, the motion starting at `start`.
+    /// What [`first_pick`] needs, the motion starting at `start` and dropping the object
+    /// beside `table`.
     pub fn planning<'a>(
         &'a self,
         start: JointVector,
         quality: &'a BetweenFingers,
+        table: &Table,
     ) -> ArmPlanning<'a> {
         ArmPlanning {
             ik: &self.ik,
@@ -91,6 +118,7 @@ impl ArmModels {
             sampling: &self.sampling,
             start,
             quality,
+            drop: drop_zone(table),
         }
     }
 }
@@ -110,6 +138,8 @@ pub struct ArmPlanning<'a> {
     pub start: JointVector,
     /// Where the fingers should stop, from the target's points.
     pub quality: &'a BetweenFingers,
+    /// The grasp-frame pose to let go of the object at ([`drop_zone`]).
+    pub drop: Isometry3<f64>,
 }
 
 /// The outcome of the search.
@@ -184,26 +214,31 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
             let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) else {
                 break;
             };
-            match checker.check(&pick.motion, &scene) {
-                Ok(()) => {
-                    let width = arm
-                        .quality
-                        .object_width(&s.grasp, &plan.clouds.object)
-                        .unwrap_or(s.grasp.width);
-                    return Candidate::Found(s.score, width, pick.motion, s.grasp);
-                }
-                Err(e) => {
-                    let in_transit = matches!(
-                        &e,
-                        PlannerError::Collision { segment, .. }
-                            if segment == SegmentKind::Transit.name()
-                    );
-                    refused = Some(e.to_string());
-                    motions.push(pick.motion);
-                    if !in_transit {
-                        break;
+            let width = arm
+                .quality
+                .object_width(&s.grasp, &plan.clouds.object)
+                .unwrap_or(s.grasp.width);
+            let e = match checker.check(&pick.motion, &scene) {
+                Ok(()) => match carried(&pick, width, arm, &checker, &scene) {
+                    Ok(motion) => return Candidate::Found(s.score, width, motion, s.grasp),
+                    Err((e, tried)) => {
+                        motions.extend(tried);
+                        e
                     }
+                },
+                Err(e) => {
+                    motions.push(pick.motion);
+                    e
                 }
+            };
+            let in_transit = matches!(
+                &e,
+                PlannerError::Collision { segment, .. }
+                    if segment == SegmentKind::Transit.name()
+            );
+            refused = Some(e.to_string());
+            if !in_transit {
+                break;
             }
         }
         colliding.extend(refused.map(|why| Refusal {
@@ -217,6 +252,49 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     } else {
         Candidate::Colliding(colliding)
     }
+}
+
+/// `pick` followed by the first carry to the drop zone (object in hand, `holding` m between
+/// the fingers) and return to look that clears `scene`; or the last refusal and the whole
+/// motions refused.
+fn carried(
+    pick: &PickMotion,
+    holding: f64,
+    arm: &ArmPlanning<'_>,
+    checker: &PathChecker<'_>,
+    scene: &SceneObstacles,
+) -> Result<Motion, (PlannerError, Vec<Motion>)> {
+    let request = CarryRequest {
+        lifted: pick.lifted,
+        drop: arm.drop,
+        look: arm.start,
+        holding,
+        opening: OPEN,
+    };
+    let carries =
+        plan_carries(arm.ik, arm.limits, arm.sampling, &request).map_err(|e| (e, Vec::new()))?;
+    let mut tried = Vec::new();
+    let mut last = None;
+    for carry in carries {
+        let mut motion = pick.motion.clone();
+        for segment in carry {
+            motion.push(segment).map_err(|e| (e, Vec::new()))?;
+        }
+        match checker.check_from(&motion, scene, pick.motion.duration()) {
+            Ok(()) => return Ok(motion),
+            Err(e) => {
+                last = Some(e);
+                tried.push(motion);
+            }
+        }
+    }
+    Err((
+        last.unwrap_or_else(|| PlannerError::InvalidInput {
+            what: "carry".into(),
+            reason: "no carry to the drop zone planned".into(),
+        }),
+        tried,
+    ))
 }
 
 /// The observed scene of `plan` for the path check, without `target` among the clutter and

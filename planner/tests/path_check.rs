@@ -87,6 +87,7 @@ fn a_clear_table_with_the_target_between_the_fingers_passes() {
         table: table(),
         clutter: grid(&far_clutter),
         target: Some(grid(&target)),
+        held: None,
     };
     checker.check(&s.pick.motion, &scene).unwrap();
 }
@@ -107,12 +108,14 @@ fn the_fingers_may_touch_the_target_but_not_clutter() {
             Vector3::repeat(0.03),
         )),
         target: Some(grid(&wide)),
+        held: None,
     };
     checker.check(&s.pick.motion, &as_target).unwrap();
     let as_clutter = SceneObstacles {
         table: table(),
         clutter: grid(&wide),
         target: None,
+        held: None,
     };
     match checker.check(&s.pick.motion, &as_clutter) {
         Err(PlannerError::Collision { segment, what, .. }) => {
@@ -136,6 +139,7 @@ fn clutter_in_the_approach_corridor_is_a_collision() {
         table: table(),
         clutter: grid(&blocker),
         target: None,
+        held: None,
     };
     let err = checker.check(&s.pick.motion, &scene).unwrap_err();
     assert!(matches!(err, PlannerError::Collision { .. }), "{err}");
@@ -149,6 +153,7 @@ fn clutter_in_the_approach_corridor_is_a_collision() {
         table: high,
         clutter: grid(&[]),
         target: None,
+        held: None,
     };
     match checker.check(&s.pick.motion, &scene).unwrap_err() {
         PlannerError::Collision { what, .. } => assert!(what.contains("the table"), "{what}"),
@@ -196,4 +201,124 @@ fn an_observed_cloud_is_swept_with_its_target_allowed_between_the_fingers() {
         )
         .unwrap_err();
     assert!(e.to_string().contains("the table"), "{e}");
+}
+
+/// The pick followed by a straight carry along +y at the lift's height: the arm passes over
+/// a low wall across the way, the object hanging from the fingers does not.
+#[test]
+fn the_held_object_is_swept_along_the_carry() {
+    use planner::motion::{CartesianPath, Segment, SegmentKind, SegmentPath};
+
+    let s = setup();
+    let checker = PathChecker::new(&s.model, &s.arm);
+    let limits = MotionLimits::default();
+    let ik = IkSolver::new(s.model.clone(), limits.joint, IkConfig::default()).unwrap();
+    let lifted = s.model.grasp_pose(&s.pick.lifted);
+    let across = Translation3::new(0.0, 0.2, 0.0) * lifted;
+    let path = CartesianPath::plan(
+        &ik,
+        &s.pick.lifted,
+        &across,
+        &limits,
+        &LineSampling::default(),
+        "carry",
+    )
+    .unwrap();
+    let mut motion = s.pick.motion.clone();
+    motion
+        .push(Segment {
+            kind: SegmentKind::Carry,
+            opening: 0.03,
+            path: SegmentPath::Cartesian(path),
+        })
+        .unwrap();
+    // An 8 cm tall block held by its top, hanging below the fingertips; the lift raises its
+    // bottom to 10 cm.
+    let cube = box_points(
+        Vector3::new(s.tcp.x, s.tcp.y, 0.04),
+        Vector3::new(0.015, 0.015, 0.04),
+    );
+    let held = parry3d::shape::ConvexPolyhedron::from_convex_hull(&cube);
+    // A wall across the carry 10 cm on, its top 12 cm up: under the fingers, above the
+    // block's bottom.
+    let wall = |top: f64| {
+        grid(&box_points(
+            Vector3::new(s.tcp.x, s.tcp.y + 0.1, 0.5 * top),
+            Vector3::new(0.1, 0.01, 0.5 * top),
+        ))
+    };
+    let scene = |top: f64, held: Option<parry3d::shape::ConvexPolyhedron>| SceneObstacles {
+        table: table(),
+        clutter: wall(top),
+        target: Some(grid(&cube)),
+        held,
+    };
+    checker.check(&motion, &scene(0.12, None)).unwrap();
+    match checker
+        .check(&motion, &scene(0.12, held.clone()))
+        .unwrap_err()
+    {
+        PlannerError::Collision { segment, what, .. } => {
+            assert_eq!(segment, "carry");
+            assert_eq!(what, "the held object touches the clutter");
+        }
+        other => panic!("{other}"),
+    }
+    // A wall lower than the held object's bottom is passed; the rest of the motion alone is
+    // checked from where the carry starts.
+    checker.check(&motion, &scene(0.08, held.clone())).unwrap();
+    let start = s.pick.motion.duration();
+    assert!(
+        checker
+            .check_from(&motion, &scene(0.12, held), start)
+            .is_err()
+    );
+}
+
+/// The carries to a drop zone beside the table end there, hand down, and return to look;
+/// from a lift that ends below the drop zone the second rises straight up first.
+#[test]
+fn carries_end_at_the_drop_zone_and_return_to_look() {
+    use planner::motion::SegmentKind;
+    use planner::motion::carry::{CarryRequest, plan_carries};
+
+    let s = setup();
+    let limits = MotionLimits::default();
+    let ik = IkSolver::new(s.model.clone(), limits.joint, IkConfig::default()).unwrap();
+    let drop = Isometry3::from_parts(
+        Translation3::new(0.4, 0.55, 0.4),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let request = CarryRequest {
+        lifted: s.pick.lifted,
+        drop,
+        look: READY,
+        holding: 0.03,
+        opening: 0.08,
+    };
+    let carries = plan_carries(&ik, &limits, &LineSampling::default(), &request).unwrap();
+    assert_eq!(
+        carries.len(),
+        2,
+        "the lift ends at 0.265 m, below the drop zone"
+    );
+    for carry in &carries {
+        let kinds: Vec<SegmentKind> = carry.iter().map(|c| c.kind).collect();
+        assert_eq!(kinds.last(), Some(&SegmentKind::Return));
+        assert!(
+            kinds[..kinds.len() - 1]
+                .iter()
+                .all(|k| *k == SegmentKind::Carry)
+        );
+        let at_drop = s.model.grasp_pose(carry[carry.len() - 2].goal());
+        assert!((at_drop.translation.vector - drop.translation.vector).norm() < 1e-3);
+        // Pointing down, turned about z in some way.
+        assert!((at_drop.rotation * Vector3::z()).z < -0.999);
+        let back = carry.last().unwrap().goal();
+        assert!(back.iter().zip(&READY).all(|(a, b)| (a - b).abs() < 1e-9));
+    }
+    let raised = s.model.grasp_pose(carries[1][0].goal());
+    let lifted = s.model.grasp_pose(&s.pick.lifted);
+    assert!((raised.translation.z - 0.4).abs() < 1e-3);
+    assert!((raised.translation.vector.xy() - lifted.translation.vector.xy()).norm() < 1e-3);
 }

@@ -141,7 +141,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     };
     let mut config = GraspPlanConfig::default();
     let quality = config.quality;
-    let planning = arms.planning(observe_q, &quality);
+    let planning = arms.planning(observe_q, &quality, &scene.table);
     let names = [
         "perception",
         "sampling",

@@ -175,7 +175,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
     )?;
     // The executive's choice: the best-scoring grasp whose pick motion is clear.
     let target = LabelImage::object_label(index);
-    let arm = arms.planning(q, &config.quality);
+    let arm = arms.planning(q, &config.quality, &scene.table);
     let (chosen, unchosen) = match first_pick(&plan, target, &arm) {
         Candidate::Found(_, _, _, grasp) => (
             plan.ranked

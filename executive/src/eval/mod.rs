@@ -145,15 +145,18 @@ fn eval_scene(
                 });
             }
             let scored = plan.ranked.iter().any(|s| s.score >= MIN_SCORE);
-            let choice =
-                match first_pick(&plan, label, &arms.planning(observe_q, &plan_cfg.quality)) {
-                    Candidate::Found(_, _, _, grasp) => {
-                        Choice::Tried(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
-                    }
-                    Candidate::Colliding(_) => Choice::Colliding,
-                    Candidate::Unreachable if scored => Choice::Unreachable,
-                    Candidate::Unreachable | Candidate::NoScene(_) => Choice::NoGrasp,
-                };
+            let choice = match first_pick(
+                &plan,
+                label,
+                &arms.planning(observe_q, &plan_cfg.quality, &scene.table),
+            ) {
+                Candidate::Found(_, _, _, grasp) => {
+                    Choice::Tried(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
+                }
+                Candidate::Colliding(_) => Choice::Colliding,
+                Candidate::Unreachable if scored => Choice::Unreachable,
+                Candidate::Unreachable | Candidate::NoScene(_) => Choice::NoGrasp,
+            };
             per_method[m].push(TargetResult {
                 proposals,
                 ground_truth: ground_truth.clone(),

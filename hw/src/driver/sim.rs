@@ -13,6 +13,7 @@ use kinematics::franka_rules::CONTROL_PERIOD;
 use kinematics::gripper::Gripper;
 use kinematics::{ArmCollision, JointVector, Link, PandaModel};
 use sim::Scene;
+use sim::scene::Table;
 use sim::world::SimWorld;
 
 use super::Driver;
@@ -80,7 +81,13 @@ pub struct SimDriver {
     camera: CameraWorker,
     mount: CameraMount,
     faults: FaultSchedule,
+    table: Table,
+    /// The scene's ids, in scene order, of the objects not yet seen leaving the table.
+    on_table: Vec<Option<u32>>,
 }
+
+/// An object whose centre is this far below the table top has left it (m).
+const BELOW_TABLE: f64 = 0.05;
 
 impl SimDriver {
     /// Loads the Panda, builds the scene's world with the arm at `config.start` (hand open)
@@ -107,12 +114,40 @@ impl SimDriver {
             camera,
             mount: config.mount,
             faults: FaultSchedule::new(config.faults),
+            table: config.scene.table.clone(),
+            on_table: config.scene.objects.iter().map(|o| Some(o.id)).collect(),
         })
     }
 
     /// Where object `i` (scene order) is now.
     pub fn object_pose(&self, i: usize) -> nalgebra::Isometry3<f64> {
         self.world.object_pose(i)
+    }
+
+    /// Says on stderr, once per object, when one falls below the table top: dropped in the
+    /// drop zone, or knocked off — where the hand was then tells which.
+    fn report_objects_off_the_table(&mut self, poses: &LinkPoses) {
+        let floor = self.table.top_height - BELOW_TABLE;
+        for (i, slot) in self.on_table.iter_mut().enumerate() {
+            let Some(id) = *slot else { continue };
+            let at = self.world.object_pose(i).translation.vector;
+            if at.z < floor {
+                *slot = None;
+                let hand = poses.get(Link::Hand).translation.vector;
+                eprintln!(
+                    "clutch-hw: object {id} left the table at {:.2} s, at ({:.2}, {:.2}, {:.2}) m; \
+                     hand at ({:.2}, {:.2}, {:.2}) m, fingers {:.3} m",
+                    self.cycle as f64 * CONTROL_PERIOD,
+                    at.x,
+                    at.y,
+                    at.z,
+                    hand.x,
+                    hand.y,
+                    hand.z,
+                    self.world.finger_width()
+                );
+            }
+        }
     }
 
     /// The pose of every link now.
@@ -136,6 +171,7 @@ impl SimDriver {
         }
         let poses = self.link_poses();
         self.world.step(&poses);
+        self.report_objects_off_the_table(&poses);
         let width = self.world.finger_width();
         let Some(task) = self.finger.as_mut() else {
             return;

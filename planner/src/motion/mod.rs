@@ -1,6 +1,7 @@
 //! Motions a real Panda accepts: joint-space trajectories, straight Cartesian segments, and
 //! their concatenation into a [`Motion`] that is sampled at any time into 1 kHz setpoints.
 
+pub mod carry;
 pub mod cartesian;
 pub mod joint;
 pub mod limits;
@@ -49,6 +50,10 @@ pub enum SegmentKind {
     Lift,
     /// Straight back along the gripper's −z.
     Retreat,
+    /// To the drop zone with the object in hand: the held object is swept with the hand.
+    Carry,
+    /// Back to look with the hand empty, the target gone from where it was.
+    Return,
 }
 
 impl SegmentKind {
@@ -59,6 +64,8 @@ impl SegmentKind {
             SegmentKind::Approach => "approach",
             SegmentKind::Lift => "lift",
             SegmentKind::Retreat => "retreat",
+            SegmentKind::Carry => "carry",
+            SegmentKind::Return => "return",
         }
     }
 }

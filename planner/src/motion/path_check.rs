@@ -1,11 +1,12 @@
 //! Path collision checks: the arm and hand swept densely along a motion against the scene
 //! (the table, the clutter's voxel grid, the target), with the target allowed to touch the
-//! fingers while they close in on it and carry it.
+//! fingers while they close in on it and lift it, and swept with the hand as it is carried.
 
 use kinematics::camera::LabelImage;
-use kinematics::collision::{Obstacle, ShapeObstacles, VoxelGrid};
+use kinematics::collision::{Obstacle, PosedPiece, ShapeObstacles, VoxelGrid};
 use kinematics::{ArmCollision, Link, LinkSet, PandaModel};
 use nalgebra::Point3;
+use parry3d::shape::{ConvexPolyhedron, Shape};
 use perception::cloud::LabeledCloud;
 use perception::plane::Plane;
 
@@ -22,7 +23,14 @@ pub struct SceneObstacles {
     pub clutter: VoxelGrid,
     /// Occupied voxels of the target, if there is one.
     pub target: Option<VoxelGrid>,
+    /// The target's shape where it rests, world frame: the hull of its observed points and
+    /// of their drop onto the table (the unseen side under them). It moves with the hand from
+    /// the grasp on, and must clear the table and the clutter while carried.
+    pub held: Option<ConvexPolyhedron>,
 }
+
+/// Most of the target's points the held object's hull is built from.
+const HELD_POINTS: usize = 400;
 
 impl SceneObstacles {
     /// The scene as one observation shows it: the table under `plane`, and voxels of
@@ -53,12 +61,30 @@ impl SceneObstacles {
         push_table(&mut table, plane, 0.0);
         let others =
             points(&|l| l != target && Some(l) != removed && LabelImage::object_index(l).is_some());
+        let own = points(&|l| l == target);
         Ok(Self {
             table,
             clutter: VoxelGrid::from_points(&others, voxel)?,
-            target: Some(VoxelGrid::from_points(&points(&|l| l == target), voxel)?),
+            target: Some(VoxelGrid::from_points(&own, voxel)?),
+            held: resting_hull(&own, plane),
         })
     }
+}
+
+/// The hull of (at most [`HELD_POINTS`] of) `points` and of their projections onto `plane`;
+/// None for points with no volume.
+fn resting_hull(points: &[Point3<f64>], plane: &Plane) -> Option<ConvexPolyhedron> {
+    let step = points.len().div_ceil(HELD_POINTS).max(1);
+    let n = plane.normal.cast::<f64>();
+    let hull: Vec<Point3<f64>> = points
+        .iter()
+        .step_by(step)
+        .flat_map(|p| {
+            let height = n.dot(&p.coords) - f64::from(plane.d);
+            [*p, p - n * height]
+        })
+        .collect();
+    ConvexPolyhedron::from_convex_hull(&hull)
 }
 
 /// Sweeps a motion through the scene.
@@ -82,9 +108,21 @@ impl<'a> PathChecker<'a> {
 
     /// The first collision along `motion`, as an error naming segment, time and links.
     pub fn check(&self, motion: &Motion, scene: &SceneObstacles) -> Result<()> {
+        self.check_from(motion, scene, 0.0)
+    }
+
+    /// As [`PathChecker::check`], from `t` (s) into `motion` on: the rest of a motion whose
+    /// beginning passed already.
+    pub fn check_from(&self, motion: &Motion, scene: &SceneObstacles, from: f64) -> Result<()> {
         // The base stands on the table; everything else must clear it.
         let above_base = LinkSet::ALL.without(LinkSet::of(Link::Link0));
-        let mut t = 0.0;
+        // The hand at the grasp: the held object keeps its pose relative to it.
+        let grasp_hand = motion
+            .segments()
+            .iter()
+            .rfind(|s| s.kind == SegmentKind::Approach)
+            .map(|s| self.model.hand_pose(s.goal()));
+        let mut t = from.clamp(0.0, motion.duration());
         loop {
             let sp = motion.sample(t);
             let index = motion.segment_at(t).unwrap_or(0);
@@ -114,15 +152,33 @@ impl<'a> PathChecker<'a> {
                     return Err(collide(format!("{} touches {name}", l.urdf_name())));
                 }
             }
-            if let Some(target) = &scene.target {
-                let links = match kind {
-                    SegmentKind::Approach | SegmentKind::Lift => {
-                        LinkSet::ALL.without(LinkSet::fingers())
-                    }
-                    SegmentKind::Transit | SegmentKind::Retreat => LinkSet::ALL,
+            let target_links = match kind {
+                SegmentKind::Approach | SegmentKind::Lift => {
+                    Some(LinkSet::ALL.without(LinkSet::fingers()))
+                }
+                SegmentKind::Transit | SegmentKind::Retreat => Some(LinkSet::ALL),
+                // The target is in the hand, or gone: not where it was seen.
+                SegmentKind::Carry | SegmentKind::Return => None,
+            };
+            if let (Some(target), Some(links)) = (&scene.target, target_links)
+                && let Some(l) = placed.obstacle_collision(links, target)
+            {
+                return Err(collide(format!("{} touches the target", l.urdf_name())));
+            }
+            if let (SegmentKind::Carry, Some(held), Some(at_grasp)) =
+                (kind, &scene.held, &grasp_hand)
+            {
+                let pose = *poses.get(Link::Hand) * at_grasp.inverse();
+                let piece = PosedPiece {
+                    link: Link::Hand,
+                    shape: held,
+                    pose,
+                    aabb: held.compute_aabb(&pose),
                 };
-                if let Some(l) = placed.obstacle_collision(links, target) {
-                    return Err(collide(format!("{} touches the target", l.urdf_name())));
+                let checks: [(&dyn Obstacle, &str); 2] =
+                    [(&scene.table, "the table"), (&scene.clutter, "the clutter")];
+                if let Some((_, name)) = checks.iter().find(|(o, _)| o.intersects(&piece)) {
+                    return Err(collide(format!("the held object touches {name}")));
                 }
             }
             if t >= motion.duration() {
