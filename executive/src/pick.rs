@@ -1,8 +1,9 @@
 //! The pick sequence as an explicit state machine, open loop as in the paper: for each pick
 //! the arm goes to the observation pose, takes one frame, plans, then executes the whole pick
 //! on kinematics alone — Observe → Plan → Approach → Grasp → Lift → Place → Retreat →
-//! Verify. Every transition is logged with its reason. A grasp that closes on nothing is
-//! retried once from a new observation (the paper's two-attempt protocol).
+//! Verify. Every transition is logged with its reason. A pick that fails — the fingers close
+//! on nothing, or the object is still on the table at Verify — is tried once more from a new
+//! observation, without the grasp that failed (the paper's two-attempt protocol).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -153,6 +154,9 @@ enum Planned {
 
 /// Force of the grasps (N).
 const GRASP_FORCE: f64 = 20.0;
+/// A grasp within this of one that failed earlier in the same pick is not tried again (m,
+/// the control points' mean distance; the paper's coverage radius).
+const RETRY_DISTANCE: f64 = 0.02;
 /// A grasp whose collision score reaches this runs into the clutter.
 const COLLIDES: f64 = 0.5;
 /// Share of Franka's jerk limits the executive's motions use. When setpoints come late the
@@ -464,17 +468,22 @@ impl Executive {
         depth: usize,
     ) -> Result<PickResult, RobotError> {
         let mut attempt = 0;
+        // The grasps of this pick that failed, and why the next attempt is made.
+        let mut failed: Vec<Grasp> = Vec::new();
+        let mut again: Option<String> = None;
         while attempt < 2 {
             attempt += 1;
             report.attempts = attempt;
-            self.go(
-                Stage::Observe,
-                format!("attempt {attempt} on object {}", id_of_label(target)),
-            );
+            let this = format!("attempt {attempt} on object {}", id_of_label(target));
+            let why = match again.take() {
+                Some(r) => format!("{r}; {this}"),
+                None => this,
+            };
+            self.go(Stage::Observe, why);
             let view = self.timed(Stage::Observe, report, |s| s.observe())?;
             self.go(Stage::Plan, "one frame taken");
             let t = Instant::now();
-            let planned = self.plan(&view, target);
+            let planned = self.plan(&view, target, &failed);
             report
                 .stage_seconds
                 .push((Stage::Plan, t.elapsed().as_secs_f64()));
@@ -564,6 +573,7 @@ impl Executive {
                 self.timed(Stage::Retreat, report, |s| {
                     s.robot.move_fingers(0.08).map(|_| ())
                 })?;
+                failed.push(grasp);
                 continue;
             }
             let back = after.partition_point(|s| s.kind == SegmentKind::Carry);
@@ -583,6 +593,14 @@ impl Executive {
             let after = self.timed(Stage::Verify, report, |s| s.observe())?;
             let left = after.labels.data.iter().filter(|l| **l == target).count();
             let also = no_longer_seen(&view, &after, target);
+            if left > 0 && attempt < 2 {
+                failed.push(grasp);
+                again = Some(format!(
+                    "object {} still seen ({left} px){also}",
+                    id_of_label(target)
+                ));
+                continue;
+            }
             return Ok(if left == 0 {
                 self.go(
                     Stage::Done,
@@ -628,7 +646,7 @@ impl Executive {
 
     /// The best grasp of `target` the arm reaches with a planned pick motion from the
     /// observation pose; or the objects in the way when every grasp collides.
-    fn plan(&mut self, view: &CameraView, target: u16) -> Planned {
+    fn plan(&mut self, view: &CameraView, target: u16, failed: &[Grasp]) -> Planned {
         let observation = Observation {
             depth: &view.depth,
             labels: &view.labels,
@@ -646,6 +664,12 @@ impl Executive {
             Ok(p) => p,
             Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
         };
+        let mut plan = plan;
+        plan.ranked.retain(|s| {
+            failed
+                .iter()
+                .all(|f| f.distance(&s.grasp) >= RETRY_DISTANCE)
+        });
         let planned = self.choose(&plan, target);
         let chosen = match &planned {
             Planned::Pick(_, _, _, g) => Some(g),

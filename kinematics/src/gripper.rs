@@ -2,7 +2,9 @@
 //! x, origin at the palm) and opening, its six control points, and its collision geometry
 //! (the hand's and both fingers' convex pieces) placed at a grasp.
 
-use nalgebra::{Isometry3, Point3, Translation3};
+use std::f64::consts::PI;
+
+use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::shape::{ConvexPolyhedron, Shape};
 
@@ -39,6 +41,27 @@ impl Grasp {
     /// The point midway between the fingertips (the TCP at `panda_grasptarget`'s depth).
     pub fn tcp(&self, tcp_depth: f64) -> Point3<f64> {
         self.pose * Point3::new(0.0, 0.0, tcp_depth)
+    }
+
+    /// How far apart two grasps are (m): the mean distance between their control points,
+    /// the smaller of the two ways the hand, symmetric under a half turn about its approach
+    /// axis, can be turned.
+    pub fn distance(&self, other: &Grasp) -> f64 {
+        let mine = self.control_points();
+        let turned = Grasp {
+            pose: other.pose * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
+            ..*other
+        };
+        [other.control_points(), turned.control_points()]
+            .iter()
+            .map(|theirs| {
+                mine.iter()
+                    .zip(theirs)
+                    .map(|(a, b)| (a - b).norm())
+                    .sum::<f64>()
+                    / mine.len() as f64
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -183,5 +206,20 @@ mod tests {
             assert!(near, "control point {c:?} is not at a finger");
         }
         assert!(g.pieces().iter().any(|(l, _)| *l == Link::Hand));
+    }
+
+    #[test]
+    fn grasps_a_half_turn_apart_about_the_approach_are_the_same() {
+        let at = |x: f64, turn: f64| Grasp {
+            pose: Isometry3::from_parts(
+                Translation3::new(x, 0.0, 0.0),
+                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn),
+            ),
+            width: 0.08,
+        };
+        assert!(at(0.0, 0.0).distance(&at(0.0, PI)) < 1e-9);
+        assert!((at(0.0, 0.0).distance(&at(0.01, PI)) - 0.01).abs() < 1e-9);
+        // A quarter turn moves the finger points 7.5 cm: far.
+        assert!(at(0.0, 0.0).distance(&at(0.0, 0.5 * PI)) > 0.04);
     }
 }
