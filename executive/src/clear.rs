@@ -53,10 +53,41 @@ fn hopeless(picks: &[PickReport], label: u16) -> bool {
         .any(|p| p.target == label && p.result == PickResult::NoGrasp)
 }
 
+/// How many picks of `label` ended with the object still on the table.
+fn misses(picks: &[PickReport], label: u16) -> usize {
+    picks
+        .iter()
+        .filter(|p| p.target == label && p.result == PickResult::Missed)
+        .count()
+}
+
+/// The next object to pick of those `visible` (most visible first): the first of `order`
+/// not yet picked or missed — each gets one pick of two attempts, as the paper counts them —
+/// or, without an order, the visible object missed the fewest times, so that one object that
+/// keeps slipping does not use up the picks; never one that is [`hopeless`].
+fn next_target(picks: &[PickReport], visible: &[u16], order: &[u16]) -> Option<u16> {
+    let open = |l: &u16| !hopeless(picks, *l);
+    if order.is_empty() {
+        visible
+            .iter()
+            .copied()
+            .filter(open)
+            .min_by_key(|l| misses(picks, *l))
+    } else {
+        order.iter().copied().find(|l| {
+            visible.contains(l)
+                && open(l)
+                && !picks.iter().any(|p| {
+                    p.target == *l && matches!(p.result, PickResult::Picked | PickResult::Missed)
+                })
+        })
+    }
+}
+
 /// Clears the table in `order` (instance labels; empty: most visible first), at most
-/// `max_picks` picks; `each` sees every pick as it ends. An object that has no grasp is not
-/// tried again until another has been picked (the scene it was planned in has changed);
-/// one of `order` no longer seen is skipped.
+/// `max_picks` picks; `each` sees every pick as it ends (see [`next_target`]). An object that
+/// has no grasp is not tried again until another has been picked (the scene it was planned in
+/// has changed); one of `order` no longer seen is skipped.
 pub fn clear(
     executive: &mut Executive,
     order: &[u16],
@@ -65,21 +96,11 @@ pub fn clear(
 ) -> Result<ClearReport, RobotError> {
     let mut picks: Vec<PickReport> = Vec::new();
     while picks.len() < max_picks {
-        let visible = Executive::visible(&executive.look()?);
-        let next = if order.is_empty() {
-            visible
-                .iter()
-                .map(|(l, _)| *l)
-                .find(|l| !hopeless(&picks, *l))
-        } else {
-            order.iter().copied().find(|l| {
-                visible.iter().any(|(v, _)| v == l)
-                    && !hopeless(&picks, *l)
-                    && !picks
-                        .iter()
-                        .any(|p| p.target == *l && p.result == PickResult::Picked)
-            })
-        };
+        let visible: Vec<u16> = Executive::visible(&executive.look()?)
+            .iter()
+            .map(|(l, _)| *l)
+            .collect();
+        let next = next_target(&picks, &visible, order);
         let Some(label) = next else { break };
         let report = executive.pick(label);
         each(&report);
@@ -141,5 +162,22 @@ mod tests {
         assert!(!hopeless(&picks, 2) && !hopeless(&picks, 3));
         picks.push(pick(2, PickResult::NoGrasp));
         assert!(hopeless(&picks, 2));
+    }
+
+    #[test]
+    fn a_missed_object_waits_behind_the_others_and_in_order_is_not_tried_again() {
+        let picks = vec![pick(2, PickResult::Missed)];
+        // Most visible first, unless missed more often than another.
+        assert_eq!(next_target(&[], &[2, 3], &[]), Some(2));
+        assert_eq!(next_target(&picks, &[2, 3], &[]), Some(3));
+        assert_eq!(
+            next_target(&picks, &[2], &[]),
+            Some(2),
+            "alone, it is tried again"
+        );
+        // In order: 2 had its pick; 3 is next, and after it nothing.
+        assert_eq!(next_target(&picks, &[2, 3], &[2, 3]), Some(3));
+        let done = vec![pick(2, PickResult::Missed), pick(3, PickResult::Picked)];
+        assert_eq!(next_target(&done, &[2], &[2, 3]), None);
     }
 }
