@@ -322,3 +322,49 @@ fn carries_end_at_the_drop_zone_and_return_to_look() {
     assert!((raised.translation.z - 0.4).abs() < 1e-3);
     assert!((raised.translation.vector.xy() - lifted.translation.vector.xy()).norm() < 1e-3);
 }
+
+/// Every carry planned from lifts over the table, in every candidate, streams within
+/// Franka's rules (no velocity, acceleration or jerk jump at a segment's ends).
+#[test]
+fn carries_from_across_the_table_stream_within_frankas_rules() {
+    use kinematics::FRANKA_LIMITS;
+    use kinematics::franka_rules::StreamChecker;
+    use planner::motion::Motion;
+    use planner::motion::carry::{CarryRequest, plan_carries};
+
+    let model = PandaModel::load_default().unwrap();
+    let limits = MotionLimits::default();
+    let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default()).unwrap();
+    let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    let drop = Isometry3::from_parts(Translation3::new(0.4, 0.55, 0.4), down);
+    let mut checked = 0;
+    for x in [0.4, 0.55, 0.7] {
+        for y in [-0.25, 0.0, 0.25] {
+            for yaw in [0.0, 1.0, 2.0] {
+                let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+                let lifted = Isometry3::from_parts(Translation3::new(x, y, 0.25), turn * down);
+                let q = ik.solve_nearest(&lifted, &READY).unwrap().q;
+                let request = CarryRequest {
+                    lifted: q,
+                    drop,
+                    look: READY,
+                    holding: 0.04,
+                    opening: 0.08,
+                };
+                for carry in plan_carries(&ik, &limits, &LineSampling::default(), &request).unwrap()
+                {
+                    let mut motion = Motion::new(q);
+                    for segment in carry {
+                        motion.push(segment).unwrap();
+                    }
+                    let stream: Vec<JointVector> = motion.stream().map(|s| s.q).collect();
+                    if let Err(v) = StreamChecker::check_stream(FRANKA_LIMITS, q, &stream) {
+                        panic!("carry from ({x}, {y}) turned {yaw} rad: {v}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 27, "{checked} carries checked");
+}
