@@ -1,9 +1,9 @@
 //! The pick sequence as an explicit state machine, open loop as in the paper: for each pick
 //! the arm goes to the observation pose, takes one frame, plans, then executes the whole pick
 //! on kinematics alone — Observe → Plan → Approach → Grasp → Lift → Place → Retreat →
-//! Verify. Every transition is logged with its reason. A pick that fails — the fingers close
-//! on nothing, or the object is still on the table at Verify — is tried once more from a new
-//! observation, without the grasp that failed (the paper's two-attempt protocol).
+//! Verify. Every transition is logged with its reason. A pick whose object is still on the
+//! table at Verify (the fingers closed on nothing, or it slipped) is tried once more from a
+//! new observation, without the grasp that failed (the paper's two-attempt protocol).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -565,20 +565,17 @@ impl Executive {
             self.timed(Stage::Lift, report, |s| {
                 s.execute_segments(lift, segments[1].goal())
             })?;
-            if closed.grasped == 0 {
-                self.go(
-                    Stage::Retreat,
-                    format!("the fingers did not stop on the object ({width:.3} m)"),
-                );
-                self.timed(Stage::Retreat, report, |s| {
-                    s.robot.move_fingers(0.08).map(|_| ())
-                })?;
-                failed.push(grasp);
-                continue;
-            }
+            // Fingers that did not stop at the object's width may still hold it, or nothing:
+            // either way the arm goes on along the checked carry and return (opening the hand
+            // over the table instead would drop the object onto the clutter), and Verify says.
+            let lifted = if closed.grasped == 0 {
+                format!("lifted; the fingers did not stop at the object's {width:.3} m")
+            } else {
+                "lifted".into()
+            };
             let back = after.partition_point(|s| s.kind == SegmentKind::Carry);
             let (carry, back) = after.split_at(back);
-            self.go(Stage::Place, "lifted");
+            self.go(Stage::Place, lifted);
             self.timed(Stage::Place, report, |s| {
                 s.execute_segments(carry, lift[0].goal())?;
                 s.robot.move_fingers(0.08).map(|_| ())
