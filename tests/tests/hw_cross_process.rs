@@ -146,7 +146,9 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
                 w[1].q, commands[k as usize].q,
                 "the state is the command's position"
             );
-        } else if k > 0 && k < commands.len() as u64 {
+        } else if k > 0 && k < commands.len() as u64 && mode(&w[0]) == Some(RobotMode::Moving) {
+            // Missed while the arm moved: extrapolated. One missed while it rested (at the
+            // turn of there-and-back, where it goes idle) is not, and changes nothing.
             late += 1;
         }
     }
