@@ -160,6 +160,20 @@ impl Robot {
                     errors::names(r.errors).join(", ")
                 )));
             }
+            // States published before the recovery still carry its faults and may arrive
+            // after it: wait for one without, so that the next motion does not stop at once
+            // on the old fault.
+            let deadline = Instant::now() + REST_TIMEOUT;
+            let mut state = self.state()?;
+            while state.errors != 0 {
+                if Instant::now() >= deadline {
+                    return Err(RobotError::Fault(format!(
+                        "recovered, yet the robot still reports {}",
+                        errors::names(state.errors).join(", ")
+                    )));
+                }
+                state = self.state()?;
+            }
         }
         Ok(())
     }
