@@ -184,7 +184,7 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
 /// whose transit meets the scene is tried once more with the transit coming down onto the
 /// pre-grasp from the carry height.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
-    let scene = match observed_without(plan, target, None) {
+    let scene = match observed(plan, target) {
         Ok(scene) => scene,
         Err(e) => return Candidate::NoScene(e.to_string()),
     };
@@ -214,18 +214,20 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
             let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) else {
                 break;
             };
-            let width = arm
-                .quality
-                .object_width(&s.grasp, &plan.clouds.object)
-                .unwrap_or(s.grasp.width);
             let e = match checker.check(&pick.motion, &scene) {
-                Ok(()) => match carried(&pick, width, arm, &checker, &scene) {
-                    Ok(motion) => return Candidate::Found(s.score, width, motion, s.grasp),
-                    Err((e, tried)) => {
-                        motions.extend(tried);
-                        e
+                Ok(()) => {
+                    let width = arm
+                        .quality
+                        .object_width(&s.grasp, &plan.clouds.object)
+                        .unwrap_or(s.grasp.width);
+                    match carried(&pick, width, arm, &checker, &scene) {
+                        Ok(motion) => return Candidate::Found(s.score, width, motion, s.grasp),
+                        Err((e, tried)) => {
+                            motions.extend(tried);
+                            e
+                        }
                     }
-                },
+                }
                 Err(e) => {
                     motions.push(pick.motion);
                     e
@@ -297,15 +299,10 @@ fn carried(
     ))
 }
 
-/// The observed scene of `plan` for the path check, without `target` among the clutter and
-/// without the object labelled `removed`, if any.
-fn observed_without(
-    plan: &GraspPlan,
-    target: u16,
-    removed: Option<u16>,
-) -> planner::Result<SceneObstacles> {
+/// The observed scene of `plan` for the path check, without `target` among the clutter.
+fn observed(plan: &GraspPlan, target: u16) -> planner::Result<SceneObstacles> {
     let clouds = &plan.clouds;
-    SceneObstacles::observed_without(&clouds.cloud, &clouds.plane, target, removed, PATH_VOXEL)
+    SceneObstacles::observed(&clouds.cloud, &clouds.plane, target, PATH_VOXEL)
 }
 
 /// The objects in the way of the pick motions the path check `refused` (from [`first_pick`]
@@ -321,9 +318,10 @@ pub fn path_blockers(
     let checker = PathChecker::new(arm.ik.model(), arm.arm);
     let total: f64 = refused.iter().map(|r| r.score).sum();
     let labels = other_objects(&plan.clouds.cloud.labels, target);
+    let observed = observed(plan, target)?;
     let mut out = Vec::with_capacity(labels.len());
     for label in labels {
-        let scene = observed_without(plan, target, Some(label))?;
+        let scene = observed.without(&plan.clouds.cloud, target, label, PATH_VOXEL)?;
         let (mut freed, mut weight) = (0, 0.0);
         for r in refused {
             if r.motions.iter().any(|m| checker.check(m, &scene).is_ok()) {

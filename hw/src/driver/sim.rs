@@ -13,7 +13,6 @@ use kinematics::franka_rules::CONTROL_PERIOD;
 use kinematics::gripper::Gripper;
 use kinematics::{ArmCollision, JointVector, Link, PandaModel};
 use sim::Scene;
-use sim::scene::Table;
 use sim::world::SimWorld;
 
 use super::Driver;
@@ -81,7 +80,8 @@ pub struct SimDriver {
     camera: CameraWorker,
     mount: CameraMount,
     faults: FaultSchedule,
-    table: Table,
+    /// Height below which an object has left the table (m).
+    floor: f64,
     /// The scene's ids, in scene order, of the objects not yet seen leaving the table.
     on_table: Vec<Option<u32>>,
 }
@@ -114,7 +114,7 @@ impl SimDriver {
             camera,
             mount: config.mount,
             faults: FaultSchedule::new(config.faults),
-            table: config.scene.table.clone(),
+            floor: config.scene.table.top_height - BELOW_TABLE,
             on_table: config.scene.objects.iter().map(|o| Some(o.id)).collect(),
         })
     }
@@ -127,7 +127,7 @@ impl SimDriver {
     /// Says on stderr, once per object, when one falls below the table top: dropped in the
     /// drop zone, or knocked off — where the hand was then tells which.
     fn report_objects_off_the_table(&mut self, poses: &LinkPoses) {
-        let floor = self.table.top_height - BELOW_TABLE;
+        let floor = self.floor;
         for (i, slot) in self.on_table.iter_mut().enumerate() {
             let Some(id) = *slot else { continue };
             let at = self.world.object_pose(i).translation.vector;

@@ -36,39 +36,56 @@ impl SceneObstacles {
     /// The scene as one observation shows it: the table under `plane`, and voxels of
     /// `voxel` metres over the observed points of the other objects and of `target`.
     pub fn observed(cloud: &LabeledCloud, plane: &Plane, target: u16, voxel: f64) -> Result<Self> {
-        Self::observed_without(cloud, plane, target, None, voxel)
-    }
-
-    /// As [`SceneObstacles::observed`], with the object labelled `removed` (if any) gone:
-    /// the scene as it would be once that object is picked out of the way.
-    pub fn observed_without(
-        cloud: &LabeledCloud,
-        plane: &Plane,
-        target: u16,
-        removed: Option<u16>,
-        voxel: f64,
-    ) -> Result<Self> {
-        let points = |keep: &dyn Fn(u16) -> bool| -> Vec<Point3<f64>> {
-            cloud
-                .points
-                .iter()
-                .zip(&cloud.labels)
-                .filter(|(_, l)| keep(**l))
-                .map(|(p, _)| p.cast::<f64>())
-                .collect()
-        };
         let mut table = ShapeObstacles::new();
         push_table(&mut table, plane, 0.0);
-        let others =
-            points(&|l| l != target && Some(l) != removed && LabelImage::object_index(l).is_some());
-        let own = points(&|l| l == target);
+        let own = labelled_points(cloud, &|l| l == target);
         Ok(Self {
             table,
-            clutter: VoxelGrid::from_points(&others, voxel)?,
+            clutter: clutter(cloud, target, None, voxel)?,
             target: Some(VoxelGrid::from_points(&own, voxel)?),
             held: resting_hull(&own, plane),
         })
     }
+
+    /// This scene (observed in `cloud` with `target` as the target) with the object labelled
+    /// `removed` gone: the scene as it would be once that object is picked out of the way.
+    /// Only the clutter is rebuilt.
+    pub fn without(
+        &self,
+        cloud: &LabeledCloud,
+        target: u16,
+        removed: u16,
+        voxel: f64,
+    ) -> Result<Self> {
+        Ok(Self {
+            clutter: clutter(cloud, target, Some(removed), voxel)?,
+            ..self.clone()
+        })
+    }
+}
+
+/// The points of `cloud` whose label `keep` accepts.
+fn labelled_points(cloud: &LabeledCloud, keep: &dyn Fn(u16) -> bool) -> Vec<Point3<f64>> {
+    cloud
+        .points
+        .iter()
+        .zip(&cloud.labels)
+        .filter(|(_, l)| keep(**l))
+        .map(|(p, _)| p.cast::<f64>())
+        .collect()
+}
+
+/// Voxels of `voxel` m over the objects of `cloud` other than `target` and `removed`.
+fn clutter(
+    cloud: &LabeledCloud,
+    target: u16,
+    removed: Option<u16>,
+    voxel: f64,
+) -> Result<VoxelGrid> {
+    let others = labelled_points(cloud, &|l| {
+        l != target && Some(l) != removed && LabelImage::object_index(l).is_some()
+    });
+    Ok(VoxelGrid::from_points(&others, voxel)?)
 }
 
 /// The hull of (at most [`HELD_POINTS`] of) `points` and of their projections onto `plane`;
