@@ -17,6 +17,7 @@ use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
 use planner::grasp::pipeline::GraspPlan;
 use planner::grasp::quality::BetweenFingers;
+use planner::grasp::ranking::ScoredGrasp;
 use planner::motion::carry::{CarryRequest, plan_carries};
 use planner::motion::path_check::{PathChecker, SceneObstacles};
 use planner::motion::pick::{PickMotion, PickRequest, plan_pick};
@@ -182,7 +183,9 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
 /// [`CANDIDATES`]) with a pick motion that stays clear of the observed scene; a candidate
 /// whose transit meets the scene is tried once more with the transit coming down onto the
-/// pre-grasp from the carry height.
+/// pre-grasp from the carry height. With no other object in view, the candidates are the
+/// grasps by their quality alone: the collision scorer judges the hand against the clutter,
+/// and where there is none the path check, which sees the table as it is, decides.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
     let scene = match observed(plan, target) {
         Ok(scene) => scene,
@@ -191,12 +194,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     let checker = PathChecker::new(arm.ik.model(), arm.arm);
     let lift = lift_height(&plan.clouds, target);
     let mut colliding = Vec::new();
-    for s in plan
-        .ranked
-        .iter()
-        .filter(|s| s.score >= MIN_SCORE)
-        .take(CANDIDATES)
-    {
+    for s in candidates(plan, target) {
         let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
@@ -254,6 +252,28 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     } else {
         Candidate::Colliding(colliding)
     }
+}
+
+/// The grasps [`first_pick`] tries, best first: by score, or with no other object in
+/// view by quality (the score then is the quality).
+fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
+    let mut out: Vec<ScoredGrasp> = if other_objects(&plan.clouds.cloud.labels, target).is_empty() {
+        let mut alone: Vec<ScoredGrasp> = plan
+            .ranked
+            .iter()
+            .map(|s| ScoredGrasp {
+                score: s.quality,
+                ..*s
+            })
+            .collect();
+        alone.sort_by(|a, b| b.score.total_cmp(&a.score));
+        alone
+    } else {
+        plan.ranked.clone()
+    };
+    out.retain(|s| s.score >= MIN_SCORE);
+    out.truncate(CANDIDATES);
+    out
 }
 
 /// `pick` followed by the first carry to the drop zone (object in hand, `holding` m between
@@ -364,6 +384,43 @@ mod tests {
             scene: cloud,
             centroid: Point3::origin(),
         }
+    }
+
+    #[test]
+    fn alone_on_the_table_the_grasps_are_tried_by_quality() {
+        let target = LabelImage::object_label(0);
+        let other = LabelImage::object_label(1);
+        let grasp = |x: f64| Grasp {
+            pose: Isometry3::translation(x, 0.0, 0.2),
+            width: 0.08,
+        };
+        // The collision scorer vetoed the better grasp (score 0).
+        let ranked = vec![
+            ScoredGrasp {
+                grasp: grasp(0.1),
+                quality: 0.6,
+                collision: 0.3,
+                score: 0.42,
+            },
+            ScoredGrasp {
+                grasp: grasp(0.2),
+                quality: 0.9,
+                collision: 0.8,
+                score: 0.0,
+            },
+        ];
+        let plan = |points: &[(f32, u16)]| GraspPlan {
+            clouds: clouds(points),
+            ranked: ranked.clone(),
+            timing: Default::default(),
+        };
+        let alone = candidates(&plan(&[(0.05, target)]), target);
+        let scores: Vec<f64> = alone.iter().map(|s| s.score).collect();
+        assert_eq!(scores, [0.9, 0.6]);
+        assert_eq!(alone[0].grasp, grasp(0.2));
+        let crowded = candidates(&plan(&[(0.05, target), (0.05, other)]), target);
+        assert_eq!(crowded.len(), 1);
+        assert_eq!(crowded[0].grasp, grasp(0.1));
     }
 
     #[test]
