@@ -257,21 +257,19 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
 /// The grasps [`first_pick`] tries, best first: by score, or with no other object in
 /// view by quality (the score then is the quality).
 fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
-    let mut out: Vec<ScoredGrasp> = if other_objects(&plan.clouds.cloud.labels, target).is_empty() {
-        let mut alone: Vec<ScoredGrasp> = plan
-            .ranked
-            .iter()
-            .map(|s| ScoredGrasp {
-                score: s.quality,
-                ..*s
-            })
-            .collect();
-        alone.sort_by(|a, b| b.score.total_cmp(&a.score));
-        alone
-    } else {
-        plan.ranked.clone()
-    };
-    out.retain(|s| s.score >= MIN_SCORE);
+    let alone = other_objects(&plan.clouds.cloud.labels, target).is_empty();
+    let mut out: Vec<ScoredGrasp> = plan
+        .ranked
+        .iter()
+        .map(|s| ScoredGrasp {
+            score: if alone { s.quality } else { s.score },
+            ..*s
+        })
+        .filter(|s| s.score >= MIN_SCORE)
+        .collect();
+    if alone {
+        out.sort_by(|a, b| b.score.total_cmp(&a.score));
+    }
     out.truncate(CANDIDATES);
     out
 }
