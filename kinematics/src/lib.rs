@@ -13,6 +13,7 @@ pub mod ik;
 pub mod limits;
 pub mod model;
 pub mod pose;
+pub mod stable_hash;
 mod urdf_check;
 
 pub use collision::{ArmCollision, LinkSet};

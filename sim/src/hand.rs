@@ -9,7 +9,10 @@ use kinematics::gripper::{Grasp, Gripper};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, Vector3};
 use rapier3d::prelude::*;
 
-/// Stiffness and damping of the finger motors.
+/// Mass of each finger (kg).
+const FINGER_MASS: f64 = 0.05;
+
+/// Stiffness (N/m) and damping (N·s/m) of the finger motors.
 const MOTOR_STIFFNESS: f64 = 2000.0;
 const MOTOR_DAMPING: f64 = 50.0;
 
@@ -76,25 +79,36 @@ impl PhysicalHand {
                     .pose(*finger_pose)
                     .ccd_enabled(true)
                     .can_sleep(false)
-                    .additional_mass(0.05)
                     .build(),
             );
+            // The finger's mass spread over its pieces, so that it has an angular inertia: a
+            // body without one cannot turn (rapier locks its rotation), and the fingers kept
+            // their orientation while the palm turned under them.
+            let volume: f64 = gripper
+                .pieces()
+                .iter()
+                .filter(|(l, _)| l == link)
+                .map(|(_, piece)| piece.mass_properties(1.0).mass())
+                .sum();
             for (l, piece) in gripper.pieces() {
                 if l == link {
                     let c = ColliderBuilder::convex_hull(piece.points())
                         .expect("pieces are convex hulls")
-                        .density(0.0)
+                        .density(FINGER_MASS / volume)
                         .friction(friction)
                         .build();
                     colliders.insert_with_parent(c, body, bodies);
                 }
             }
-            // The finger slides along its opening axis, driven with a limited force.
+            // The finger slides along its opening axis, driven with a limited force: the
+            // motor's gains are a force per metre of error and per m/s (rapier's default
+            // scales them by the finger's mass, and the fingers squeezed with 2 N, not 20).
             let (origin, axis) = gripper.finger_axis(*link);
             let joint = PrismaticJointBuilder::new(axis)
                 .local_anchor1(Point3::from(origin.translation.vector))
                 .local_anchor2(Point3::origin())
                 .limits([0.0, 0.5 * gripper.max_width])
+                .motor_model(MotorModel::ForceBased)
                 .motor_position(0.5 * width, MOTOR_STIFFNESS, MOTOR_DAMPING)
                 .motor_max_force(force)
                 .contacts_enabled(false);
@@ -184,6 +198,108 @@ mod tests {
     use super::*;
     use crate::world::Pipeline;
     use kinematics::PandaModel;
+
+    /// A hand at `hand_pose`, open to `width`, in a new rigid-body world.
+    fn hand_at(
+        hand_pose: &Isometry3<f64>,
+        width: f64,
+    ) -> (RigidBodySet, ColliderSet, ImpulseJointSet, PhysicalHand) {
+        let gripper = Gripper::load(&PandaModel::load_default().unwrap()).unwrap();
+        let (mut bodies, mut colliders, mut joints) = (
+            RigidBodySet::new(),
+            ColliderSet::new(),
+            ImpulseJointSet::new(),
+        );
+        let hand = PhysicalHand::build(
+            &mut bodies,
+            &mut colliders,
+            &mut joints,
+            &gripper,
+            hand_pose,
+            FingerSetup {
+                width,
+                friction: 1.0,
+                force: 20.0,
+            },
+        );
+        (bodies, colliders, joints, hand)
+    }
+
+    /// Closed on a fixed 3 cm block, each finger presses on it with the commanded 20 N, the
+    /// force clutch grasps with (rapier's default motor model scaled the gains by the
+    /// finger's mass: 2 N for 20), and with less when less is commanded. Other forces come
+    /// out less exactly (10 N presses with about 12.5, 30 N with about 23.5).
+    #[test]
+    fn the_fingers_squeeze_with_the_commanded_force() {
+        let hand_pose = Isometry3::translation(0.0, 0.0, 0.5)
+            * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let mut pressed_with = Vec::new();
+        for force in [10.0, 20.0] {
+            let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.06);
+            let tcp = hand_pose * Point3::new(0.0, 0.0, 0.105);
+            let block = bodies.insert(RigidBodyBuilder::fixed().translation(tcp.coords).build());
+            colliders.insert_with_parent(
+                ColliderBuilder::cuboid(0.015, 0.015, 0.015).build(),
+                block,
+                &mut bodies,
+            );
+            let params = crate::world::integration(1.0 / 240.0);
+            let mut world = Pipeline::default();
+            hand.drive(&mut joints, 0.0, force);
+            for _ in 0..240 {
+                world.step(&params, 0.0, &mut bodies, &mut colliders, &mut joints);
+            }
+            for finger in hand.fingers {
+                let pressed: f64 = world
+                    .narrow
+                    .contact_pairs()
+                    .filter(|pair| {
+                        let parents =
+                            [pair.collider1, pair.collider2].map(|c| colliders[c].parent());
+                        parents.contains(&Some(finger)) && parents.contains(&Some(block))
+                    })
+                    .flat_map(|pair| pair.manifolds.iter())
+                    .flat_map(|m| m.points.iter())
+                    .map(|p| p.data.impulse / params.dt)
+                    .sum();
+                pressed_with.push(pressed);
+                if force == 20.0 {
+                    assert!(
+                        (pressed - force).abs() < 0.1 * force,
+                        "commanded {force} N, a finger pressed with {pressed:.2} N"
+                    );
+                }
+            }
+        }
+        assert!(
+            pressed_with[..2]
+                .iter()
+                .all(|light| *light < pressed_with[2] - 5.0),
+            "10 N and 20 N pressed with {pressed_with:?}"
+        );
+    }
+
+    /// A palm moved as a kinematic body (a grasp trial's shake) turns its fingers with it:
+    /// without an angular inertia they kept their orientation.
+    #[test]
+    fn the_fingers_turn_with_the_palm() {
+        let hand_pose = Isometry3::translation(0.0, 0.0, 0.5)
+            * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.04);
+        let params = crate::world::integration(1.0 / 240.0);
+        let mut world = Pipeline::default();
+        let mut pose = hand_pose;
+        for k in 1..=120 {
+            pose = hand_pose
+                * nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3 * k as f64 / 120.0);
+            bodies[hand.palm].set_next_kinematic_position(pose);
+            world.step(&params, -9.81, &mut bodies, &mut colliders, &mut joints);
+        }
+        for finger in hand.fingers {
+            let turned = (pose.rotation.inverse() * bodies[finger].rotation()).angle();
+            assert!(turned < 0.01, "a finger lags the palm by {turned:.3} rad");
+        }
+    }
 
     /// The physical fingers stand where the gripper model puts them, open and half closed.
     #[test]

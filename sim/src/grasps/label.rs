@@ -21,8 +21,10 @@ use crate::scene::{PoseSpec, write_atomically};
 /// The version of the physics' object model in the label cache's keys: labels cached under
 /// an older one are computed again (2: exact convex pieces of the procedural shapes; 3: the
 /// force-closure test and its statistics, pairs counted once a candidate is reachable, the
-/// fingers pressing with the whole force and stiff contacts).
-const PHYSICS_VERSION: u32 = 3;
+/// fingers pressing with the whole force and stiff contacts; 4: the finger motors' gains in
+/// newtons, so that the fingers squeeze with the commanded force and not a tenth of it, and
+/// fingers that turn with the palm).
+const PHYSICS_VERSION: u32 = 4;
 
 /// How an object's grasps are labelled.
 #[derive(Debug, Clone, PartialEq)]
@@ -353,25 +355,27 @@ impl Labeller<'_> {
     }
 }
 
-/// FNV-1a of `bytes`: a hash that stays the same across builds, for cache file names.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
-/// Where the labels of `spec` under `config` are cached: `$CLUTCH_CACHE` or
-/// `target/clutch-cache`, then `grasps/<hash>.json`.
-pub fn cache_path(spec: &MeshSpec, config: &LabelConfig, mass: f64, friction: f64) -> PathBuf {
+/// Where the labels of `spec` under `config`, tried with `gripper`, are cached:
+/// `$CLUTCH_CACHE` or `target/clutch-cache`, then `grasps/<hash>.json`.
+pub fn cache_path(
+    spec: &MeshSpec,
+    config: &LabelConfig,
+    mass: f64,
+    friction: f64,
+    gripper: &Gripper,
+) -> PathBuf {
     let root = std::env::var_os("CLUTCH_CACHE")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/clutch-cache"));
     let key = format!(
-        "{}|{config:?}|{mass}|{friction}|physics {PHYSICS_VERSION}",
-        serde_json::to_string(spec).expect("specs serialise")
+        "{}|{config:?}|{mass}|{friction}|physics {PHYSICS_VERSION}|hand {:016x}",
+        serde_json::to_string(spec).expect("specs serialise"),
+        gripper.fingerprint()
     );
-    root.join("grasps")
-        .join(format!("{:016x}.json", fnv1a(key.as_bytes())))
+    root.join("grasps").join(format!(
+        "{:016x}.json",
+        kinematics::stable_hash::fnv1a(key.as_bytes())
+    ))
 }
 
 /// [`label_object`] through the cache: labels are computed once per mesh and configuration.
@@ -384,7 +388,7 @@ pub fn label_object_cached(
     config: &LabelConfig,
     progress: impl FnMut(usize, usize),
 ) -> Result<ObjectGrasps> {
-    let path = cache_path(spec, config, mass, friction);
+    let path = cache_path(spec, config, mass, friction, gripper);
     if let Ok(hit) = ObjectGrasps::load(&path)
         && hit.object == *spec
     {
