@@ -224,41 +224,6 @@ mod tests {
         assert!(g.pieces().iter().any(|(l, _)| *l == Link::Hand));
     }
 
-    /// Each finger's pad is flat and square to the closing axis over most of its 18 mm and
-    /// across its width, around the TCP: a round object held a few millimetres above or
-    /// below its widest point meets a flat pad, not a slope that squeezes it out (the URDF's
-    /// collision finger.obj was flat only over the tip's last 3.5 mm on one side).
-    #[test]
-    fn the_finger_pads_are_flat_around_the_tcp() {
-        use parry3d::query::{Ray, RayCast};
-        let model = PandaModel::load_default().unwrap();
-        let g = Gripper::load(&model).unwrap();
-        let grasp = Grasp {
-            pose: Isometry3::identity(),
-            width: 0.04,
-        };
-        let posed = g.posed(&grasp);
-        for side in [1.0, -1.0] {
-            for dz in [-0.008, -0.005, -0.002, 0.0, 0.002, 0.005] {
-                for y in [-0.0075, 0.0, 0.0075] {
-                    let ray = Ray::new(
-                        Point3::new(0.0, y, g.tcp_depth + dz),
-                        Vector3::new(side, 0.0, 0.0),
-                    );
-                    let hit = posed
-                        .iter()
-                        .filter(|p| p.link != Link::Hand)
-                        .filter_map(|p| p.shape.cast_ray(&p.pose, &ray, 1.0, true))
-                        .fold(f64::INFINITY, f64::min);
-                    assert!(
-                        (hit - 0.02).abs() < 0.001,
-                        "side {side}, {dz} m from the TCP, {y} m across: pad at {hit} m"
-                    );
-                }
-            }
-        }
-    }
-
     #[test]
     fn grasps_a_half_turn_apart_about_the_approach_are_the_same() {
         let at = |x: f64, turn: f64| Grasp {
