@@ -279,6 +279,54 @@ mod tests {
         );
     }
 
+    /// A box squeezed on the table by a hand pointing down stays as it was gripped, and the
+    /// fingers stay parallel: with rapier's default 4 solver iterations the fingers' slides
+    /// gave under the squeeze (0.007 rad), the pads stopped being parallel and the box spun
+    /// in the hand (0.26 rad in two seconds).
+    #[test]
+    fn a_squeezed_box_does_not_spin_between_the_fingers() {
+        let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let hand_pose = Isometry3::from_parts(Translation3::new(0.5, 0.0, 0.1534), down);
+        let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.08);
+        let table = bodies.insert(RigidBodyBuilder::fixed().translation(vector![0.5, 0.0, -0.025]));
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(0.3, 0.3, 0.025).friction(0.5),
+            table,
+            &mut bodies,
+        );
+        let block = bodies.insert(RigidBodyBuilder::dynamic().translation(vector![0.5, 0.0, 0.04]));
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(0.025, 0.025, 0.04)
+                .mass(0.3)
+                .friction(0.5),
+            block,
+            &mut bodies,
+        );
+        let params = crate::world::integration(1.0 / 240.0);
+        let mut world = Pipeline::default();
+        let mut step = |bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet| {
+            hand.place(bodies, &hand_pose);
+            world.step(&params, -9.81, bodies, &mut colliders, joints);
+        };
+        for _ in 0..60 {
+            step(&mut bodies, &mut joints);
+        }
+        // Closing at 5 cm/s, as `grasp` commands the hand, then squeezing for a second.
+        let before = *bodies[block].position();
+        for k in 0..480 {
+            let width = (0.08 - 0.05 * k as f64 / 240.0).max(0.0);
+            hand.drive(&mut joints, width, 20.0);
+            step(&mut bodies, &mut joints);
+        }
+        let spun = bodies[block].rotation().angle_to(&before.rotation);
+        assert!(spun < 0.02, "the box turned {spun:.3} rad in the hand");
+        for finger in hand.fingers {
+            let tilt = (bodies[hand.palm].rotation().inverse() * bodies[finger].rotation()).angle();
+            assert!(tilt < 0.002, "a finger turned {tilt:.4} rad on its slide");
+        }
+        assert!((hand.width(&bodies) - 0.05).abs() < 0.003);
+    }
+
     /// A palm moved as a kinematic body (a grasp trial's shake) turns its fingers with it:
     /// without an angular inertia they kept their orientation.
     #[test]

@@ -27,11 +27,18 @@ const TABLE_THICKNESS: f64 = 0.05;
 /// wall; at 120 Hz half a millimetre.
 const CONTACT_FREQUENCY: f64 = 120.0;
 
-/// The integration parameters of every simulation of grasps: steps of `dt` and stiff
-/// contacts.
+/// Solver iterations per step (rapier's default 4). With 4, the fingers' slides gave under
+/// the 20 N squeeze (each finger turned 0.007 rad on its joint), the pads stopped being
+/// parallel, and a box gripped while the hand closed at 5 cm/s spun 0.26 rad in the hand in
+/// two seconds; with 8 it spun 0.07, with 12 0.005.
+const SOLVER_ITERATIONS: usize = 12;
+
+/// The integration parameters of every simulation of grasps: steps of `dt`, stiff contacts
+/// and joints.
 pub(crate) fn integration(dt: f64) -> IntegrationParameters {
     IntegrationParameters {
         dt,
+        num_solver_iterations: SOLVER_ITERATIONS,
         contact_softness: SpringCoefficients::new(
             CONTACT_FREQUENCY,
             SpringCoefficients::<f64>::contact_defaults().damping_ratio,
