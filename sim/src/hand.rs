@@ -1,7 +1,9 @@
 //! The Franka Hand in rapier: the palm a kinematic body placed where the arm puts it, each
 //! finger a dynamic body on a prismatic joint driven by a force-limited position motor, so
-//! that closing on an object squeezes it with at most the commanded force. Grasp trials and
-//! the simulated robot build the same hand.
+//! that closing on an object squeezes it with the commanded force. While they squeeze, the
+//! fingers are held symmetric about the palm, as the real hand's rack holds them, by a
+//! spring on the difference of their travels. Grasp trials and the simulated robot build the
+//! same hand.
 
 use kinematics::Link;
 use kinematics::frames::grasp_from_hand;
@@ -15,6 +17,12 @@ const FINGER_MASS: f64 = 0.05;
 /// Stiffness (N/m) and damping (N·s/m) of the finger motors.
 const MOTOR_STIFFNESS: f64 = 2000.0;
 const MOTOR_DAMPING: f64 = 50.0;
+
+/// Stiffness (N/m) and damping (N·s/m) of the spring that holds squeezing fingers symmetric
+/// about the palm, applied as a force each step (explicitly: stiffer would not be stable with
+/// 50 g fingers at 240 Hz). A 5 N load along the closing axis moves the pair 2.5 mm.
+const CENTRING_STIFFNESS: f64 = 1000.0;
+const CENTRING_DAMPING: f64 = 5.0;
 
 /// How the fingers start: opening, pad friction and the motors' force limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,6 +49,9 @@ pub struct PhysicalHand {
     max_travel: f64,
     /// Finger separation of the bodies' origins when fully closed (m).
     closed_gap: f64,
+    /// Whether the fingers are closing to squeeze (and so held centred), not driven to an
+    /// opening.
+    squeezing: bool,
 }
 
 impl PhysicalHand {
@@ -137,19 +148,24 @@ impl PhysicalHand {
             ],
             max_travel: 0.5 * gripper.max_width,
             closed_gap: (closed[1].1.translation.vector - closed[2].1.translation.vector).norm(),
+            squeezing: false,
         }
     }
 
-    /// Drives both fingers towards an opening of `width` with at most `force` each. Closing
-    /// (`width` 0) aims past the closed stop, so that fingers stopped by an object press on it
-    /// with the whole `force`, however thin it is (a spring towards the stop alone would
-    /// press a 6 mm wall with 6 N).
-    pub fn drive(&self, joints: &mut ImpulseJointSet, width: f64, force: f64) {
+    /// Drives both fingers towards an opening of `width` with at most `force` each, or, with
+    /// `width` 0, closes them to squeeze what is between them with `force`. Closing aims past
+    /// the closed stop, so that fingers stopped by an object press on it with the whole
+    /// `force`, however thin it is (a spring towards the stop alone would press a 6 mm wall
+    /// with 6 N). Each motor then presses with its limit, so alone they leave the pair and what
+    /// it holds free to slide along the closing axis (an object carried by the simulated arm
+    /// slid 1.4 cm in the hand): [`PhysicalHand::place`] centres them.
+    pub fn drive(&mut self, joints: &mut ImpulseJointSet, width: f64, force: f64) {
         let target = if width <= 0.0 {
             -force / MOTOR_STIFFNESS
         } else {
             0.5 * width
         };
+        self.squeezing = width <= 0.0;
         for handle in self.joints {
             if let Some(joint) = joints.get_mut(handle, true) {
                 joint
@@ -160,20 +176,40 @@ impl PhysicalHand {
         }
     }
 
-    /// Moves the palm to `hand_pose` over the next step. First each finger is put back
-    /// on its slide, at its travel along it: rapier's joints correct a finger's drift softly,
-    /// and not at all once it lags half a turn behind a turning wrist (the angular error
-    /// vanishes there), so the fingers' constrained coordinates are set, not corrected.
+    /// Moves the palm to `hand_pose` over the next step; call it before every step. First
+    /// each finger is put back on its slide, at its travel along it: rapier's joints correct
+    /// a finger's drift softly, and not at all once it lags half a turn behind a turning
+    /// wrist (the angular error vanishes there), so the fingers' constrained coordinates are
+    /// set, not corrected. Then, while squeezing, each finger is pushed towards the pair's
+    /// mean travel and speed.
     pub fn place(&self, bodies: &mut RigidBodySet, hand_pose: &Isometry3<f64>) {
         let palm = *bodies[self.palm].position();
+        let mut slid = [(0.0, 0.0, Vector3::zeros()); 2];
         for (k, finger) in self.fingers.iter().enumerate() {
             let (origin, axis) = self.slides[k];
             let zero = palm * origin;
+            let axis = zero.rotation * axis.into_inner();
             let travel = (bodies[*finger].translation() - zero.translation.vector)
-                .dot(&(zero.rotation * axis.into_inner()))
+                .dot(&axis)
                 .clamp(0.0, self.max_travel);
-            let on_slide = zero * Translation3::from(axis.into_inner() * travel);
+            let on_slide = Translation3::from(axis * travel) * zero;
             bodies[*finger].set_position(on_slide, true);
+            let at = Point3::from(on_slide.translation.vector);
+            let speed =
+                (bodies[*finger].linvel() - bodies[self.palm].velocity_at_point(&at)).dot(&axis);
+            slid[k] = (travel, speed, axis);
+        }
+        let mean_travel = 0.5 * (slid[0].0 + slid[1].0);
+        let mean_speed = 0.5 * (slid[0].1 + slid[1].1);
+        for (k, finger) in self.fingers.iter().enumerate() {
+            let (travel, speed, axis) = slid[k];
+            let body = &mut bodies[*finger];
+            body.reset_forces(false);
+            if self.squeezing {
+                let push = -CENTRING_STIFFNESS * (travel - mean_travel)
+                    - CENTRING_DAMPING * (speed - mean_speed);
+                body.add_force(axis * push, true);
+            }
         }
         bodies[self.palm].set_next_kinematic_position(*hand_pose);
     }
@@ -235,7 +271,7 @@ mod tests {
             * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         let mut pressed_with = Vec::new();
         for force in [10.0, 20.0] {
-            let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.06);
+            let (mut bodies, mut colliders, mut joints, mut hand) = hand_at(&hand_pose, 0.06);
             let tcp = hand_pose * Point3::new(0.0, 0.0, 0.105);
             let block = bodies.insert(RigidBodyBuilder::fixed().translation(tcp.coords).build());
             colliders.insert_with_parent(
@@ -247,6 +283,7 @@ mod tests {
             let mut world = Pipeline::default();
             hand.drive(&mut joints, 0.0, force);
             for _ in 0..240 {
+                hand.place(&mut bodies, &hand_pose);
                 world.step(&params, 0.0, &mut bodies, &mut colliders, &mut joints);
             }
             for finger in hand.fingers {
@@ -287,7 +324,7 @@ mod tests {
     fn a_squeezed_box_does_not_spin_between_the_fingers() {
         let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         let hand_pose = Isometry3::from_parts(Translation3::new(0.5, 0.0, 0.1534), down);
-        let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.08);
+        let (mut bodies, mut colliders, mut joints, mut hand) = hand_at(&hand_pose, 0.08);
         let table = bodies.insert(RigidBodyBuilder::fixed().translation(vector![0.5, 0.0, -0.025]));
         colliders.insert_with_parent(
             ColliderBuilder::cuboid(0.3, 0.3, 0.025).friction(0.5),
@@ -304,19 +341,20 @@ mod tests {
         );
         let params = crate::world::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
-        let mut step = |bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet| {
-            hand.place(bodies, &hand_pose);
-            world.step(&params, -9.81, bodies, &mut colliders, joints);
-        };
+        let mut step =
+            |hand: &PhysicalHand, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet| {
+                hand.place(bodies, &hand_pose);
+                world.step(&params, -9.81, bodies, &mut colliders, joints);
+            };
         for _ in 0..60 {
-            step(&mut bodies, &mut joints);
+            step(&hand, &mut bodies, &mut joints);
         }
         // Closing at 5 cm/s, as `grasp` commands the hand, then squeezing for a second.
         let before = *bodies[block].position();
         for k in 0..480 {
             let width = (0.08 - 0.05 * k as f64 / 240.0).max(0.0);
             hand.drive(&mut joints, width, 20.0);
-            step(&mut bodies, &mut joints);
+            step(&hand, &mut bodies, &mut joints);
         }
         let spun = bodies[block].rotation().angle_to(&before.rotation);
         assert!(spun < 0.02, "the box turned {spun:.3} rad in the hand");
@@ -325,6 +363,39 @@ mod tests {
             assert!(tilt < 0.002, "a finger turned {tilt:.4} rad on its slide");
         }
         assert!((hand.width(&bodies) - 0.05).abs() < 0.003);
+    }
+
+    /// With the closing axis vertical, a held box's weight bears on the lower finger: the
+    /// fingers, centred on the palm, keep it where it was grasped (without the centring the
+    /// pair sank 19 mm with this box, the lower motor giving way).
+    #[test]
+    fn the_fingers_hold_a_load_along_the_closing_axis() {
+        // The hand's opening axis (y) points up, its approach along −y.
+        let hand_pose = Isometry3::translation(0.0, 0.0, 0.5)
+            * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        let (mut bodies, mut colliders, mut joints, mut hand) = hand_at(&hand_pose, 0.06);
+        let tcp = hand_pose * Point3::new(0.0, 0.0, 0.105);
+        let block = bodies.insert(RigidBodyBuilder::dynamic().translation(tcp.coords));
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(0.02, 0.02, 0.02)
+                .mass(0.5)
+                .friction(1.0),
+            block,
+            &mut bodies,
+        );
+        let params = crate::world::integration(1.0 / 240.0);
+        let mut world = Pipeline::default();
+        hand.drive(&mut joints, 0.0, 20.0);
+        for _ in 0..480 {
+            hand.place(&mut bodies, &hand_pose);
+            world.step(&params, -9.81, &mut bodies, &mut colliders, &mut joints);
+        }
+        let sank = tcp.z - bodies[block].translation().z;
+        assert!(
+            sank.abs() < 0.003,
+            "the box sank {sank:.4} m between the fingers"
+        );
+        assert!((hand.width(&bodies) - 0.04).abs() < 0.003);
     }
 
     /// A palm moved as a kinematic body (a grasp trial's shake) turns its fingers with it:
@@ -361,7 +432,7 @@ mod tests {
         );
         let hand_pose = Isometry3::translation(0.5, 0.0, 0.5)
             * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.3);
-        let hand = PhysicalHand::build(
+        let mut hand = PhysicalHand::build(
             &mut bodies,
             &mut colliders,
             &mut joints,

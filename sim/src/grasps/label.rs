@@ -24,7 +24,8 @@ use crate::scene::{PoseSpec, write_atomically};
 /// fingers pressing with the whole force and stiff contacts; 4: the finger motors' gains in
 /// newtons, so that the fingers squeeze with the commanded force and not a tenth of it, and
 /// fingers that turn with the palm; 5: 12 solver iterations, so that the fingers stay
-/// parallel under the squeeze and a gripped object does not spin between them).
+/// parallel under the squeeze and a gripped object does not spin between them, and the
+/// squeezing fingers held centred on the palm).
 const PHYSICS_VERSION: u32 = 5;
 
 /// How an object's grasps are labelled.

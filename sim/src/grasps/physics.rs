@@ -173,7 +173,7 @@ pub fn run_trial(
     }
 
     let hand_pose = gripper.link_poses(grasp)[0].1;
-    let physical = PhysicalHand::build(
+    let mut physical = PhysicalHand::build(
         &mut bodies,
         &mut colliders,
         &mut joints,
@@ -199,6 +199,7 @@ pub fn run_trial(
 
     // Close.
     for _ in 0..(config.close_time / config.dt) as usize {
+        physical.place(&mut bodies, &hand_pose);
         step(&mut bodies, &mut colliders, &mut joints, closing_gravity);
     }
     bodies[obj].set_linear_damping(0.0);
@@ -234,7 +235,7 @@ pub fn run_trial(
                     config.shake_angle * phase.sin(),
                 )
         };
-        bodies[hand].set_next_kinematic_position(pose);
+        physical.place(&mut bodies, &pose);
         step(&mut bodies, &mut colliders, &mut joints, -9.81);
     }
     let moved = (bodies[obj].position() * held_point - tcp(&bodies)).norm();
