@@ -261,6 +261,26 @@ mod tests {
         (bodies, colliders, joints, hand)
     }
 
+    /// A free box of `half` extents, `mass` and `friction` centred at `at`.
+    fn free_box(
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+        at: Point3<f64>,
+        half: [f64; 3],
+        mass: f64,
+        friction: f64,
+    ) -> RigidBodyHandle {
+        let body = bodies.insert(RigidBodyBuilder::dynamic().translation(at.coords));
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(half[0], half[1], half[2])
+                .mass(mass)
+                .friction(friction),
+            body,
+            bodies,
+        );
+        body
+    }
+
     /// Closed on a fixed 3 cm block, each finger presses on it with the commanded 20 N, the
     /// force clutch grasps with (rapier's default motor model scaled the gains by the
     /// finger's mass: 2 N for 20), and with less when less is commanded. Other forces come
@@ -331,13 +351,13 @@ mod tests {
             table,
             &mut bodies,
         );
-        let block = bodies.insert(RigidBodyBuilder::dynamic().translation(vector![0.5, 0.0, 0.04]));
-        colliders.insert_with_parent(
-            ColliderBuilder::cuboid(0.025, 0.025, 0.04)
-                .mass(0.3)
-                .friction(0.5),
-            block,
+        let block = free_box(
             &mut bodies,
+            &mut colliders,
+            Point3::new(0.5, 0.0, 0.04),
+            [0.025, 0.025, 0.04],
+            0.3,
+            0.5,
         );
         let params = crate::world::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
@@ -375,14 +395,7 @@ mod tests {
             * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
         let (mut bodies, mut colliders, mut joints, mut hand) = hand_at(&hand_pose, 0.06);
         let tcp = hand_pose * Point3::new(0.0, 0.0, 0.105);
-        let block = bodies.insert(RigidBodyBuilder::dynamic().translation(tcp.coords));
-        colliders.insert_with_parent(
-            ColliderBuilder::cuboid(0.02, 0.02, 0.02)
-                .mass(0.5)
-                .friction(1.0),
-            block,
-            &mut bodies,
-        );
+        let block = free_box(&mut bodies, &mut colliders, tcp, [0.02; 3], 0.5, 1.0);
         let params = crate::world::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
         hand.drive(&mut joints, 0.0, 20.0);
