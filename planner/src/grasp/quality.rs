@@ -1,5 +1,6 @@
-//! A geometric grasp-quality score for the baselines: how much of the target lies between
-//! the finger pads, flat against them, and none of it inside the fingers or the palm.
+//! A geometric grasp-quality score for the baselines (and the learned methods' gate): how
+//! much of the target lies between the finger pads, across their middle and flat against
+//! them, and none of it inside the fingers or the palm.
 
 use kinematics::gripper::Grasp;
 use nalgebra::Point3;
@@ -19,10 +20,18 @@ pub struct BetweenFingers {
     pub palm_depth: f64,
     /// How far past the first point met the fingertips must reach for a full score (m).
     pub tip_reach: f64,
+    /// How far past the first point met the fingertips must reach for any score (m): pads
+    /// that close on the last few millimetres of an object (the top of a box that stands a
+    /// little above its neighbours) squeeze it out.
+    pub min_reach: f64,
     /// How much the object's near or far edge between the pads may vary across the pads'
     /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
     /// the object instead of squeezing it.
     pub edge_tolerance: f64,
+    /// How far from the pads' centre line (the grasp's y = 0) the nearest point between them
+    /// may lie before the score is zero (m): pads that only graze the object with their
+    /// edges (a sliver of its top, a few noisy points) close beside it or squeeze it off.
+    pub centre_reach: f64,
     /// Openings a grasp may be pre-shaped to, widest first (m): a thin wall (a mug's or a
     /// bowl's rim) is only pinched with the fingers opened little more than the wall, so
     /// that the inner finger fits inside.
@@ -41,7 +50,9 @@ impl Default for BetweenFingers {
             finger_thickness: 0.02,
             palm_depth: 0.066,
             tip_reach: 0.04,
+            min_reach: 0.01,
             edge_tolerance: 0.006,
+            centre_reach: 0.005,
             openings: [0.08, 0.06, 0.045, 0.03],
             wider_slack: 0.05,
         }
@@ -53,22 +64,26 @@ impl BetweenFingers {
     /// between the pads, times how deep the pads reach past the first point met along the
     /// approach (full at `tip_reach`), times how centred the points are between the pads,
     /// times how flat the object's edges facing the pads are across the pads' width (see
-    /// `edge_tolerance`), and zero when the points between span the whole opening or a point
-    /// lies inside a finger or the palm.
+    /// `edge_tolerance`), times how near the pads' centre line the object comes (see
+    /// `centre_reach`), and zero when the points between span the whole opening, the
+    /// fingertips reach less than `min_reach` past the first, or a point lies inside a
+    /// finger or the palm.
     pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
         let Some(m) = self.measure(grasp, object) else {
             return 0.0;
         };
-        if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 {
+        let depth = self.pad_depth[1] - m.first;
+        if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 || depth < self.min_reach {
             return 0.0;
         }
         let half = 0.5 * grasp.width;
         let count = (m.between as f64 / self.full_at as f64).min(1.0);
-        let reach = ((self.pad_depth[1] - m.first) / self.tip_reach).clamp(0.0, 1.0);
+        let reach = (depth / self.tip_reach).clamp(0.0, 1.0);
         // Off-centre grasps push the object aside before both pads touch it.
         let centring = (1.0 - (0.5 * (m.x_lo + m.x_hi)).abs() / half).clamp(0.0, 1.0);
         let flatness = (1.0 - m.edges.spread() / self.edge_tolerance).clamp(0.0, 1.0);
-        count * reach * centring * flatness
+        let across = (1.0 - m.off_centre_line / self.centre_reach).clamp(0.0, 1.0);
+        count * reach * centring * flatness * across
     }
 
     /// `grasp` opened to the opening of [`BetweenFingers::openings`] (none wider than its
@@ -107,6 +122,7 @@ impl BetweenFingers {
             first: f64::INFINITY,
             x_lo: f64::INFINITY,
             x_hi: f64::NEG_INFINITY,
+            off_centre_line: f64::INFINITY,
             edges: PadEdges::new(self.pad_half_width),
         };
         for p in object {
@@ -119,6 +135,7 @@ impl BetweenFingers {
                 m.first = m.first.min(q.z);
                 m.x_lo = m.x_lo.min(q.x);
                 m.x_hi = m.x_hi.max(q.x);
+                m.off_centre_line = m.off_centre_line.min(ay);
                 m.edges.add(q.x, q.y);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
@@ -131,12 +148,14 @@ impl BetweenFingers {
 }
 
 /// What lies between the pads: how many points, the first met along the approach, their
-/// extent along the closing axis, and the edges facing the pads.
+/// extent along the closing axis, the nearest to the pads' centre line, and the edges facing
+/// the pads.
 struct PadContents {
     between: usize,
     first: f64,
     x_lo: f64,
     x_hi: f64,
+    off_centre_line: f64,
     edges: PadEdges,
 }
 
@@ -234,6 +253,42 @@ mod tests {
         assert!(slanted < 0.05, "slanted {slanted}");
         let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
         assert!(across_a_corner < 0.05, "across a corner {across_a_corner}");
+    }
+
+    #[test]
+    fn pads_that_only_graze_the_top_of_the_box_do_not_score() {
+        // Approaching along −y, closing along x, the pads' width vertical: their centre line
+        // at `height`, the box's top at 0.1 m with a few points 2 mm above it (depth noise).
+        let mut pts = box_points();
+        pts.extend((0..=20).map(|i| Point3::new(-0.02 + 0.002 * i as f32, 0.0, 0.102)));
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ]));
+        let at = |height: f64| Grasp {
+            pose: Isometry3::from_parts(
+                Translation3::new(0.0, 0.1, height),
+                UnitQuaternion::from_rotation_matrix(&r),
+            ),
+            width: 0.08,
+        };
+        let q = BetweenFingers::default();
+        let across_the_side = q.score(&at(0.092), &pts);
+        assert!(across_the_side > 0.5, "across the side {across_the_side}");
+        let grazing = q.score(&at(0.109), &pts);
+        assert_eq!(grazing, 0.0, "pads whose lower edge grazes the top");
+    }
+
+    #[test]
+    fn fingertips_that_reach_only_the_top_millimetres_of_the_box_do_not_score() {
+        let (q, pts) = (BetweenFingers::default(), box_points());
+        let mut grasp = top_down(0.0);
+        // The fingertips 112 mm below the palm, the box's top at 0.1 m: 6 mm into it.
+        grasp.pose.translation.z = 0.206;
+        assert_eq!(q.score(&grasp, &pts), 0.0);
+        grasp.pose.translation.z = 0.198;
+        assert!(q.score(&grasp, &pts) > 0.2, "{}", q.score(&grasp, &pts));
     }
 
     #[test]
