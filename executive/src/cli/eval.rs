@@ -10,12 +10,11 @@ use sim::scene::write_atomically;
 use super::CliError;
 use super::progress::Progress;
 use crate::eval::metrics::{
-    Choice, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc, best_coverage_succeeding,
-    best_success_covering, by_shape, by_split, choice_share, curve, first_pick, outcomes,
-    ranking_auroc, unchosen,
+    Choice, ChoiceShares, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc,
+    best_coverage_succeeding, best_success_covering, by_shape, by_split, choice_shares, curve,
+    first_pick, outcomes, ranking_auroc, unchosen,
 };
 use crate::eval::{EvalConfig, chart, evaluate};
-use sim::grasps::physics::TrialOutcome;
 use sim::objects::Family;
 
 /// `clutch eval` arguments.
@@ -105,9 +104,9 @@ struct Summary {
     /// Share of the targets whose chosen grasp (the executive's choice) succeeds, failed
     /// where none is chosen.
     first_pick: f64,
-    /// Share of the targets whose chosen grasp puts the open hand into another object or
-    /// the table.
-    chosen_blocked: f64,
+    /// How the chosen grasps' trials ended, as shares of the targets (`blocked`: the open
+    /// hand into another object or the table).
+    chosen: ChoiceShares,
     /// Share of the targets with no chosen grasp.
     none_chosen: f64,
     /// Why none was chosen, each reason's share of the targets.
@@ -126,7 +125,7 @@ impl Summary {
             success: curve[0].success,
             coverage: curve[0].coverage,
             first_pick: first_pick(targets),
-            chosen_blocked: choice_share(targets, TrialOutcome::Blocked),
+            chosen: choice_shares(targets),
             none_chosen: targets
                 .iter()
                 .filter(|t| !matches!(t.choice, Choice::Tried(_)))
@@ -374,7 +373,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
                     s.summary.coverage,
                     s.auc,
                     s.summary.first_pick,
-                    s.summary.chosen_blocked,
+                    s.summary.chosen.blocked,
                     s.summary.none_chosen,
                     rank(s.summary.ranking_auroc)
                 );
@@ -382,15 +381,33 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         }
     }
     println!(
-        "\nwhy none was chosen (shares of the targets)\n{:<18} {:<12} {:>8} {:>11} {:>9}",
-        "method", "split", "no grasp", "unreachable", "colliding"
+        "\nhow the chosen grasps ended, and why none was chosen (shares of the targets)\n{:<18} {:<12} {:>6} {:>5} {:>5} {:>5} {:>5}   none: {:>8} {:>11} {:>9}",
+        "method",
+        "split",
+        "ok",
+        "hits",
+        "block",
+        "miss",
+        "drop",
+        "no grasp",
+        "unreachable",
+        "colliding"
     );
     for m in &out.methods {
         for s in &m.by_split {
-            let u = &s.summary.unchosen;
+            let (c, u) = (&s.summary.chosen, &s.summary.unchosen);
             println!(
-                "{:<18} {:<12} {:>8.3} {:>11.3} {:>9.3}",
-                m.method, s.shape, u.no_grasp, u.unreachable, u.colliding
+                "{:<18} {:<12} {:>6.3} {:>5.3} {:>5.3} {:>5.3} {:>5.3}         {:>8.3} {:>11.3} {:>9.3}",
+                m.method,
+                s.shape,
+                c.success,
+                c.colliding,
+                c.blocked,
+                c.missed,
+                c.dropped,
+                u.no_grasp,
+                u.unreachable,
+                u.colliding
             );
         }
     }

@@ -216,6 +216,33 @@ pub fn choice_share(targets: &[TargetResult], outcome: TrialOutcome) -> f64 {
     n as f64 / targets.len() as f64
 }
 
+/// How the chosen grasps' trials ended, each outcome's share of the targets (the rest had
+/// no grasp chosen).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ChoiceShares {
+    /// Lifted the target without touching anything else.
+    pub success: f64,
+    /// The open hand intersected the target.
+    pub colliding: f64,
+    /// The open hand intersected the table or another object.
+    pub blocked: f64,
+    /// The fingers closed on nothing.
+    pub missed: f64,
+    /// The target slipped out.
+    pub dropped: f64,
+}
+
+/// Each trial outcome's share of `targets` among their chosen grasps.
+pub fn choice_shares(targets: &[TargetResult]) -> ChoiceShares {
+    ChoiceShares {
+        success: choice_share(targets, TrialOutcome::Success),
+        colliding: choice_share(targets, TrialOutcome::Colliding),
+        blocked: choice_share(targets, TrialOutcome::Blocked),
+        missed: choice_share(targets, TrialOutcome::Missed),
+        dropped: choice_share(targets, TrialOutcome::Dropped),
+    }
+}
+
 /// `targets` split into the families trained on and those held out (a split without
 /// targets left out).
 pub fn by_split(targets: &[TargetResult]) -> Vec<(&'static str, Vec<TargetResult>)> {
@@ -424,6 +451,13 @@ mod tests {
         let all = [picked.clone(), blocked, none];
         assert!((first_pick(&all) - 1.0 / 3.0).abs() < 1e-12);
         assert!((choice_share(&all, TrialOutcome::Blocked) - 1.0 / 3.0).abs() < 1e-12);
+        let ended = choice_shares(&all);
+        assert!((ended.success - 1.0 / 3.0).abs() < 1e-12, "{ended:?}");
+        assert!((ended.blocked - 1.0 / 3.0).abs() < 1e-12, "{ended:?}");
+        assert_eq!(
+            (ended.colliding, ended.missed, ended.dropped),
+            (0.0, 0.0, 0.0)
+        );
         assert_eq!(first_pick(&[]), 0.0);
         let why = unchosen(&all);
         assert!((why.colliding - 1.0 / 3.0).abs() < 1e-12, "{why:?}");
