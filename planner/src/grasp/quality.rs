@@ -20,9 +20,11 @@ pub struct BetweenFingers {
     pub palm_depth: f64,
     /// How far past the first point met the fingertips must reach for a full score (m).
     pub tip_reach: f64,
-    /// How far past the first point met the fingertips must reach for any score (m): pads
-    /// that close on the last few millimetres of an object (the top of a box that stands a
-    /// little above its neighbours) squeeze it out.
+    /// How far past the first point met the fingertips must reach for any score where the
+    /// object goes on beyond them (m): pads that close on the last few millimetres of an
+    /// object (the top of a box that stands a little above its neighbours) squeeze it out.
+    /// An object that ends before the fingertips (a ring lying flat, lower than this) is
+    /// held over all its height.
     pub min_reach: f64,
     /// How much the object's near or far edge between the pads may vary across the pads'
     /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
@@ -66,14 +68,15 @@ impl BetweenFingers {
     /// times how flat the object's edges facing the pads are across the pads' width (see
     /// `edge_tolerance`), times how near the pads' centre line the object comes (see
     /// `centre_reach`), and zero when the points between span the whole opening, the
-    /// fingertips reach less than `min_reach` past the first, or a point lies inside a
-    /// finger or the palm.
+    /// fingertips reach less than `min_reach` past the first into an object that goes on
+    /// beyond them, or a point lies inside a finger or the palm.
     pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
         let Some(m) = self.measure(grasp, object) else {
             return 0.0;
         };
         let depth = self.pad_depth[1] - m.first;
-        if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 || depth < self.min_reach {
+        let shallow = depth < self.min_reach && m.beyond_tips;
+        if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 || shallow {
             return 0.0;
         }
         let half = 0.5 * grasp.width;
@@ -123,6 +126,7 @@ impl BetweenFingers {
             x_lo: f64::INFINITY,
             x_hi: f64::NEG_INFINITY,
             off_centre_line: f64::INFINITY,
+            beyond_tips: false,
             edges: PadEdges::new(self.pad_half_width),
         };
         for p in object {
@@ -137,6 +141,8 @@ impl BetweenFingers {
                 m.x_hi = m.x_hi.max(q.x);
                 m.off_centre_line = m.off_centre_line.min(ay);
                 m.edges.add(q.x, q.y);
+            } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
+                m.beyond_tips = true;
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
@@ -148,14 +154,15 @@ impl BetweenFingers {
 }
 
 /// What lies between the pads: how many points, the first met along the approach, their
-/// extent along the closing axis, the nearest to the pads' centre line, and the edges facing
-/// the pads.
+/// extent along the closing axis, the nearest to the pads' centre line, whether the object
+/// goes on past the fingertips, and the edges facing the pads.
 struct PadContents {
     between: usize,
     first: f64,
     x_lo: f64,
     x_hi: f64,
     off_centre_line: f64,
+    beyond_tips: bool,
     edges: PadEdges,
 }
 
@@ -281,7 +288,7 @@ mod tests {
     }
 
     #[test]
-    fn fingertips_that_reach_only_the_top_millimetres_of_the_box_do_not_score() {
+    fn fingertips_that_reach_only_the_top_millimetres_of_a_taller_box_do_not_score() {
         let (q, pts) = (BetweenFingers::default(), box_points());
         let mut grasp = top_down(0.0);
         // The fingertips 112 mm below the palm, the box's top at 0.1 m: 6 mm into it.
@@ -289,6 +296,10 @@ mod tests {
         assert_eq!(q.score(&grasp, &pts), 0.0);
         grasp.pose.translation.z = 0.198;
         assert!(q.score(&grasp, &pts) > 0.2, "{}", q.score(&grasp, &pts));
+        // A slab 6 mm thick that ends before the fingertips is held over all of it.
+        let slab: Vec<Point3<f32>> = box_points().into_iter().filter(|p| p.z >= 0.0955).collect();
+        grasp.pose.translation.z = 0.206;
+        assert!(q.score(&grasp, &slab) > 0.1, "{}", q.score(&grasp, &slab));
     }
 
     #[test]
