@@ -246,6 +246,23 @@ mod tests {
         }
     }
 
+    /// A side grasp approaching along −y from (x, y, z), closing along x, the pads' width
+    /// vertical.
+    fn from_the_side(x: f64, y: f64, z: f64) -> Grasp {
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            Vector3::x(),
+            Vector3::z(),
+            -Vector3::y(),
+        ]));
+        Grasp {
+            pose: Isometry3::from_parts(
+                Translation3::new(x, y, z),
+                UnitQuaternion::from_rotation_matrix(&r),
+            ),
+            width: 0.08,
+        }
+    }
+
     #[test]
     fn pads_flat_on_the_faces_score_and_pads_on_the_corners_do_not() {
         let (q, pts) = (BetweenFingers::default(), box_points());
@@ -264,22 +281,11 @@ mod tests {
 
     #[test]
     fn pads_that_only_graze_the_top_of_the_box_do_not_score() {
-        // Approaching along −y, closing along x, the pads' width vertical: their centre line
-        // at `height`, the box's top at 0.1 m with a few points 2 mm above it (depth noise).
+        // From the side, the pads' centre line at `height`, the box's top at 0.1 m with a few
+        // points 2 mm above it (depth noise).
         let mut pts = box_points();
         pts.extend((0..=20).map(|i| Point3::new(-0.02 + 0.002 * i as f32, 0.0, 0.102)));
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-            Vector3::x(),
-            Vector3::z(),
-            -Vector3::y(),
-        ]));
-        let at = |height: f64| Grasp {
-            pose: Isometry3::from_parts(
-                Translation3::new(0.0, 0.1, height),
-                UnitQuaternion::from_rotation_matrix(&r),
-            ),
-            width: 0.08,
-        };
+        let at = |height: f64| from_the_side(0.0, 0.1, height);
         let q = BetweenFingers::default();
         let across_the_side = q.score(&at(0.092), &pts);
         assert!(across_the_side > 0.5, "across the side {across_the_side}");
@@ -351,19 +357,8 @@ mod tests {
                 ));
             }
         }
-        // Approaching along −y at mid-height, closing along x, pads 7–11.2 cm from the palm.
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-            Vector3::x(),
-            Vector3::z(),
-            -Vector3::y(),
-        ]));
-        let at = |depth: f64| Grasp {
-            pose: Isometry3::from_parts(
-                Translation3::new(0.0, depth, 0.06),
-                UnitQuaternion::from_rotation_matrix(&r),
-            ),
-            width: 0.08,
-        };
+        // From the side at mid-height, pads 7–11.2 cm from the palm.
+        let at = |depth: f64| from_the_side(0.0, depth, 0.06);
         let q = BetweenFingers::default();
         let past_the_middle = q.score(&at(0.1), &pts);
         assert!(past_the_middle > 0.5, "past the middle {past_the_middle}");
