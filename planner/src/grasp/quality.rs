@@ -20,11 +20,11 @@ pub struct BetweenFingers {
     pub palm_depth: f64,
     /// How far past the first point met the fingertips must reach for a full score (m).
     pub tip_reach: f64,
-    /// How far past the first point met the fingertips must reach for any score where the
-    /// object goes on beyond them (m): pads that close on the last few millimetres of an
-    /// object (the top of a box that stands a little above its neighbours) squeeze it out.
-    /// An object that ends before the fingertips (a ring lying flat, lower than this) is
-    /// held over all its height.
+    /// How far past the first point met the fingertips must reach for any score where more
+    /// of the object goes on beyond them than lies between them (m): pads that close on the
+    /// last few millimetres of an object (the top of a box that stands a little above its
+    /// neighbours) squeeze it out. An object lower than this (a ring lying flat) is held
+    /// over most of its height.
     pub min_reach: f64,
     /// How much the object's near or far edge between the pads may vary across the pads'
     /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
@@ -69,13 +69,13 @@ impl BetweenFingers {
     /// `edge_tolerance`), times how near the pads' centre line the object comes (see
     /// `centre_reach`), and zero when the points between span the whole opening, the
     /// fingertips reach less than `min_reach` past the first into an object that goes on
-    /// beyond them, or a point lies inside a finger or the palm.
+    /// further beyond them, or a point lies inside a finger or the palm.
     pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
         let Some(m) = self.measure(grasp, object) else {
             return 0.0;
         };
         let depth = self.pad_depth[1] - m.first;
-        let shallow = depth < self.min_reach && m.beyond_tips;
+        let shallow = depth < self.min_reach && m.beyond_tips > depth;
         if m.between == 0 || m.x_hi - m.x_lo > grasp.width - 0.01 || shallow {
             return 0.0;
         }
@@ -126,7 +126,7 @@ impl BetweenFingers {
             x_lo: f64::INFINITY,
             x_hi: f64::NEG_INFINITY,
             off_centre_line: f64::INFINITY,
-            beyond_tips: false,
+            beyond_tips: 0.0,
             edges: PadEdges::new(self.pad_half_width),
         };
         for p in object {
@@ -142,7 +142,7 @@ impl BetweenFingers {
                 m.off_centre_line = m.off_centre_line.min(ay);
                 m.edges.add(q.x, q.y);
             } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
-                m.beyond_tips = true;
+                m.beyond_tips = m.beyond_tips.max(q.z - self.pad_depth[1]);
             } else if (in_pads && ax <= half + self.finger_thickness)
                 || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
             {
@@ -154,7 +154,7 @@ impl BetweenFingers {
 }
 
 /// What lies between the pads: how many points, the first met along the approach, their
-/// extent along the closing axis, the nearest to the pads' centre line, whether the object
+/// extent along the closing axis, the nearest to the pads' centre line, how far the object
 /// goes on past the fingertips, and the edges facing the pads.
 struct PadContents {
     between: usize,
@@ -162,7 +162,7 @@ struct PadContents {
     x_lo: f64,
     x_hi: f64,
     off_centre_line: f64,
-    beyond_tips: bool,
+    beyond_tips: f64,
     edges: PadEdges,
 }
 
@@ -302,10 +302,18 @@ mod tests {
         assert_eq!(q.score(&grasp, &pts), 0.0);
         grasp.pose.translation.z = 0.198;
         assert!(q.score(&grasp, &pts) > 0.2, "{}", q.score(&grasp, &pts));
-        // A slab 6 mm thick that ends before the fingertips is held over all of it.
+        // A slab 6 mm thick that ends before the fingertips is held over all of it, and one
+        // 8 mm thick over most of it.
         let slab: Vec<Point3<f32>> = box_points().into_iter().filter(|p| p.z >= 0.0955).collect();
         grasp.pose.translation.z = 0.206;
         assert!(q.score(&grasp, &slab) > 0.1, "{}", q.score(&grasp, &slab));
+        let thicker: Vec<Point3<f32>> =
+            box_points().into_iter().filter(|p| p.z >= 0.0915).collect();
+        assert!(
+            q.score(&grasp, &thicker) > 0.1,
+            "{}",
+            q.score(&grasp, &thicker)
+        );
     }
 
     #[test]
