@@ -76,6 +76,22 @@ class Encoder(nn.Module):
         return c1.reshape(b, self.s1, 3), f1.reshape(b, self.s1, -1), glob
 
 
+def squared_distances(p, c):
+    """|p − c|² for (B,M,P,3) points and (B,S,3) centres → (B,M,P,S), as one matrix product
+    of [p, |p|², 1] and [−2c, 1, |c|²]: no tensor of differences, and no broadcast
+    arithmetic on the (B,M,P,S) result, which tract runs element by element far slower
+    than a product."""
+    b, m, n, _ = p.shape
+    pf = p.reshape(b, m * n, 3)
+    pn = (pf * pf).sum(-1, keepdim=True)
+    cn = (c * c).sum(-1, keepdim=True)
+    # The columns of ones computed, not constant: tract's optimiser fails to split a product
+    # over a concatenation that holds a constant of the graph's shape.
+    left = torch.cat([pf, pn, pn * 0.0 + 1.0], dim=-1)  # (B,MP,5)
+    right = torch.cat([-2.0 * c, cn * 0.0 + 1.0, cn], dim=-1)  # (B,S,5)
+    return (left @ right.transpose(1, 2)).reshape(b, m, n, -1)
+
+
 class GraspHead(nn.Module):
     """P(·|cloud, g) for many grasps of one encoded cloud: the hand's points, posed by each
     grasp, gather the first-level features (projected to a narrow width once per cloud) with
@@ -98,7 +114,7 @@ class GraspHead(nn.Module):
         rot = grasps[..., :3, :3]
         t = grasps[..., :3, 3]
         p = torch.einsum("bmij,pj->bmpi", rot, self.points) + t.unsqueeze(2)  # (B,M,P,3)
-        d2 = ((p.unsqueeze(3) - c1[:, None, None]) ** 2).sum(-1)  # (B,M,P,S)
+        d2 = squared_distances(p, c1)  # (B,M,P,S)
         w = torch.exp(-d2 * self.inv)
         density = w.sum(-1, keepdim=True)
         feat = torch.einsum("bmps,bsc->bmpc", w, self.project(f1)) / (density + 1e-2)

@@ -5,6 +5,9 @@
 use kinematics::gripper::Grasp;
 use nalgebra::Point3;
 
+/// Half the palm's thickness along the grasp's y (m).
+const PALM_HALF_THICKNESS: f64 = 0.03;
+
 /// The "points between the fingers" score.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BetweenFingers {
@@ -118,7 +121,11 @@ impl BetweenFingers {
     /// The points between the pads of `grasp`, or None when one lies inside a finger or the
     /// palm.
     fn measure(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Option<PadContents> {
+        // As a matrix and a vector: the quaternion's rotation costs twice the arithmetic, for
+        // every point of the object and every grasp the refinement proposes.
         let inv = grasp.pose.inverse();
+        let (r, t) = (inv.rotation.to_rotation_matrix(), inv.translation.vector);
+        let r = r.matrix();
         let half = 0.5 * grasp.width;
         let mut m = PadContents {
             between: 0,
@@ -129,8 +136,16 @@ impl BetweenFingers {
             beyond_tips: 0.0,
             edges: PadEdges::new(self.pad_half_width),
         };
+        // Nothing beside the hand (|y| past the palm's and the pads' half-width) counts:
+        // its y decides before the rest of the point is turned.
+        let side = PALM_HALF_THICKNESS.max(self.pad_half_width);
+        let row_y = r.row(1);
         for p in object {
-            let q = inv * p.cast::<f64>();
+            let p = p.coords.cast::<f64>();
+            if (row_y.dot(&p.transpose()) + t.y).abs() > side {
+                continue;
+            }
+            let q = r * p + t;
             let (ax, ay) = (q.x.abs(), q.y.abs());
             let in_pads =
                 q.z >= self.pad_depth[0] && q.z <= self.pad_depth[1] && ay <= self.pad_half_width;
@@ -144,7 +159,7 @@ impl BetweenFingers {
             } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
                 m.beyond_tips = m.beyond_tips.max(q.z - self.pad_depth[1]);
             } else if (in_pads && ax <= half + self.finger_thickness)
-                || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= 0.03)
+                || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= PALM_HALF_THICKNESS)
             {
                 return None;
             }
