@@ -242,7 +242,10 @@ impl Executive {
         table: &Table,
         method: Method,
     ) -> Result<Self, Box<dyn std::error::Error>> {
-        let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+        // IK within the motions' limits: a solution in Franka's last millimetre of a joint
+        // would be refused by the motion planner after all.
+        let limits = motion_limits()?;
+        let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default())?;
         let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
         let gripper = Gripper::new(&model, &arm);
         let intrinsics = kinematics::camera::Intrinsics::d415();
@@ -261,7 +264,7 @@ impl Executive {
             ik,
             arm,
             gripper,
-            limits: motion_limits()?,
+            limits,
             sampling: LineSampling::default(),
             observe_q,
             drop,

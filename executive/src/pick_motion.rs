@@ -92,14 +92,16 @@ pub struct ArmModels {
 impl ArmModels {
     /// The models of `model`.
     pub fn new(model: &PandaModel) -> Result<Self, Box<dyn std::error::Error>> {
-        let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
+        // IK within the motions' limits, as the executive's (see `Executive::new`).
+        let limits = crate::pick::motion_limits()?;
+        let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default())?;
         let arm = ArmCollision::load(model, &DecompositionParams::default())?;
         let gripper = Gripper::new(model, &arm);
         Ok(Self {
             ik,
             arm,
             gripper,
-            limits: crate::pick::motion_limits()?,
+            limits,
             sampling: LineSampling::default(),
         })
     }
@@ -419,6 +421,16 @@ mod tests {
         let crowded = candidates(&plan(&[(0.05, target), (0.05, other)]), target);
         assert_eq!(crowded.len(), 1);
         assert_eq!(crowded[0].grasp, grasp(0.1));
+    }
+
+    #[test]
+    fn the_ik_solves_within_the_motions_limits() {
+        // With Franka's raw limits the IK offered configurations in a joint's last
+        // millimetre (q7 = 2.8973 rad) that the motion planner, 1 mrad inside, then refused.
+        let model = PandaModel::load_default().unwrap();
+        let arms = ArmModels::new(&model).unwrap();
+        assert_eq!(arms.ik.limits(), &arms.limits.joint);
+        assert_ne!(arms.limits.joint, model.limits);
     }
 
     #[test]
