@@ -13,6 +13,7 @@ use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel, SafetyScale};
 use nalgebra::Isometry3;
+use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
@@ -232,6 +233,8 @@ pub struct Executive {
     recording: Option<Recording>,
     plans: usize,
     started: Instant,
+    /// Instance masks for frames that come without.
+    masks: MaskMaker,
 }
 
 impl Executive {
@@ -279,6 +282,7 @@ impl Executive {
             recording: None,
             plans: 0,
             started: Instant::now(),
+            masks: MaskMaker::new(MaskConfig::default()),
         })
     }
 
@@ -385,10 +389,18 @@ impl Executive {
         self.stage
     }
 
-    /// Goes to the observation pose and takes one frame.
+    /// Goes to the observation pose and takes one frame; a frame without instance masks
+    /// (a real depth camera's) is segmented here, each object keeping its label from frame
+    /// to frame.
     fn observe(&mut self) -> Result<CameraView, RobotError> {
         self.move_to(&self.observe_q.clone())?;
-        self.robot.observe()
+        let mut view = self.robot.observe()?;
+        if has_no_masks(&view.labels) {
+            view.labels = self
+                .masks
+                .label(&view.depth, &view.intrinsics, &view.camera)?;
+        }
+        Ok(view)
     }
 
     /// The objects seen in `view`, most visible first: (label, pixels).

@@ -42,6 +42,9 @@ pub enum RobotError {
     /// The operator aborted: the arm was braked to a stop.
     #[error("aborted by the operator")]
     Aborted,
+    /// A frame without masks could not be segmented (no table in view).
+    #[error("the camera frame has no instance masks and could not be segmented: {0}")]
+    Segmentation(#[from] perception::PerceptionError),
 }
 
 /// One camera frame as images with the camera's intrinsics and pose.

@@ -100,6 +100,9 @@ pub struct SimSection {
     pub physics_every: u32,
     /// Add depth noise to camera frames.
     pub camera_noise: bool,
+    /// Send the rendered instance masks with each frame; without them (as from a real
+    /// depth camera) the executive segments the frames itself.
+    pub camera_masks: bool,
 }
 
 impl Default for SimSection {
@@ -108,6 +111,7 @@ impl Default for SimSection {
             scene: None,
             physics_every: 4,
             camera_noise: true,
+            camera_masks: true,
         }
     }
 }

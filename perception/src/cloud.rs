@@ -87,6 +87,16 @@ pub fn depth_to_cloud(
     intrinsics: &Intrinsics,
     camera: &Isometry3<f64>,
 ) -> Result<LabeledCloud> {
+    depth_to_pixel_cloud(depth, labels, intrinsics, camera).map(|(cloud, _)| cloud)
+}
+
+/// As [`depth_to_cloud`], with the pixel index each point came from.
+pub fn depth_to_pixel_cloud(
+    depth: &DepthImage,
+    labels: Option<&LabelImage>,
+    intrinsics: &Intrinsics,
+    camera: &Isometry3<f64>,
+) -> Result<(LabeledCloud, Vec<usize>)> {
     intrinsics
         .validate()
         .map_err(|e| PerceptionError::Observation {
@@ -122,6 +132,7 @@ pub fn depth_to_cloud(
     );
     let (lo, hi) = (intrinsics.min_depth as f32, intrinsics.max_depth as f32);
     let mut cloud = LabeledCloud::default();
+    let mut pixels = Vec::with_capacity(depth.data.len());
     cloud.points.reserve(depth.data.len());
     cloud.labels.reserve(depth.data.len());
     let w = depth.width as usize;
@@ -139,8 +150,9 @@ pub fn depth_to_cloud(
         cloud
             .labels
             .push(labels.map_or(LabelImage::NONE, |l| l.data[i]));
+        pixels.push(i);
     }
-    Ok(cloud)
+    Ok((cloud, pixels))
 }
 
 #[cfg(test)]

@@ -95,13 +95,23 @@ pub fn segment_objects(
     plane: &Plane,
     config: &ClusterConfig,
 ) -> Vec<Vec<Point3<f32>>> {
-    let above: Vec<Point3<f32>> = cloud
-        .points
-        .iter()
-        .filter(|p| plane.height(p) > config.above_table)
-        .copied()
+    object_clusters(&cloud.points, plane, config)
+        .into_iter()
+        .map(|c| c.into_iter().map(|i| cloud.points[i]).collect())
+        .collect()
+}
+
+/// As [`segment_objects`], as indices into `points`.
+pub fn object_clusters(
+    points: &[Point3<f32>],
+    plane: &Plane,
+    config: &ClusterConfig,
+) -> Vec<Vec<usize>> {
+    let above: Vec<usize> = (0..points.len())
+        .filter(|&i| plane.height(&points[i]) > config.above_table)
         .collect();
-    euclidean_clusters(&above, config.tolerance, config.min_points)
+    let lifted: Vec<Point3<f32>> = above.iter().map(|&i| points[i]).collect();
+    euclidean_clusters(&lifted, config.tolerance, config.min_points)
         .into_iter()
         .map(|c| c.into_iter().map(|i| above[i]).collect())
         .collect()

@@ -1,13 +1,14 @@
 //! From one observation to the point clouds the planner needs: depth + intrinsics + camera
 //! pose → a labelled cloud in the base frame, the table plane by RANSAC, the target's cloud
 //! and the scene crop around it, farthest-point sampling, the scene without object j (X̂_j),
-//! and Euclidean clustering for cameras without a segmentation model.
+//! and Euclidean clustering into instance masks for cameras without a segmentation model.
 
 pub mod cloud;
 pub mod cluster;
 pub mod crop;
 pub mod error;
 pub mod fps;
+pub mod masks;
 pub mod observation;
 pub mod plane;
 pub mod removal;

@@ -171,3 +171,70 @@ fn clustering_counts_the_objects_of_loose_scenes() {
     assert!(right as f64 >= 0.95 * total as f64);
     let _ = Point3::<f32>::origin();
 }
+
+/// The rendered masks' label of each of `made`'s labels: the true object most of its pixels
+/// show, and the share of its pixels that object holds.
+fn matched_labels(made: &LabelImage, truth: &LabelImage) -> Vec<(u16, u16, f64)> {
+    let mut counts = std::collections::BTreeMap::<(u16, u16), usize>::new();
+    for (m, t) in made.data.iter().zip(&truth.data) {
+        if *m >= LabelImage::object_label(0) {
+            *counts.entry((*m, *t)).or_default() += 1;
+        }
+    }
+    let made_labels: std::collections::BTreeSet<u16> = counts.keys().map(|k| k.0).collect();
+    made_labels
+        .into_iter()
+        .map(|m| {
+            let of_m: Vec<(u16, usize)> = counts
+                .iter()
+                .filter(|(k, _)| k.0 == m)
+                .map(|(k, n)| (k.1, *n))
+                .collect();
+            let total: usize = of_m.iter().map(|x| x.1).sum();
+            let (t, n) = of_m.into_iter().max_by_key(|x| x.1).unwrap();
+            (m, t, n as f64 / total as f64)
+        })
+        .collect()
+}
+
+#[test]
+fn masks_made_without_a_mask_follow_each_object_as_others_leave() {
+    use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
+    let mut scene = generate(&GenerateConfig::new(1003, 5)).unwrap();
+    let eye = eye(&scene);
+    let mut maker = MaskMaker::new(MaskConfig::default());
+    let frame = render(&scene, &eye, Some(3));
+    assert!(!has_no_masks(&frame.labels));
+    let made = maker.label(&frame.depth, &eye.k, &eye.camera).unwrap();
+    let first = matched_labels(&made, &frame.labels);
+    // One label per object, each on its own object's pixels.
+    assert_eq!(first.len(), 5, "{first:?}");
+    let objects: std::collections::BTreeSet<u16> = first.iter().map(|x| x.1).collect();
+    assert_eq!(objects.len(), 5, "{first:?}");
+    assert!(first.iter().all(|x| x.2 > 0.97), "{first:?}");
+    // The table's pixels are the table's.
+    let table = made
+        .data
+        .iter()
+        .zip(&frame.labels.data)
+        .filter(|(m, _)| **m == LabelImage::TABLE);
+    let (n, right) = table.fold((0, 0), |(n, r), (_, t)| {
+        (n + 1, r + usize::from(*t == LabelImage::TABLE))
+    });
+    assert!(n > 50_000 && right as f64 > 0.99 * n as f64, "{right}/{n}");
+    // The most visible object leaves; the others keep their labels, its label is gone.
+    let gone = first[0];
+    let index = LabelImage::object_index(gone.1).unwrap();
+    scene.objects.remove(index);
+    let frame = render(&scene, &eye, Some(4));
+    let made = maker.label(&frame.depth, &eye.k, &eye.camera).unwrap();
+    let after = matched_labels(&made, &frame.labels);
+    let truth_of = |v: &[(u16, u16, f64)], m: u16| v.iter().find(|x| x.0 == m).map(|x| x.1);
+    assert_eq!(after.len(), 4, "{after:?}");
+    assert!(truth_of(&after, gone.0).is_none());
+    // Objects after the removed one moved down one index in the scene (and its labels).
+    for (m, t, _) in &first[1..] {
+        let shifted = if *t > gone.1 { t - 1 } else { *t };
+        assert_eq!(truth_of(&after, *m), Some(shifted), "{first:?} → {after:?}");
+    }
+}

@@ -1,6 +1,7 @@
 //! `clutch demo` end to end with real processes: the executive starts the simulated robot
 //! (`clutch-hw --driver sim`) and works through a table over iceoryx2: a single pick that
-//! succeeds, the quick start clearing the demo table, and the fault drills.
+//! succeeds, the quick start clearing the demo table, the fault drills, and frames without
+//! instance masks.
 
 use clutch_tests::{bin, clutch, one_box_file};
 
@@ -14,6 +15,33 @@ fn the_demo_over_real_processes() {
     a_reflex_brings_the_executive_to_fault_with_its_name();
     a_dropped_link_is_recovered_and_the_pick_goes_on();
     bench_clear_accounts_for_every_object_of_a_pile();
+    frames_without_masks_are_segmented_by_the_executive();
+}
+
+/// `clutch demo --no-masks`: the simulated camera sends depth only, as a real one; the
+/// executive finds the box by clustering above the table plane, picks it, and its Verify
+/// sees it gone.
+fn frames_without_masks_are_segmented_by_the_executive() {
+    let path = one_box_file("demo-no-masks");
+    let out = clutch(&demo_args(&path, &["--max-picks", "2", "--no-masks"]));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    the_box_is_gone(&stdout, &stderr);
+}
+
+/// The one box picked within the two attempts, and gone from the table at Verify.
+fn the_box_is_gone(stdout: &str, stderr: &str) {
+    assert!(
+        ["in 1 picks", "in 2 picks"]
+            .iter()
+            .any(|n| stdout.contains(&format!("cleared 1 of 1 objects {n}"))),
+        "{stdout}\n{stderr}"
+    );
+    assert!(
+        stderr.contains("Verify → Done: object 1 is gone from the table"),
+        "{stderr}"
+    );
 }
 
 /// `clutch bench clear --pile` on one pile of three: at least one object picked, and every
@@ -101,17 +129,7 @@ fn the_demo_runs_every_stage_of_a_pick() {
     let bytes = std::fs::read(&recording).unwrap();
     assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
     assert!(!pictures.join("run.rrd.part").exists());
-    // The box is picked, within the two attempts, and gone from the table.
-    assert!(
-        ["in 1 picks", "in 2 picks"]
-            .iter()
-            .any(|n| stdout.contains(&format!("cleared 1 of 1 objects {n}"))),
-        "{stdout}\n{stderr}"
-    );
-    assert!(
-        stderr.contains("Verify → Done: object 1 is gone from the table"),
-        "{stderr}"
-    );
+    the_box_is_gone(&stdout, &stderr);
     assert!(!stdout.contains("fault"), "{stdout}\n{stderr}");
     // Every stage of a pick shows in the transition log, with its reason.
     for stage in [

@@ -46,6 +46,7 @@ fn settled_driver(start: JointVector) -> SimDriver {
         start,
         physics_every: 4,
         camera_noise: false,
+        camera_masks: true,
         mount: Default::default(),
         faults: Vec::new(),
     })

@@ -35,6 +35,10 @@ pub struct SimArgs {
     /// A fault the simulated robot plays (estop, reflex, link or frozen at a cycle), for fault drills.
     #[arg(long = "fault", value_name = "CYCLE:KIND")]
     faults: Vec<String>,
+    /// Frames without the rendered instance masks, as from a real depth camera: the
+    /// executive segments each frame itself (table plane, clusters above it).
+    #[arg(long)]
+    no_masks: bool,
 }
 
 impl SimArgs {
@@ -63,6 +67,9 @@ impl SimArgs {
             .to_vec();
         for f in &self.faults {
             adapter_args.extend(["--fault".to_string(), f.clone()]);
+        }
+        if self.no_masks {
+            adapter_args.push("--no-masks".into());
         }
         let adapter = AdapterProcess::start(&adapter_args, false)?;
         Ok((scene, path, adapter))

@@ -11,7 +11,7 @@ use hw::driver::mock::MockDriver;
 use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
-const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] \
+const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] [--no-masks] \
 [--fault CYCLE:estop|reflex|link|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
@@ -50,6 +50,7 @@ fn parse() -> Result<HwConfig, String> {
                 })
             }
             "--scene" => config.sim.scene = Some(PathBuf::from(value("--scene")?)),
+            "--no-masks" => config.sim.camera_masks = false,
             "--fault" => config.add_fault(&value("--fault")?)?,
             "--watchdog-ms" => {
                 config.watchdog_ms = number("--watchdog-ms", &value("--watchdog-ms")?)?
@@ -89,6 +90,7 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
                 start: config.start.unwrap_or(READY),
                 physics_every: config.sim.physics_every,
                 camera_noise: config.sim.camera_noise,
+                camera_masks: config.sim.camera_masks,
                 mount: Default::default(),
                 faults: config.fault_schedule(),
             })?;

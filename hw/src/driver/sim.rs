@@ -33,6 +33,8 @@ pub struct SimConfig {
     pub physics_every: u32,
     /// Add the depth camera's noise to rendered frames.
     pub camera_noise: bool,
+    /// Send the rendered instance masks with each frame (else every label is `NONE`).
+    pub camera_masks: bool,
     /// Where the camera sits on the hand.
     pub mount: CameraMount,
     /// Faults to play, at their cycles.
@@ -102,7 +104,7 @@ impl SimDriver {
         let dt = CONTROL_PERIOD * f64::from(config.physics_every.max(1));
         let world = SimWorld::new(&config.scene, &arm, &gripper, &poses, width, dt)
             .map_err(|e| HwError::Config(e.to_string()))?;
-        let camera = CameraWorker::start(&config.scene, config.camera_noise)?;
+        let camera = CameraWorker::start(&config.scene, config.camera_noise, config.camera_masks)?;
         Ok(Self {
             arm: FollowingArm::new(config.start),
             model,

@@ -8,7 +8,7 @@ use std::sync::mpsc;
 use std::thread::JoinHandle;
 
 use iceoryx2::prelude::*;
-use kinematics::camera::Intrinsics;
+use kinematics::camera::{Intrinsics, LabelImage};
 use nalgebra::Isometry3;
 use sim::Scene;
 use sim::camera::noise::DepthNoise;
@@ -48,8 +48,9 @@ impl Drop for CameraWorker {
 
 impl CameraWorker {
     /// Starts the thread with its own iceoryx2 node; an error if the scene cannot be
-    /// rendered or the frame service cannot be opened.
-    pub fn start(scene: &Scene, noise: bool) -> Result<Self, HwError> {
+    /// rendered or the frame service cannot be opened. Without `masks` every frame's labels
+    /// are `NONE`, as a real depth camera's.
+    pub fn start(scene: &Scene, noise: bool, masks: bool) -> Result<Self, HwError> {
         let mut render = RenderScene::new(scene).map_err(|e| HwError::Config(e.to_string()))?;
         let intrinsics = Intrinsics::d415();
         if intrinsics.width as usize != FRAME_WIDTH || intrinsics.height as usize != FRAME_HEIGHT {
@@ -106,7 +107,9 @@ impl CameraWorker {
                     }
                     let labels = addr_of_mut!((*p).labels).cast::<u16>();
                     for (k, l) in frame.labels.data.iter().enumerate() {
-                        labels.add(k).write(*l);
+                        labels
+                            .add(k)
+                            .write(if masks { *l } else { LabelImage::NONE });
                     }
                     sample.assume_init()
                 };
