@@ -88,6 +88,9 @@ pub struct MockSection {
     pub seed: Option<u64>,
     /// Width of a pretend object between the fingers (m).
     pub held_width: Option<f64>,
+    /// A scene file the mock's wrist camera renders (relative to the config file; also
+    /// `--camera sim:SCENE`); no camera if absent.
+    pub camera_scene: Option<PathBuf>,
 }
 
 /// The sim driver's section.
@@ -166,10 +169,13 @@ impl HwConfig {
         let de = &mut serde_json::Deserializer::from_str(&text);
         let mut config: HwConfig = serde_path_to_error::deserialize(de)
             .map_err(|e| HwError::Config(format!("config {name}: {}: {}", e.path(), e.inner())))?;
-        if let Some(scene) = config.sim.scene.as_mut()
-            && scene.is_relative()
+        for scene in [config.sim.scene.as_mut(), config.mock.camera_scene.as_mut()]
+            .into_iter()
+            .flatten()
         {
-            *scene = path.parent().unwrap_or(Path::new(".")).join(&*scene);
+            if scene.is_relative() {
+                *scene = path.parent().unwrap_or(Path::new(".")).join(&*scene);
+            }
         }
         config
             .check()

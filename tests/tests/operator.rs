@@ -18,6 +18,7 @@ fn the_operator_drives_the_executive_over_iceoryx2() {
     a_blocked_target_has_its_known_blocker_removed_first();
     abort_stops_a_running_clear_and_leaves_the_executive_idle();
     a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name();
+    the_mock_driver_with_a_scene_camera_runs_a_pick_in_the_loop();
 }
 
 /// A running `clutch serve` (or other child) whose stderr lines arrive on a channel; killed
@@ -236,4 +237,29 @@ fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
     assert!(said.contains("joint_reflex"), "{said}");
     let out = clutch(&["status"]);
     assert!(text(&out).contains("Fault (idle)"), "{}", text(&out));
+}
+
+/// Hardware in the loop: `clutch-hw --driver mock --camera sim:SCENE --no-masks` (the mock
+/// Franka, a camera rendering the scene file at the measured arm pose, depth only) and
+/// `clutch serve --connect`: `clutch pick 1` finds the box by clustering, the mock's fingers
+/// stop on it, and Verify sees it gone once the hand let it go in the drop zone.
+fn the_mock_driver_with_a_scene_camera_runs_a_pick_in_the_loop() {
+    let scene = one_box_file("operator-hil");
+    let camera = format!("sim:{}", scene.to_str().unwrap());
+    let robot = Running::start(
+        &bin("hw", "clutch-hw"),
+        &["--driver", "mock", "--camera", &camera, "--no-masks"],
+    );
+    robot.wait_for("mock robot ready");
+    let serve = Running::start(&bin("executive", "clutch"), &["serve", "--connect"]);
+    serve.wait_for("ready for orders");
+    let out = clutch(&["pick", "1"]);
+    let log = text(&out);
+    assert!(out.status.success(), "{log}");
+    assert!(
+        log.contains("Grasp → Lift [object 1]: fingers stopped at"),
+        "{log}"
+    );
+    assert!(log.contains("object 1 is gone from the table"), "{log}");
+    robot.wait_for("let go off the table: gone");
 }

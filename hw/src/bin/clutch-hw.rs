@@ -8,10 +8,11 @@ use hw::HwError;
 use hw::adapter::{AdapterReport, run};
 use hw::config::{DriverKind, HwConfig, READY};
 use hw::driver::mock::MockDriver;
+use hw::driver::scene_camera::SceneCamera;
 use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
-const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] [--no-masks] \
+const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
 [--fault CYCLE:estop|reflex|link|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
@@ -51,6 +52,13 @@ fn parse() -> Result<HwConfig, String> {
             }
             "--scene" => config.sim.scene = Some(PathBuf::from(value("--scene")?)),
             "--no-masks" => config.sim.camera_masks = false,
+            "--camera" => {
+                let source = value("--camera")?;
+                let scene = source.strip_prefix("sim:").ok_or_else(|| {
+                    format!("--camera {source}: unknown source; sim:SCENE renders a scene file")
+                })?;
+                config.mock.camera_scene = Some(PathBuf::from(scene));
+            }
             "--fault" => config.add_fault(&value("--fault")?)?,
             "--watchdog-ms" => {
                 config.watchdog_ms = number("--watchdog-ms", &value("--watchdog-ms")?)?
@@ -68,18 +76,35 @@ fn parse() -> Result<HwConfig, String> {
         return Err(format!("--driver is required\n{USAGE}"));
     }
     if config.driver == Some(DriverKind::Mock) && config.sim.scene.is_some() {
-        return Err("--scene is for --driver sim; the mock driver has no objects".into());
+        return Err(
+            "--scene is for --driver sim; the mock driver has no objects (a camera on a scene: --camera sim:SCENE)"
+                .into(),
+        );
+    }
+    if config.driver == Some(DriverKind::Sim) && config.mock.camera_scene.is_some() {
+        return Err(
+            "--camera is for --driver mock; the simulated robot's camera sees its own world".into(),
+        );
     }
     Ok(config)
 }
 
 fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
     match config.driver.expect("checked") {
-        DriverKind::Mock => run(
-            MockDriver::new(config.mock_config()),
-            &config.adapter(),
-            || eprintln!("clutch-hw: mock robot ready"),
-        ),
+        DriverKind::Mock => {
+            let mut driver = MockDriver::new(config.mock_config());
+            if let Some(path) = &config.mock.camera_scene {
+                let scene = Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?;
+                driver = driver.with_camera(SceneCamera::new(
+                    &scene,
+                    config.sim.camera_noise,
+                    config.sim.camera_masks,
+                )?);
+            }
+            run(driver, &config.adapter(), || {
+                eprintln!("clutch-hw: mock robot ready")
+            })
+        }
         DriverKind::Sim => {
             let scene = match &config.sim.scene {
                 Some(path) => Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?,

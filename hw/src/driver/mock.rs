@@ -2,6 +2,7 @@
 //! commands as a Panda does ([`FollowingArm`]), with Franka-like link timing (latency, jitter
 //! and packet loss, seeded), a gripper that takes the time its speed allows, and a fault
 //! schedule (emergency stop, reflex, lost link, frozen driver) for the executive's tests.
+//! With a [`SceneCamera`] it has a camera, and its fingers stop on the object they close on.
 
 use kinematics::JointVector;
 use kinematics::franka_rules::CONTROL_PERIOD;
@@ -12,6 +13,7 @@ use super::Driver;
 use super::arm::FollowingArm;
 pub use super::faults::Fault;
 use super::faults::FaultSchedule;
+use super::scene_camera::SceneCamera;
 use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
 
 /// Franka-like timing of the link between the adapter and the robot.
@@ -77,7 +79,6 @@ struct FingerMotion {
 }
 
 /// The mock driver's state.
-#[derive(Debug, Clone)]
 pub struct MockDriver {
     config: MockConfig,
     arm: FollowingArm,
@@ -87,6 +88,7 @@ pub struct MockDriver {
     faults: FaultSchedule,
     width: f64,
     finger: Option<FingerMotion>,
+    camera: Option<SceneCamera>,
 }
 
 impl MockDriver {
@@ -101,6 +103,16 @@ impl MockDriver {
             in_flight: [(0, None); IN_FLIGHT],
             width: 0.08,
             finger: None,
+            camera: None,
+        }
+    }
+
+    /// The driver with a wrist camera on a scene file: frames on request, and a grasp stops
+    /// where the fingers meet the scene's object between them (not at `held_width`).
+    pub fn with_camera(self, camera: SceneCamera) -> Self {
+        Self {
+            camera: Some(camera),
+            ..self
         }
     }
 
@@ -156,13 +168,31 @@ impl Driver for MockDriver {
             return Err("the driver is frozen".into());
         }
         let action = GripperAction::from_wire(request.action).expect("validated");
+        let q = *self.arm.q();
         let (target, grasped) = match action {
-            GripperAction::Move => (request.width, false),
+            GripperAction::Move => {
+                if let Some(camera) = self.camera.as_mut()
+                    && request.width > self.width
+                {
+                    camera.release(&q);
+                }
+                (request.width, false)
+            }
             GripperAction::Grasp => {
-                let stop = self.config.held_width.unwrap_or(0.0);
-                let grasped = stop >= request.width - request.epsilon_inner
-                    && stop <= request.width + request.epsilon_outer
-                    && self.config.held_width.is_some();
+                let (held, width) = match &self.camera {
+                    Some(camera) => match camera.between_fingers(&q, self.width) {
+                        Some((object, width)) => (Some(object), Some(width)),
+                        None => (None, None),
+                    },
+                    None => (None, self.config.held_width),
+                };
+                let stop = width.unwrap_or(0.0);
+                let grasped = width.is_some()
+                    && stop >= request.width - request.epsilon_inner
+                    && stop <= request.width + request.epsilon_outer;
+                if let (Some(camera), Some(object), true) = (self.camera.as_mut(), held, grasped) {
+                    camera.hold(&q, object);
+                }
                 (stop, grasped)
             }
             GripperAction::Stop => (self.width, false),
@@ -195,7 +225,13 @@ impl Driver for MockDriver {
     }
 
     fn capture_frame(&mut self) -> Result<u64, String> {
-        Err("the mock driver has no camera; use --driver sim".into())
+        let q = *self.arm.q();
+        match self.camera.as_mut() {
+            Some(camera) => camera.capture(&q),
+            None => {
+                Err("the mock driver has no camera; give it one with --camera sim:SCENE".into())
+            }
+        }
     }
 
     fn stop(&mut self) {

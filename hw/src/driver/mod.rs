@@ -3,8 +3,10 @@
 //! would too.
 
 pub mod arm;
+pub mod camera;
 pub mod faults;
 pub mod mock;
+pub mod scene_camera;
 pub mod sim;
 
 use crate::messages::{GripperRequest, GripperResponse, JointCommand, RobotState};

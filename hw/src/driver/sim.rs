@@ -5,8 +5,6 @@
 //! from the current arm pose by a worker thread, which publishes them zero-copy. It plays the
 //! same fault schedule as the mock driver.
 
-mod camera;
-
 use kinematics::fk::LinkPoses;
 use kinematics::frames::CameraMount;
 use kinematics::franka_rules::CONTROL_PERIOD;
@@ -17,10 +15,10 @@ use sim::world::SimWorld;
 
 use super::Driver;
 use super::arm::FollowingArm;
+use super::camera::CameraWorker;
 use super::faults::{Fault, FaultSchedule};
 use crate::error::HwError;
 use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
-use camera::CameraWorker;
 
 /// Settings of the simulated robot.
 #[derive(Debug, Clone)]

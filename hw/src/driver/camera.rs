@@ -1,6 +1,6 @@
-//! The simulated wrist camera: a worker thread that renders depth and labels of the scene as
-//! it is now (objects where the physics put them, camera where the arm holds it), adds the
-//! depth camera's noise, and writes the frame straight into an iceoryx2 sample, which the
+//! The simulated wrist camera: a worker thread that renders depth and labels of a scene as
+//! it is now (objects where the driver's world has them, camera where the arm holds it), adds
+//! the depth camera's noise, and writes the frame straight into an iceoryx2 sample, which the
 //! executive then reads in place.
 
 use std::ptr::addr_of_mut;
