@@ -251,7 +251,16 @@ fn the_mock_driver_with_a_scene_camera_runs_a_pick_in_the_loop() {
         &["--driver", "mock", "--camera", &camera, "--no-masks"],
     );
     robot.wait_for("mock robot ready");
-    let serve = Running::start(&bin("executive", "clutch"), &["serve", "--connect"]);
+    let pictures = scene.with_file_name("pictures");
+    let serve = Running::start(
+        &bin("executive", "clutch"),
+        &[
+            "serve",
+            "--connect",
+            "--pictures",
+            pictures.to_str().unwrap(),
+        ],
+    );
     serve.wait_for("ready for orders");
     let out = clutch(&["pick", "1"]);
     let log = text(&out);
