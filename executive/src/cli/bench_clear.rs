@@ -39,6 +39,10 @@ pub struct ClearBenchArgs {
     seed: u64,
     #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
     method: String,
+    /// Frames without instance masks, as from a real depth camera: the executive segments
+    /// each frame itself.
+    #[arg(long)]
+    no_masks: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -107,14 +111,25 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         ));
         scene.save(&path)?;
         let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
-        let args_hw = ["--driver", "sim", "--scene", path_str].map(String::from);
+        let mut args_hw = ["--driver", "sim", "--scene", path_str]
+            .map(String::from)
+            .to_vec();
+        if args.no_masks {
+            args_hw.push("--no-masks".into());
+        }
         let _adapter = AdapterProcess::start(&args_hw, true)?;
         let robot = Robot::connect(Duration::from_secs(60))?;
         let model = super::kin::load(urdf)?;
         let mut executive = Executive::new(robot, model, &scene.table, method)?;
-        let mut order: Vec<u16> = (0..scene.objects.len())
-            .map(LabelImage::object_label)
-            .collect();
+        // The scene's labels in a seeded order; without masks the executive's labels are its
+        // own, so the most visible goes first.
+        let mut order: Vec<u16> = if args.no_masks {
+            Vec::new()
+        } else {
+            (0..scene.objects.len())
+                .map(LabelImage::object_label)
+                .collect()
+        };
         order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed));
         let started = std::time::Instant::now();
         let report = clear(&mut executive, &order, 2 * scene.objects.len(), |_| {})?;
