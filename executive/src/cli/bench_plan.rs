@@ -33,7 +33,8 @@ pub struct PlanBenchArgs {
     /// Timed runs (each with its own sampling seed), after one warm-up run.
     #[arg(long, default_value_t = 20)]
     runs: usize,
-    /// Seed of the held-out scene (6 objects); the most visible object is the target.
+    /// Seed of the held-out scene (6 objects); the target is the most visible object the
+    /// arm can pick (its warm-up planning found a pick motion), else the most visible.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Print JSON.
@@ -53,7 +54,10 @@ struct Stage {
 struct PlanBench {
     method: &'static str,
     runs: usize,
+    target: u32,
     target_pixels: usize,
+    /// Whether the warm-up found the target a pick motion (else no object had one).
+    target_has_pick: bool,
     load_ms: f64,
     stages: Vec<Stage>,
     picks_found: usize,
@@ -120,13 +124,14 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let (observe_q, camera) = default_observation(&model, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, args.seed);
-    let (target, target_pixels) = (0..scene.objects.len())
+    let mut seen: Vec<(u16, usize)> = (0..scene.objects.len())
         .map(|i| {
             let l = LabelImage::object_label(i);
             (l, frame.labels.data.iter().filter(|x| **x == l).count())
         })
-        .max_by_key(|(_, n)| *n)
-        .ok_or("the scene has no objects")?;
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    seen.sort_by(|a, b| b.1.cmp(&a.1));
     let arms = ArmModels::new(&model)?;
     let gripper = &arms.gripper;
     let dir = default_models_dir();
@@ -142,6 +147,28 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let mut config = GraspPlanConfig::default();
     let quality = config.quality;
     let planning = arms.planning(observe_q, &quality, &scene.table);
+    // The warm-up: the most visible object whose planning finds a pick motion.
+    let pickable = |target: u16| -> Result<bool, CliError> {
+        let plan = plan_grasps(&observation, target, method, gripper, &config, &models)?;
+        Ok(matches!(
+            first_pick(&plan, target, &planning),
+            Candidate::Found(..)
+        ))
+    };
+    let mut chosen = None;
+    for &(label, pixels) in &seen {
+        if pickable(label)? {
+            chosen = Some((label, pixels, true));
+            break;
+        }
+    }
+    let (target, target_pixels, has_pick) = match chosen {
+        Some(c) => c,
+        None => {
+            let (l, n) = *seen.first().ok_or("no object of the scene is in view")?;
+            (l, n, false)
+        }
+    };
     let names = [
         "perception",
         "sampling",
@@ -153,16 +180,13 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let mut found = 0;
     let mut last = None;
-    for run in 0..=args.runs {
+    for run in 1..=args.runs {
         config.sampler.seed = run as u64;
         let started = Instant::now();
         let plan = plan_grasps(&observation, target, method, gripper, &config, &models)?;
         let planned = Instant::now();
         let pick = first_pick(&plan, target, &planning);
         let total = started.elapsed().as_secs_f64();
-        if run == 0 {
-            continue; // warm-up
-        }
         found += matches!(pick, Candidate::Found(..)) as usize;
         let t = plan.timing;
         let stages = [
@@ -192,7 +216,9 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let out = PlanBench {
         method: method.name(),
         runs: args.runs,
+        target: crate::operator::messages::id_of_label(target),
         target_pixels,
+        target_has_pick: has_pick,
         load_ms,
         stages: names
             .iter()
@@ -212,8 +238,17 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
         return Ok(());
     }
     println!(
-        "planning one target ({} px seen) with {}, {} runs after a warm-up; models loaded in {:.0} ms",
-        out.target_pixels, out.method, out.runs, out.load_ms
+        "planning object {} ({} px seen{}) with {}, {} runs after a warm-up; models loaded in {:.0} ms",
+        out.target,
+        out.target_pixels,
+        if out.target_has_pick {
+            ", the most visible with a pick"
+        } else {
+            "; no object had a pick in the warm-up"
+        },
+        out.method,
+        out.runs,
+        out.load_ms
     );
     println!("{:<14} {:>10} {:>10}", "stage", "median ms", "p90 ms");
     for s in &out.stages {
