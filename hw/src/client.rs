@@ -251,7 +251,7 @@ impl Client {
         let response = self.request(AdapterAction::CaptureFrame, timeout)?;
         if response.errors & crate::messages::errors::INVALID_COMMAND != 0 {
             return Err(HwError::Config(
-                "the adapter's driver has no camera (clutch-hw --driver sim has one)".into(),
+                "the adapter's driver has no camera (clutch-hw --driver sim has one; --driver mock with --camera sim:SCENE)".into(),
             ));
         }
         let mut read = Some(read);
