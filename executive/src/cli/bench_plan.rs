@@ -131,7 +131,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
         })
         .filter(|(_, n)| *n > 0)
         .collect();
-    seen.sort_by(|a, b| b.1.cmp(&a.1));
+    seen.sort_by_key(|s| std::cmp::Reverse(s.1));
     let arms = ArmModels::new(&model)?;
     let gripper = &arms.gripper;
     let dir = default_models_dir();
