@@ -174,13 +174,13 @@ impl Driver for MockDriver {
                 if let Some(camera) = self.camera.as_mut()
                     && request.width > self.width
                 {
-                    camera.release(&q);
+                    camera.objects_mut().release(&q);
                 }
                 (request.width, false)
             }
             GripperAction::Grasp => {
                 let (held, width) = match &self.camera {
-                    Some(camera) => match camera.between_fingers(&q, self.width) {
+                    Some(camera) => match camera.objects().between_fingers(&q, self.width) {
                         Some((object, width)) => (Some(object), Some(width)),
                         None => (None, None),
                     },
@@ -191,7 +191,7 @@ impl Driver for MockDriver {
                     && stop >= request.width - request.epsilon_inner
                     && stop <= request.width + request.epsilon_outer;
                 if let (Some(camera), Some(object), true) = (self.camera.as_mut(), held, grasped) {
-                    camera.hold(&q, object);
+                    camera.objects_mut().hold(&q, object);
                 }
                 (stop, grasped)
             }

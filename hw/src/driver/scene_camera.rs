@@ -24,11 +24,16 @@ const PAD_ALONG: [f64; 3] = [-0.012, -0.004, 0.006];
 /// Where a gone object is drawn: far below the table, out of every frame.
 const GONE: Translation3<f64> = Translation3::new(0.0, 0.0, -10.0);
 
-/// The scene camera and the objects it draws.
+/// The scene camera: its renderer and the objects it draws.
 pub struct SceneCamera {
     worker: CameraWorker,
+    objects: SceneObjects,
+}
+
+/// The scene file's objects as the camera draws them: where each is, which one the hand
+/// holds, and what the fingers close on.
+pub struct SceneObjects {
     model: PandaModel,
-    mount: CameraMount,
     table: Table,
     shapes: Vec<TriMesh>,
     /// Each object's pose; `None` once it has left the table.
@@ -41,6 +46,35 @@ impl SceneCamera {
     /// The camera on `scene` (its objects' meshes loaded, the renderer started); frames with
     /// the depth camera's `noise`, and with instance masks when `masks`.
     pub fn new(scene: &Scene, noise: bool, masks: bool) -> Result<Self, HwError> {
+        Ok(Self {
+            objects: SceneObjects::new(scene)?,
+            worker: CameraWorker::start(scene, noise, masks)?,
+        })
+    }
+
+    /// The objects it draws.
+    pub fn objects(&self) -> &SceneObjects {
+        &self.objects
+    }
+
+    /// The objects it draws, to move.
+    pub fn objects_mut(&mut self) -> &mut SceneObjects {
+        &mut self.objects
+    }
+
+    /// Starts a frame from the camera on the hand at `q`; its sequence number.
+    pub fn capture(&mut self, q: &JointVector) -> Result<u64, String> {
+        let o = &self.objects;
+        let hand = o.model.hand_pose(q);
+        let camera = CameraMount::default().camera_pose(&hand);
+        let objects = (0..o.poses.len()).map(|i| o.drawn_at(i, &hand)).collect();
+        self.worker.request(camera, objects)
+    }
+}
+
+impl SceneObjects {
+    /// The objects of `scene`, their meshes loaded, where the file puts them.
+    pub fn new(scene: &Scene) -> Result<Self, HwError> {
         let config = |e: &dyn std::fmt::Display| HwError::Config(e.to_string());
         let model = PandaModel::load_default().map_err(|e| config(&e))?;
         let shapes = (0..scene.objects.len())
@@ -51,9 +85,7 @@ impl SceneCamera {
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
-            worker: CameraWorker::start(scene, noise, masks)?,
             model,
-            mount: CameraMount::default(),
             table: scene.table.clone(),
             shapes,
             poses: scene
@@ -121,24 +153,84 @@ impl SceneCamera {
         }
     }
 
-    /// Starts a frame from the camera on the hand at `q`; its sequence number.
-    pub fn capture(&mut self, q: &JointVector) -> Result<u64, String> {
-        let camera = self.mount.camera_pose(&self.model.hand_pose(q));
-        let hand = self.model.hand_pose(q);
-        let objects = (0..self.poses.len())
-            .map(|i| match self.held {
-                Some((h, in_hand)) if h == i => hand * in_hand,
-                _ => self.poses[i].unwrap_or(Isometry3::from_parts(GONE, Default::default())),
-            })
-            .collect();
-        self.worker.request(camera, objects)
-    }
-
     /// Where object `i` is while on the table and not held.
     fn pose_of(&self, i: usize) -> Option<Isometry3<f64>> {
         match self.held {
             Some((h, _)) if h == i => None,
             _ => self.poses[i],
         }
+    }
+
+    /// Where object `i` is drawn with the hand at `hand`: in the hand, on the table, or far
+    /// below it once gone.
+    fn drawn_at(&self, i: usize, hand: &Isometry3<f64>) -> Isometry3<f64> {
+        match self.held {
+            Some((h, in_hand)) if h == i => hand * in_hand,
+            _ => self.poses[i].unwrap_or(Isometry3::from_parts(GONE, Default::default())),
+        }
+    }
+
+    /// Whether object `i` is still on the table (or in the hand).
+    pub fn present(&self, i: usize) -> bool {
+        self.poses.get(i).is_some_and(|p| p.is_some())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kinematics::{IkConfig, IkSolver};
+    use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+
+    /// A 5 × 6 × 8 cm box standing at (0.5, 0) on the table, its objects, and the arm
+    /// configuration that puts the TCP at `(x, y, 0.05)` with the hand pointing down and the
+    /// fingers closing along world x.
+    fn setup() -> (SceneObjects, impl Fn(f64, f64) -> JointVector) {
+        let text = r#"{"version": 1,
+            "table": {"center": [0.55, 0.0], "size": [0.6, 0.8], "top_height": 0.0},
+            "objects": [{"id": 7, "mesh": {"box": {"size": [0.05, 0.06, 0.08]}},
+                         "pose": {"position": [0.5, 0.0, 0.04], "quaternion": [0, 0, 0, 1]},
+                         "mass": 0.2, "friction": 0.8}]}"#;
+        let scene = Scene::from_json(text, std::path::Path::new("."), "box.json").unwrap();
+        let objects = SceneObjects::new(&scene).unwrap();
+        let model = objects.model.clone();
+        let tcp = model.grasp_target.translation.z;
+        let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default()).unwrap();
+        let down = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            Vector3::x(),
+            -Vector3::y(),
+            -Vector3::z(),
+        ]));
+        let at = move |x: f64, y: f64| {
+            let grasp = Isometry3::from_parts(
+                Translation3::new(x, y, 0.05 + tcp),
+                UnitQuaternion::from_rotation_matrix(&down),
+            );
+            let start = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+            ik.solve_nearest(&grasp, &start).unwrap().q
+        };
+        (objects, at)
+    }
+
+    #[test]
+    fn the_fingers_stop_on_the_box_between_them_and_it_leaves_with_the_hand() {
+        let (mut objects, at) = setup();
+        let over = at(0.5, 0.0);
+        let (object, width) = objects.between_fingers(&over, 0.08).unwrap();
+        assert_eq!(object, 0);
+        assert!((width - 0.05).abs() < 1e-3, "{width}");
+        // Beside the box, nothing between the pads.
+        assert!(objects.between_fingers(&at(0.5, 0.12), 0.08).is_none());
+        // Held, let go over the table: it stays; let go beside the table: gone.
+        objects.hold(&over, 0);
+        assert!(objects.between_fingers(&over, 0.08).is_none());
+        objects.release(&at(0.55, 0.1));
+        assert!(objects.present(0));
+        let moved = at(0.55, 0.1);
+        assert!(objects.between_fingers(&moved, 0.08).is_some());
+        objects.hold(&moved, 0);
+        objects.release(&at(0.45, 0.5));
+        assert!(!objects.present(0));
+        assert!(objects.between_fingers(&moved, 0.08).is_none());
     }
 }
