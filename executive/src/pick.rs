@@ -9,23 +9,21 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use kinematics::camera::LabelImage;
-use kinematics::collision::mesh::DecompositionParams;
-use kinematics::gripper::{Grasp, Gripper};
-use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel, SafetyScale};
+use kinematics::gripper::Grasp;
+use kinematics::{JointVector, PandaModel, SafetyScale};
 use nalgebra::Isometry3;
 use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
-use planner::motion::{
-    JointTrajectory, LineSampling, Motion, MotionLimits, Segment, SegmentKind, SegmentPath,
-};
+use planner::motion::{JointTrajectory, Motion, MotionLimits, Segment, SegmentKind, SegmentPath};
 use sim::camera::observation::observation_configuration;
 use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
 use crate::pick_motion::{
-    ArmPlanning, Candidate, MIN_SCORE, drop_zone, first_pick, path_blockers, refused_summary,
+    ArmModels, ArmPlanning, Candidate, MIN_SCORE, drop_zone, first_pick, path_blockers,
+    refused_summary,
 };
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
@@ -214,11 +212,9 @@ type Watcher = Box<dyn FnMut(&Transition)>;
 /// The executive's pick sequence around a robot.
 pub struct Executive {
     robot: Robot,
-    ik: IkSolver,
-    arm: ArmCollision,
-    gripper: Gripper,
-    limits: MotionLimits,
-    sampling: LineSampling,
+    /// IK, collision models, motion limits and sampling, as `clutch plan` and `clutch eval`
+    /// plan with them.
+    arms: ArmModels,
     observe_q: JointVector,
     /// Where picked objects are let go of (grasp frame).
     drop: Isometry3<f64>,
@@ -245,30 +241,18 @@ impl Executive {
         table: &Table,
         method: Method,
     ) -> Result<Self, Box<dyn std::error::Error>> {
-        // IK within the motions' limits: a solution in Franka's last millimetre of a joint
-        // would be refused by the motion planner after all.
-        let limits = motion_limits()?;
-        let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default())?;
-        let arm = ArmCollision::load(&model, &DecompositionParams::default())?;
-        let gripper = Gripper::new(&model, &arm);
+        let arms = ArmModels::new(&model)?;
+        let ik = &arms.ik;
         let intrinsics = kinematics::camera::Intrinsics::d415();
-        let observe_q = observation_configuration(
-            &ik,
-            &kinematics::CameraMount::default(),
-            &intrinsics,
-            table,
-        )?;
+        let observe_q =
+            observation_configuration(ik, &kinematics::CameraMount::default(), &intrinsics, table)?;
         let drop = drop_zone(table);
         // The drop zone must be reachable from where the arm looks.
         ik.solve_nearest(&drop, &observe_q)?;
         let models = Method::load_models(&[method], &default_models_dir())?;
         Ok(Self {
             robot,
-            ik,
-            arm,
-            gripper,
-            limits,
-            sampling: LineSampling::default(),
+            arms,
             observe_q,
             drop,
             method,
@@ -319,7 +303,7 @@ impl Executive {
     /// A joint move from where the arm is to `q`.
     fn move_to(&mut self, q: &JointVector) -> Result<(), RobotError> {
         let from = self.robot.q()?;
-        let path = JointTrajectory::plan(&from, q, &self.limits)
+        let path = JointTrajectory::plan(&from, q, &self.arms.limits)
             .map_err(|e| RobotError::Unfinished(e.to_string()))?;
         let mut motion = Motion::new(from);
         motion
@@ -341,7 +325,7 @@ impl Executive {
             let result = self.robot.execute(&motion);
             if let (Ok(states), Some(r)) = (&result, self.recording.as_mut()) {
                 let opening = motion.segments().first().map_or(0.08, |s| s.opening);
-                r.motion(at, states, self.ik.model(), opening);
+                r.motion(at, states, self.arms.ik.model(), opening);
             }
             match result {
                 Err(RobotError::LinkLost { faults, at }) if retry < LINK_RETRIES => {
@@ -354,7 +338,13 @@ impl Executive {
                     );
                     let q = self.robot.q()?;
                     motion = motion
-                        .resumed(at, &q, &self.ik, &self.limits, &self.sampling)
+                        .resumed(
+                            at,
+                            &q,
+                            &self.arms.ik,
+                            &self.arms.limits,
+                            &self.arms.sampling,
+                        )
                         .map_err(|e| RobotError::Unfinished(format!("going on: {e}")))?;
                 }
                 other => return other.map(|_| ()),
@@ -669,7 +659,7 @@ impl Executive {
             &observation,
             target,
             self.method,
-            &self.gripper,
+            &self.arms.gripper,
             &self.config,
             &self.models,
         ) {
@@ -689,14 +679,14 @@ impl Executive {
         };
         if let Some(r) = self.recording.as_mut() {
             let at = self.started.elapsed().as_secs_f64();
-            let tcp = self.gripper.tcp_depth;
+            let tcp = self.arms.gripper.tcp_depth;
             r.planning(at, &plan.clouds.cloud, target, &plan.ranked, chosen, tcp);
         }
         if let Some(dir) = &self.pictures {
             self.plans += 1;
             let name = format!("plan-{:03}-object-{}", self.plans, id_of_label(target));
             let cloud = &plan.clouds.cloud;
-            let tcp = self.gripper.tcp_depth;
+            let tcp = self.arms.gripper.tcp_depth;
             let mut written = write_grasps(
                 &dir.join(format!("{name}-grasps.png")),
                 cloud,
@@ -724,10 +714,10 @@ impl Executive {
     /// there is none.
     fn choose(&self, plan: &GraspPlan, target: u16) -> Planned {
         let arm = ArmPlanning {
-            ik: &self.ik,
-            arm: &self.arm,
-            limits: &self.limits,
-            sampling: &self.sampling,
+            ik: &self.arms.ik,
+            arm: &self.arms.arm,
+            limits: &self.arms.limits,
+            sampling: &self.arms.sampling,
             start: self.observe_q,
             quality: &self.config.quality,
             drop: self.drop,
@@ -759,7 +749,7 @@ impl Executive {
         let mut good = plan.ranked.iter().filter(|s| s.quality >= floor);
         if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
             let net = self.models.collision_net.as_ref();
-            return match rank_blockers(plan, target, &self.gripper, &self.config, net) {
+            return match rank_blockers(plan, target, &self.arms.gripper, &self.config, net) {
                 Ok(blockers) => Planned::Blocked(blockers),
                 Err(e) => Planned::NoGrasp(format!("blockers not ranked: {e}")),
             };

@@ -92,7 +92,8 @@ pub struct ArmModels {
 impl ArmModels {
     /// The models of `model`.
     pub fn new(model: &PandaModel) -> Result<Self, Box<dyn std::error::Error>> {
-        // IK within the motions' limits, as the executive's (see `Executive::new`).
+        // IK within the motions' limits: a solution in Franka's last millimetre of a joint
+        // would be refused by the motion planner after all.
         let limits = crate::pick::motion_limits()?;
         let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default())?;
         let arm = ArmCollision::load(model, &DecompositionParams::default())?;
