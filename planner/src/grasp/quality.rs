@@ -139,13 +139,15 @@ impl BetweenFingers {
         // Nothing beside the hand (|y| past the palm's and the pads' half-width) counts:
         // its y decides before the rest of the point is turned.
         let side = PALM_HALF_THICKNESS.max(self.pad_half_width);
-        let row_y = r.row(1);
+        let turned =
+            |row: usize, p: &nalgebra::Vector3<f64>| r.row(row).transpose().dot(p) + t[row];
         for p in object {
             let p = p.coords.cast::<f64>();
-            if (row_y.dot(&p.transpose()) + t.y).abs() > side {
+            let y = turned(1, &p);
+            if y.abs() > side {
                 continue;
             }
-            let q = r * p + t;
+            let q = nalgebra::Vector3::new(turned(0, &p), y, turned(2, &p));
             let (ax, ay) = (q.x.abs(), q.y.abs());
             let in_pads =
                 q.z >= self.pad_depth[0] && q.z <= self.pad_depth[1] && ay <= self.pad_half_width;
