@@ -16,6 +16,11 @@ impl Drop for AdapterProcess {
 }
 
 impl AdapterProcess {
+    /// The process id.
+    pub fn pid(&self) -> u32 {
+        self.0.id()
+    }
+
     /// Starts `clutch-hw` with `args`; its stderr is kept unless `quiet`. Refused while
     /// another adapter runs: the executive would drive that one instead.
     pub fn start(args: &[String], quiet: bool) -> Result<Self, Box<dyn std::error::Error>> {

@@ -316,13 +316,14 @@ impl Executive {
         self.run(motion)
     }
 
-    /// Streams `motion`; when the link to the robot fails part-way (the arm stops and is
-    /// recovered), goes on from where the arm came to rest, [`LINK_RETRIES`] times at most.
+    /// Executes `motion`; when the link between the adapter and the robot fails part-way (the
+    /// arm stops and is recovered), goes on from where the arm came to rest, [`LINK_RETRIES`]
+    /// times at most.
     fn run(&mut self, mut motion: Motion) -> Result<(), RobotError> {
         let mut retry = 0;
         loop {
             let at = self.started.elapsed().as_secs_f64();
-            let result = self.robot.execute(&motion);
+            let result = self.robot.execute(&motion, &self.arms.limits.scale);
             if let (Ok(states), Some(r)) = (&result, self.recording.as_mut()) {
                 let opening = motion.segments().first().map_or(0.08, |s| s.opening);
                 r.motion(at, states, self.arms.ik.model(), opening);

@@ -1,19 +1,20 @@
-//! The robot as the executive sees it: motions streamed over the iceoryx2 contract to
-//! `clutch-hw`, gripper requests, and camera frames turned into images with their camera.
+//! The robot as the executive sees it: motions handed whole to `clutch-hw` over the iceoryx2
+//! contract and watched to their end, gripper requests, and camera frames turned into images
+//! with their camera.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use hw::HwError;
 use hw::client::Client;
 use hw::messages::{
     AdapterAction, FRAME_HEIGHT, FRAME_WIDTH, GripperAction, GripperRequest, GripperResponse,
-    JointCommand, RobotMode, RobotState, errors,
+    MotionState, Refusal, RobotMode, RobotState, TrajectoryHeader, TrajectoryPoint, errors,
 };
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
 use kinematics::franka_rules::CONTROL_PERIOD;
-use kinematics::{DOF, JointVector};
+use kinematics::{JointVector, SafetyScale};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use planner::motion::{Motion, Setpoint};
 
@@ -26,9 +27,9 @@ pub enum RobotError {
     /// The robot stopped with a fault.
     #[error("the robot stopped: {0}")]
     Fault(String),
-    /// The link to the robot failed part-way (setpoints stopped, or came late and the robot
-    /// reflexed on the next), `at` seconds into the motion: the arm stopped and was
-    /// recovered at rest, ready to go on.
+    /// The link between the adapter and the robot failed part-way (Franka's
+    /// `communication_constraints_violation`), `at` seconds into the motion: the arm stopped
+    /// and was recovered at rest, ready to go on.
     #[error("the link to the robot failed {at:.3} s into the motion ({faults}); recovered")]
     LinkLost {
         /// The faults' names.
@@ -36,6 +37,9 @@ pub enum RobotError {
         /// Time into the motion of the last setpoint the robot applied (s).
         at: f64,
     },
+    /// The adapter refused the motion before it started: the rule it broke.
+    #[error("the robot refused the motion: {0}")]
+    Refused(String),
     /// The motion did not end where it should.
     #[error("the motion did not finish: {0}")]
     Unfinished(String),
@@ -60,25 +64,20 @@ pub struct CameraView {
     pub camera: Isometry3<f64>,
 }
 
-/// A planned setpoint as a joint command (the client numbers and stamps it).
-pub fn command_of(s: &Setpoint) -> JointCommand {
-    JointCommand {
-        sequence: 0,
-        answers: 0,
-        timestamp_ns: 0,
+/// A planned setpoint as the contract carries it.
+pub fn point_of(s: &Setpoint) -> TrajectoryPoint {
+    TrajectoryPoint {
         q: s.q,
         dq: s.dq,
         ddq: s.ddq,
     }
 }
 
-/// Cycles each stream holds the start pose before its motion.
-const HOLD_CYCLES: usize = 30;
-
 /// The robot behind `clutch-hw`.
 pub struct Robot {
     client: Client,
     abort: Arc<AtomicBool>,
+    next_id: AtomicU64,
 }
 
 /// How far from the expected width the fingers may stop for a grasp to count (m): the
@@ -93,27 +92,6 @@ fn at_rest(state: &RobotState) -> bool {
     state.dq.iter().all(|v| v.abs() < 1e-9)
 }
 
-/// How many cycles before a discontinuity reflex a late setpoint counts as its cause.
-const LATE_WINDOW: usize = 8;
-
-/// True when the faults `faults` of a stream that reported `states` come from the link, not
-/// from the motion: only link faults, or a discontinuity reflex within [`LATE_WINDOW`]
-/// cycles of a setpoint that came late (the robot extrapolated the cycle and the next
-/// setpoint no longer matched, as libfranka's rate limiter would have smoothed).
-fn link_caused(states: &[RobotState], faults: u64) -> bool {
-    if faults == 0 || faults & !(errors::LINK | errors::DISCONTINUITY) != 0 {
-        return false;
-    }
-    if faults & errors::DISCONTINUITY == 0 {
-        return true;
-    }
-    let Some(first) = states.iter().position(|s| s.errors != 0) else {
-        return false;
-    };
-    let before = &states[first.saturating_sub(LATE_WINDOW)];
-    states[first].extrapolated > before.extrapolated
-}
-
 /// How long a gripper action may take.
 const GRIPPER_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -125,10 +103,11 @@ impl Robot {
         Ok(Self {
             client,
             abort: Arc::new(AtomicBool::new(false)),
+            next_id: AtomicU64::new(1),
         })
     }
 
-    /// The abort flag: set from any thread, it ends the motion being streamed within a cycle
+    /// The abort flag: set from any thread, it ends the motion being executed within a cycle
     /// (the arm is then braked by a stop request) and refuses further actions until cleared
     /// by [`Robot::resume`].
     pub fn abort_flag(&self) -> Arc<AtomicBool> {
@@ -199,56 +178,82 @@ impl Robot {
         Ok(self.state()?.q)
     }
 
-    /// Streams `motion` at 1 kHz and checks that the robot followed it to its goal; the
-    /// robot's states while it did, one per cycle.
-    pub fn execute(&self, motion: &Motion) -> Result<Vec<RobotState>, RobotError> {
+    /// Hands `motion`, planned within Franka's limits under `scale`, to the adapter, which
+    /// plays it at 1 kHz from its own copy, and watches it to its end: the robot's states of
+    /// the motion (one per cycle unless this process was descheduled for over a second),
+    /// once it finished at its goal.
+    pub fn execute(
+        &self,
+        motion: &Motion,
+        scale: &SafetyScale,
+    ) -> Result<Vec<RobotState>, RobotError> {
         self.check_abort()?;
-        let mut setpoints = motion.stream().map(|s| command_of(&s)).peekable();
-        // The stream first holds the start pose: a setpoint late in its first cycles (the
-        // executive just woke from planning) then meets an arm at rest, not one already
-        // accelerating, whose extrapolation would read as a jerk fault.
-        let hold = setpoints.peek().map(|first| JointCommand {
-            dq: [0.0; DOF],
-            ddq: [0.0; DOF],
-            ..*first
-        });
-        let commands: Vec<JointCommand> = std::iter::repeat_n(hold, HOLD_CYCLES)
-            .flatten()
-            .chain(setpoints)
-            .collect();
-        // The stream ends at the first state with a fault: the arm ignores what follows.
-        let report = self.client.stream(&commands, |s| {
-            s.errors == 0 && !self.abort.load(Ordering::SeqCst)
-        })?;
-        if self.abort.load(Ordering::SeqCst) {
-            self.stop()?;
-            return Err(RobotError::Aborted);
+        let points: Vec<TrajectoryPoint> = motion.stream().map(|s| point_of(&s)).collect();
+        let id = self.next_id.fetch_add(1, Ordering::SeqCst);
+        let header = TrajectoryHeader {
+            id,
+            start: *motion.start(),
+            velocity_scale: scale.velocity,
+            acceleration_scale: scale.acceleration,
+            jerk_scale: scale.jerk,
+            position_margin: scale.position_margin,
+        };
+        let ack = self
+            .client
+            .execute(&header, &points, Duration::from_secs(1))?;
+        if ack.refusal != Refusal::Accepted as u32 {
+            return Err(RobotError::Refused(ack.reason()));
         }
-        let last = *report
-            .states
-            .last()
-            .ok_or_else(|| RobotError::Unfinished("no state came back".into()))?;
-        let faults = report.states.iter().fold(0, |e, s| e | s.errors) | last.errors;
-        if link_caused(&report.states, faults) {
-            // Setpoints did not reach the robot in time: nothing wrong with the motion itself.
-            let applied = last
-                .last_command
-                .min(report.sent.saturating_sub(1))
-                .saturating_sub(HOLD_CYCLES as u64);
-            self.recover()?;
-            return Err(RobotError::LinkLost {
-                faults: errors::names(faults).join(", "),
-                at: applied as f64 * CONTROL_PERIOD,
-            });
+        let mut states = Vec::with_capacity(points.len() + 16);
+        let last = loop {
+            let mut end = None;
+            self.client.wait_states(Duration::from_secs(1), |s| {
+                if s.motion_id != id || end.is_some() {
+                    return;
+                }
+                states.push(s);
+                if MotionState::from_wire(s.motion_state) != Some(MotionState::Running) {
+                    end = Some(s);
+                }
+            })?;
+            if self.abort.load(Ordering::SeqCst) {
+                self.stop()?;
+                return Err(RobotError::Aborted);
+            }
+            if let Some(s) = end {
+                break s;
+            }
+        };
+        let faults = last.errors;
+        match MotionState::from_wire(last.motion_state) {
+            Some(MotionState::Finished) if faults == 0 => {}
+            Some(MotionState::Failed) if faults != 0 && faults & !errors::LINK == 0 => {
+                // The setpoints did not reach the robot: nothing wrong with the motion itself.
+                self.recover()?;
+                return Err(RobotError::LinkLost {
+                    faults: errors::names(faults).join(", "),
+                    at: last.motion_index.saturating_sub(1) as f64 * CONTROL_PERIOD,
+                });
+            }
+            Some(MotionState::Stopped) if faults == 0 => {
+                return Err(RobotError::Fault("stopped by a stop request".into()));
+            }
+            other => {
+                let state = other.map_or("in an unknown state".into(), |m| {
+                    format!("{m:?}").to_lowercase()
+                });
+                return Err(RobotError::Fault(format!(
+                    "{} ({state} after {} of {} setpoints)",
+                    errors::names(faults).join(", "),
+                    last.motion_index,
+                    points.len()
+                )));
+            }
         }
-        if faults != 0 || RobotMode::from_wire(last.mode) == Some(RobotMode::Reflex) {
-            return Err(RobotError::Fault(errors::names(faults).join(", ")));
-        }
-        let goal = motion.goal();
         let off = last
             .q
             .iter()
-            .zip(goal)
+            .zip(motion.goal())
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         if off > 1e-6 {
@@ -256,7 +261,7 @@ impl Robot {
                 "ended {off:.2e} rad from the goal"
             )));
         }
-        Ok(report.states)
+        Ok(states)
     }
 
     /// Opens (or closes) the fingers to `width` at 5 cm/s.
@@ -328,43 +333,5 @@ impl Robot {
                 ),
             }
         })?)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn state(errors: u64, extrapolated: u64) -> RobotState {
-        RobotState {
-            errors,
-            extrapolated,
-            ..RobotState::zeroed()
-        }
-    }
-
-    #[test]
-    fn reflexes_count_as_the_links_only_after_late_setpoints() {
-        let stream = |late_at: Option<usize>, fault: u64| -> Vec<RobotState> {
-            (0..40)
-                .map(|k| {
-                    let late = late_at.map_or(0, |l| u64::from(k >= l));
-                    state(if k >= 30 { fault } else { 0 }, late)
-                })
-                .collect()
-        };
-        let acc = errors::ACCELERATION_DISCONTINUITY;
-        // Setpoints stopped: always the link's.
-        let stopped = stream(None, errors::WATCHDOG);
-        assert!(link_caused(&stopped, errors::WATCHDOG));
-        // A discontinuity two cycles after a late setpoint: the link's.
-        assert!(link_caused(&stream(Some(28), acc), acc));
-        // With no late setpoint, or one long before: the motion's.
-        assert!(!link_caused(&stream(None, acc), acc));
-        assert!(!link_caused(&stream(Some(5), acc), acc));
-        // Other reflexes are never the link's.
-        let v = errors::VELOCITY_LIMITS;
-        assert!(!link_caused(&stream(Some(28), v), v));
-        assert!(!link_caused(&stream(None, 0), 0));
     }
 }

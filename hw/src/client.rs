@@ -1,29 +1,26 @@
-//! The executive's side of the contract: one node with a port on every service, the
-//! state-synchronised command stream (each state answered by the command for its cycle), and
+//! The executive's side of the contract: one node with a port on every service, trajectories
+//! handed over whole (answered before they start), the robot's states as they come, and
 //! blocking adapter, gripper and camera requests with timeouts.
 
 use std::time::{Duration, Instant};
 
 use iceoryx2::port::client::Client as RequestClient;
 use iceoryx2::port::listener::{Listener, ListenerWaitError};
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::clock::now_ns;
 use crate::error::{HwError, ipc};
 use crate::messages::{
     AdapterAction, AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse,
-    JointCommand, RobotState, services,
+    RobotState, TrajectoryAck, TrajectoryHeader, TrajectoryPoint, services,
 };
 use crate::service::{self, STATE_BUFFER};
 
 /// A connection to a running `clutch-hw`.
 pub struct Client {
     _node: Node<ipc::Service>,
-    commands: Publisher<ipc::Service, JointCommand, ()>,
-    command_events: Notifier<ipc::Service>,
+    trajectories:
+        RequestClient<ipc::Service, [TrajectoryPoint], TrajectoryHeader, TrajectoryAck, ()>,
     states: Subscriber<ipc::Service, RobotState, ()>,
     state_events: Listener<ipc::Service>,
     adapter: RequestClient<ipc::Service, AdapterRequest, (), AdapterResponse, ()>,
@@ -31,16 +28,9 @@ pub struct Client {
     frames: Subscriber<ipc::Service, CameraFrame, ()>,
 }
 
-/// What a streamed motion saw.
-#[derive(Debug, Clone, Default)]
-pub struct StreamReport {
-    /// Every state received while streaming, in order.
-    pub states: Vec<RobotState>,
-    /// Commands sent.
-    pub sent: u64,
-    /// Sequence number of the state answered by command 0.
-    pub first_sequence: Option<u64>,
-}
+/// Setpoints a trajectory request is first given room for (a 10 s motion); longer ones
+/// grow the sender's shared memory.
+const INITIAL_TRAJECTORY_POINTS: usize = 10_000;
 
 impl Client {
     /// True when a `clutch-hw` drives the robot now (before starting one).
@@ -58,14 +48,12 @@ impl Client {
     /// Opens every service of the contract (creating those the adapter has not yet).
     pub fn connect() -> Result<Self, HwError> {
         let node = Self::node()?;
-        let commands = service::commands(&node)?
-            .publisher_builder()
+        let trajectories = service::trajectories(&node)?
+            .client_builder()
+            .initial_max_slice_len(INITIAL_TRAJECTORY_POINTS)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .create()
-            .map_err(ipc("joint command publisher"))?;
-        let command_events = service::events(&node, services::JOINT_COMMAND_EVENT)?
-            .notifier_builder()
-            .create()
-            .map_err(ipc("joint command notifier"))?;
+            .map_err(ipc("trajectory client"))?;
         let states = service::states(&node)?
             .subscriber_builder()
             .buffer_size(STATE_BUFFER)
@@ -89,8 +77,7 @@ impl Client {
             .map_err(ipc("camera frame subscriber"))?;
         Ok(Self {
             _node: node,
-            commands,
-            command_events,
+            trajectories,
             states,
             state_events,
             adapter,
@@ -145,63 +132,28 @@ impl Client {
         self.wait_states(timeout, |_| {})
     }
 
-    /// Publishes one command and wakes the adapter.
-    pub fn send(&self, command: &JointCommand) -> Result<(), HwError> {
-        self.commands
-            .send_copy(*command)
-            .map_err(ipc("publish command"))?;
-        self.command_events
-            .notify()
-            .map_err(ipc("notify command"))?;
-        Ok(())
-    }
-
-    /// Streams `commands` one per cycle, each sent in answer to a state: the command for
-    /// cycle k after the first state goes out when state k arrives (states missed while late
-    /// are skipped over, and so are their commands, as the robot extrapolated them).
-    /// Sequence numbers and timestamps are set here. `keep_going` sees every state, and
-    /// ends the stream early by answering false (no further command is sent); no state for
-    /// a second ends it with a timeout error.
-    pub fn stream(
+    /// Hands trajectory `header` with its `points` to the adapter (written straight into
+    /// shared memory) and waits up to `timeout` for its answer: accepted, or refused with the
+    /// rule it broke.
+    pub fn execute(
         &self,
-        commands: &[JointCommand],
-        mut keep_going: impl FnMut(&RobotState) -> bool,
-    ) -> Result<StreamReport, HwError> {
-        let mut report = StreamReport {
-            states: Vec::with_capacity(commands.len() + 16),
-            sent: 0,
-            first_sequence: None,
-        };
-        let _ = self.receive_states(|_| {})?; // Start from a fresh state.
-        let timeout = Duration::from_secs(1);
-        let last = commands.len() as u64;
-        loop {
-            let mut go_on = true;
-            let state = self.wait_states(timeout, |s| {
-                go_on &= keep_going(&s);
-                report.states.push(s);
-            })?;
-            if !go_on {
-                return Ok(report);
-            }
-            let first = *report.first_sequence.get_or_insert(state.sequence);
-            let k = state.sequence - first;
-            // Done once a state shows the last command applied, or a few cycles after it
-            // was sent (it came too late and was extrapolated over).
-            if k >= last && (state.last_command + 1 >= last || k >= last + 20) {
-                return Ok(report);
-            }
-            let Some(command) = commands.get(k as usize) else {
-                continue;
-            };
-            self.send(&JointCommand {
-                sequence: k,
-                answers: state.sequence,
-                timestamp_ns: now_ns(),
-                ..*command
-            })?;
-            report.sent += 1;
-        }
+        header: &TrajectoryHeader,
+        points: &[TrajectoryPoint],
+        timeout: Duration,
+    ) -> Result<TrajectoryAck, HwError> {
+        let mut request = self
+            .trajectories
+            .loan_slice_uninit(points.len())
+            .map_err(ipc("loan a trajectory"))?;
+        *request.user_header_mut() = *header;
+        let request = request.write_from_slice(points);
+        let pending = request.send().map_err(ipc("send a trajectory"))?;
+        self.poll_until(timeout, "no answer to the trajectory", || {
+            Ok(pending
+                .receive()
+                .map_err(ipc("trajectory answer"))?
+                .map(|r| *r))
+        })
     }
 
     /// Sends an adapter request and waits up to `timeout` for the answer.

@@ -120,15 +120,11 @@ impl Default for SimSection {
 }
 
 /// Everything `clutch-hw` is told, from the file and the flags.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HwConfig {
     /// The driver.
     pub driver: Option<DriverKind>,
-    /// Watchdog (ms without setpoints while moving).
-    pub watchdog_ms: u32,
-    /// How long the loop waits for the command answering a state (µs).
-    pub command_window_us: u32,
     /// Run the loop under SCHED_FIFO at this priority.
     pub realtime_priority: Option<i32>,
     /// Stop after this many cycles.
@@ -141,23 +137,6 @@ pub struct HwConfig {
     pub mock: MockSection,
     /// Sim driver settings.
     pub sim: SimSection,
-}
-
-impl Default for HwConfig {
-    fn default() -> Self {
-        let adapter = AdapterConfig::default();
-        Self {
-            driver: None,
-            watchdog_ms: adapter.watchdog_cycles,
-            command_window_us: adapter.command_window_us,
-            realtime_priority: None,
-            cycles: None,
-            start: None,
-            faults: Vec::new(),
-            mock: MockSection::default(),
-            sim: SimSection::default(),
-        }
-    }
 }
 
 impl HwConfig {
@@ -185,15 +164,6 @@ impl HwConfig {
 
     /// Checks the values' ranges; the field and why otherwise.
     pub fn check(&self) -> Result<(), String> {
-        if self.watchdog_ms == 0 {
-            return Err("watchdog_ms: must be at least 1".into());
-        }
-        if !(50..=900).contains(&self.command_window_us) {
-            return Err(format!(
-                "command_window_us: {} outside 50–900",
-                self.command_window_us
-            ));
-        }
         for (name, p) in [
             ("mock.packet_loss", self.mock.packet_loss),
             ("mock.jitter_probability", self.mock.jitter_probability),
@@ -230,8 +200,6 @@ impl HwConfig {
     /// The adapter loop's settings.
     pub fn adapter(&self) -> AdapterConfig {
         AdapterConfig {
-            watchdog_cycles: self.watchdog_ms,
-            command_window_us: self.command_window_us,
             max_cycles: self.cycles,
             realtime_priority: self.realtime_priority,
         }
@@ -278,13 +246,13 @@ mod tests {
     #[test]
     fn files_are_read_and_errors_name_the_field() {
         let c = parse(
-            r#"{"driver": "mock", "watchdog_ms": 25,
+            r#"{"driver": "mock", "realtime_priority": 80,
                 "faults": [{"cycle": 3000, "fault": "estop"}], "mock": {"latency_cycles": 2},
                 "sim": {"scene": "scene.json"}}"#,
         )
         .unwrap();
         assert_eq!(c.driver, Some(DriverKind::Mock));
-        assert_eq!(c.adapter().watchdog_cycles, 25);
+        assert_eq!(c.adapter().realtime_priority, Some(80));
         let mock = c.mock_config();
         assert_eq!(mock.timing.latency_cycles, 2);
         assert_eq!(mock.faults, [(3000, Fault::EmergencyStop)]);
@@ -293,7 +261,7 @@ mod tests {
         ));
         let e = parse(r#"{"faults": [{"cycle": 1, "fault": "boom"}]}"#).unwrap_err();
         assert!(e.contains("faults[0].fault"), "{e}");
-        let e = parse(r#"{"watchdog": 3}"#).unwrap_err();
+        let e = parse(r#"{"watchdog_ms": 3}"#).unwrap_err();
         assert!(e.contains("unknown field"), "{e}");
         let e = parse(r#"{"mock": {"packet_loss": 2.0}}"#).unwrap_err();
         assert!(e.contains("mock.packet_loss"), "{e}");

@@ -9,7 +9,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this contract, part of every service name.
-pub const CONTRACT_VERSION: u32 = 1;
+pub const CONTRACT_VERSION: u32 = 2;
 
 /// Number of arm joints in the messages.
 pub const JOINTS: usize = 7;
@@ -21,44 +21,172 @@ pub const FRAME_HEIGHT: usize = 480;
 
 /// The service names of the contract.
 pub mod services {
-    /// Joint setpoints, executive → adapter, 1 kHz.
-    pub const JOINT_COMMAND: &str = "clutch/v1/arm/joint_command";
-    /// Robot state, adapter → executive, 1 kHz.
-    pub const ROBOT_STATE: &str = "clutch/v1/arm/robot_state";
+    /// Trajectories to execute, executive → adapter, request–response (one
+    /// [`super::TrajectoryAck`] per trajectory).
+    pub const TRAJECTORY: &str = "clutch/v2/arm/trajectory";
+    /// Robot state with the motion's progress, adapter → executive, 1 kHz.
+    pub const ROBOT_STATE: &str = "clutch/v2/arm/robot_state";
     /// Camera frames, adapter → executive, on request.
-    pub const CAMERA_FRAME: &str = "clutch/v1/camera/frame";
+    pub const CAMERA_FRAME: &str = "clutch/v2/camera/frame";
     /// Gripper commands, request–response.
-    pub const GRIPPER: &str = "clutch/v1/gripper";
+    pub const GRIPPER: &str = "clutch/v2/gripper";
     /// Adapter control, request–response.
-    pub const ADAPTER: &str = "clutch/v1/adapter";
+    pub const ADAPTER: &str = "clutch/v2/adapter";
     /// Event, adapter → executive: a new robot state was published (same name as the state's
     /// publish–subscribe service; iceoryx2 keeps the two patterns apart).
     pub const ROBOT_STATE_EVENT: &str = ROBOT_STATE;
-    /// Event, executive → adapter: a new joint command was published.
-    pub const JOINT_COMMAND_EVENT: &str = JOINT_COMMAND;
 }
 
-/// A joint-position setpoint for one 1 kHz cycle.
+/// One 1 kHz setpoint of a trajectory: joint positions with the velocities and
+/// accelerations the plan has there.
 ///
-/// Layout: `sequence: u64`, `answers: u64`, `timestamp_ns: u64`, `q, dq, ddq: [f64; 7]` —
-/// 192 bytes.
+/// Layout: `q, dq, ddq: [f64; 7]` — 168 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
-pub struct JointCommand {
-    /// Increases by one per command of a motion; 0 starts a new motion.
-    pub sequence: u64,
-    /// The [`RobotState::sequence`] this command answers: it is applied in the cycle that
-    /// published that state, or dropped as late (as Franka drops a late packet). 0: not
-    /// synchronised to the states, applied in arrival order.
-    pub answers: u64,
-    /// Sender's monotonic clock (ns).
-    pub timestamp_ns: u64,
+pub struct TrajectoryPoint {
     /// Joint positions (rad).
     pub q: [f64; JOINTS],
     /// Joint velocities (rad/s).
     pub dq: [f64; JOINTS],
     /// Joint accelerations (rad/s²).
     pub ddq: [f64; JOINTS],
+}
+
+/// The header of an `ExecuteTrajectory` request, whose payload is the trajectory's
+/// setpoints, one per 1 kHz cycle.
+///
+/// Layout: `id: u64`, `start: [f64; 7]`, `velocity_scale, acceleration_scale, jerk_scale,
+/// position_margin: f64` — 96 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[repr(C)]
+pub struct TrajectoryHeader {
+    /// The motion's id, chosen by the sender (non-zero); progress reports carry it.
+    pub id: u64,
+    /// Where the sender expects the arm to be when the motion starts (rad): within
+    /// Franka's start tolerance of the measured configuration, and of the first setpoint.
+    pub start: [f64; JOINTS],
+    /// The fraction of Franka's velocity limits the motion keeps to, in (0, 1].
+    pub velocity_scale: f64,
+    /// The fraction of Franka's acceleration limits, in (0, 1].
+    pub acceleration_scale: f64,
+    /// The fraction of Franka's jerk limits, in (0, 1].
+    pub jerk_scale: f64,
+    /// The margin kept inside each position limit (rad), in [0, 0.1).
+    pub position_margin: f64,
+}
+
+/// Why the adapter refused a trajectory (`TrajectoryAck::refusal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Refusal {
+    /// Not refused: the motion starts in this cycle.
+    Accepted = 0,
+    /// Another motion is running (trajectories are not queued: each is planned from where
+    /// the previous one ended).
+    Busy = 1,
+    /// The arm is stopped or in a reflex: recover first.
+    NotReady = 2,
+    /// No setpoints, or an id of 0.
+    Empty = 3,
+    /// More setpoints than [`MAX_TRAJECTORY_POINTS`].
+    TooLong = 4,
+    /// A limit scale outside (0, 1] or a margin outside [0, 0.1).
+    BadScale = 5,
+    /// The header's start is not where the arm is.
+    StartMismatch = 6,
+    /// A setpoint holds NaN or infinity.
+    NotFinite = 7,
+    /// The first setpoint is not the start (Franka's start-pose rule).
+    StartPoseInvalid = 8,
+    /// A setpoint outside the (margined) position limits.
+    PositionLimits = 9,
+    /// The velocity between two setpoints passes the scaled limit.
+    VelocityLimits = 10,
+    /// The acceleration passes the scaled limit (the velocity jumps).
+    VelocityDiscontinuity = 11,
+    /// The jerk passes the scaled limit (the acceleration jumps).
+    AccelerationDiscontinuity = 12,
+    /// The last setpoint still moves: the arm would run on without setpoints.
+    NotAtRest = 13,
+}
+
+impl Refusal {
+    /// The refusal's name (Franka's error name for the rules it shares with the robot).
+    pub fn name(self) -> &'static str {
+        match self {
+            Refusal::Accepted => "accepted",
+            Refusal::Busy => "busy_with_another_motion",
+            Refusal::NotReady => "robot_not_ready",
+            Refusal::Empty => "empty_trajectory",
+            Refusal::TooLong => "trajectory_too_long",
+            Refusal::BadScale => "limit_scale_out_of_range",
+            Refusal::StartMismatch => "start_not_the_measured_configuration",
+            Refusal::NotFinite => "setpoint_not_finite",
+            Refusal::StartPoseInvalid => "joint_position_motion_generator_start_pose_invalid",
+            Refusal::PositionLimits => "joint_motion_generator_position_limits_violation",
+            Refusal::VelocityLimits => "joint_motion_generator_velocity_limits_violation",
+            Refusal::VelocityDiscontinuity => "joint_motion_generator_velocity_discontinuity",
+            Refusal::AccelerationDiscontinuity => {
+                "joint_motion_generator_acceleration_discontinuity"
+            }
+            Refusal::NotAtRest => "trajectory_does_not_end_at_rest",
+        }
+    }
+}
+
+/// Most setpoints in one trajectory (5 minutes at 1 kHz).
+pub const MAX_TRAJECTORY_POINTS: usize = 300_000;
+
+/// The adapter's answer to a trajectory, sent before its first setpoint is applied.
+///
+/// Layout: `id: u64`, `refusal: u32`, `joint: u32`, `index: u64`, `value, limit: f64` —
+/// 40 bytes.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct TrajectoryAck {
+    /// The trajectory's id.
+    pub id: u64,
+    /// A [`Refusal`] as u32: 0 when accepted.
+    pub refusal: u32,
+    /// The 1-based joint that broke a rule (0: none).
+    pub joint: u32,
+    /// The setpoint that broke a rule.
+    pub index: u64,
+    /// The offending value (rad, rad/s, rad/s², rad/s³).
+    pub value: f64,
+    /// The limit it broke.
+    pub limit: f64,
+}
+
+impl TrajectoryAck {
+    /// The refusal as words: its name, and where and by how much when a rule was broken.
+    pub fn reason(&self) -> String {
+        let name = Refusal::from_wire(self.refusal).map_or("unknown_refusal", Refusal::name);
+        if self.joint == 0 {
+            name.to_string()
+        } else {
+            format!(
+                "{name} at setpoint {}: joint {} at {:.6} (limit {:.6})",
+                self.index, self.joint, self.value, self.limit
+            )
+        }
+    }
+}
+
+/// Where the motion of [`RobotState::motion_id`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum MotionState {
+    /// No motion has run since the adapter started.
+    None = 0,
+    /// Setpoints are being applied.
+    Running = 1,
+    /// Every setpoint was applied.
+    Finished = 2,
+    /// Ended early by a stop request or the emergency stop; the arm braked.
+    Stopped = 3,
+    /// Ended by a fault (see the error flags); the arm braked.
+    Failed = 4,
 }
 
 /// What the arm is doing.
@@ -89,27 +217,23 @@ pub mod errors {
     pub const ACCELERATION_DISCONTINUITY: u64 = 1 << 4;
     /// `communication_constraints_violation`: 20 lost packets in a row.
     pub const COMMUNICATION_CONSTRAINTS: u64 = 1 << 5;
-    /// clutch's watchdog: setpoints stopped arriving while moving.
-    pub const WATCHDOG: u64 = 1 << 6;
     /// A command that was malformed (NaN, out of range).
-    pub const INVALID_COMMAND: u64 = 1 << 7;
+    pub const INVALID_COMMAND: u64 = 1 << 6;
     /// The emergency stop was pressed.
-    pub const EMERGENCY_STOP: u64 = 1 << 8;
+    pub const EMERGENCY_STOP: u64 = 1 << 7;
     /// The driver stopped answering.
-    pub const DRIVER_FROZEN: u64 = 1 << 9;
+    pub const DRIVER_FROZEN: u64 = 1 << 8;
     /// `joint_reflex`: a joint's torque passed its collision threshold (an external
     /// collision).
-    pub const JOINT_REFLEX: u64 = 1 << 10;
+    pub const JOINT_REFLEX: u64 = 1 << 9;
 
-    /// The flags that say the link to the controller failed, not the motion: the arm
-    /// stopped because setpoints did not arrive, and may go on once recovered.
-    pub const LINK: u64 = COMMUNICATION_CONSTRAINTS | WATCHDOG;
-
-    /// The motion generator's discontinuity reflexes.
-    pub const DISCONTINUITY: u64 = VELOCITY_DISCONTINUITY | ACCELERATION_DISCONTINUITY;
+    /// The flags that say the link between the adapter and the robot failed, not the
+    /// motion: the arm stopped because setpoints did not reach it, and may go on once
+    /// recovered.
+    pub const LINK: u64 = COMMUNICATION_CONSTRAINTS;
 
     /// Every flag with its name.
-    pub const NAMES: [(u64, &str); 11] = [
+    pub const NAMES: [(u64, &str); 10] = [
         (
             START_POSE_INVALID,
             "joint_position_motion_generator_start_pose_invalid",
@@ -134,7 +258,6 @@ pub mod errors {
             COMMUNICATION_CONSTRAINTS,
             "communication_constraints_violation",
         ),
-        (WATCHDOG, "watchdog_setpoints_stopped"),
         (INVALID_COMMAND, "invalid_command"),
         (EMERGENCY_STOP, "emergency_stop"),
         (DRIVER_FROZEN, "driver_frozen"),
@@ -151,11 +274,11 @@ pub mod errors {
     }
 }
 
-/// The robot's state, published every cycle.
+/// The robot's state with the motion's progress, published every cycle.
 ///
 /// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, tau: [f64; 7]`, `errors: u64`,
-/// `last_command: u64`, `received: u64`, `round_trip_ns: u64`, `extrapolated: u64`,
-/// `overruns: u64`, `mode: u32`, 4 bytes padding — 240 bytes.
+/// `motion_id: u64`, `motion_index: u64`, `applied: u64`, `extrapolated: u64`,
+/// `overruns: u64`, `mode: u32`, `motion_state: u32` — 240 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct RobotState {
@@ -171,26 +294,26 @@ pub struct RobotState {
     pub tau: [f64; JOINTS],
     /// Franka error flags ([`errors`]).
     pub errors: u64,
-    /// Sequence number of the last command applied.
-    pub last_command: u64,
-    /// Commands received since the adapter started (transport losses show as a gap to the
-    /// number sent; late commands whose cycle was extrapolated are received but not applied).
-    pub received: u64,
-    /// Time from publishing the previous state to receiving the command applied since (ns):
-    /// the control loop's round trip; 0 when no command was applied or it had arrived earlier.
-    pub round_trip_ns: u64,
-    /// Cycles since the adapter started in which the arm moved without a command in time
-    /// (extrapolated, as Franka extrapolates a late packet).
+    /// The id of the trajectory running or last run (0: none yet).
+    pub motion_id: u64,
+    /// Setpoints of that trajectory applied so far.
+    pub motion_index: u64,
+    /// Setpoints applied since the adapter started, over every trajectory.
+    pub applied: u64,
+    /// Cycles since the adapter started in which the arm moved without a setpoint
+    /// (extrapolated, as Franka extrapolates a lost packet).
     pub extrapolated: u64,
     /// Cycles since the adapter started that began a whole period or more after their
     /// deadline (missed 1 ms deadlines of the loop).
     pub overruns: u64,
     /// What the arm is doing: a [`RobotMode`] as u32.
     pub mode: u32,
+    /// Where the motion of `motion_id` is: a [`MotionState`] as u32.
+    pub motion_state: u32,
 }
 
 impl RobotState {
-    /// A state with every field zero (mode idle).
+    /// A state with every field zero (mode idle, no motion).
     pub fn zeroed() -> Self {
         Self {
             sequence: 0,
@@ -199,12 +322,13 @@ impl RobotState {
             dq: [0.0; JOINTS],
             tau: [0.0; JOINTS],
             errors: 0,
-            last_command: 0,
-            received: 0,
-            round_trip_ns: 0,
+            motion_id: 0,
+            motion_index: 0,
+            applied: 0,
             extrapolated: 0,
             overruns: 0,
             mode: RobotMode::Idle as u32,
+            motion_state: MotionState::None as u32,
         }
     }
 }
@@ -319,20 +443,6 @@ pub struct CameraFrame {
     pub labels: [u16; FRAME_WIDTH * FRAME_HEIGHT],
 }
 
-impl JointCommand {
-    /// Checks that every number is finite; the name of the first bad field otherwise.
-    pub fn validate(&self) -> Result<(), &'static str> {
-        let fields: [(&'static str, &[f64; JOINTS]); 3] =
-            [("q", &self.q), ("dq", &self.dq), ("ddq", &self.ddq)];
-        for (name, v) in fields {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err(name);
-            }
-        }
-        Ok(())
-    }
-}
-
 impl GripperRequest {
     /// Checks the numbers against the Franka Hand's range; the reason otherwise.
     pub fn validate(&self) -> Result<(), String> {
@@ -382,6 +492,29 @@ wire_enum!(RobotMode {
     Stopped
 });
 wire_enum!(GripperAction { Move, Grasp, Stop });
+wire_enum!(MotionState {
+    None,
+    Running,
+    Finished,
+    Stopped,
+    Failed
+});
+wire_enum!(Refusal {
+    Accepted,
+    Busy,
+    NotReady,
+    Empty,
+    TooLong,
+    BadScale,
+    StartMismatch,
+    NotFinite,
+    StartPoseInvalid,
+    PositionLimits,
+    VelocityLimits,
+    VelocityDiscontinuity,
+    AccelerationDiscontinuity,
+    NotAtRest
+});
 wire_enum!(AdapterAction {
     Status,
     Stop,
@@ -395,29 +528,20 @@ mod tests {
 
     #[test]
     fn layouts_are_as_documented() {
-        assert_eq!(std::mem::size_of::<JointCommand>(), 192);
+        assert_eq!(std::mem::size_of::<TrajectoryPoint>(), 168);
+        assert_eq!(std::mem::size_of::<TrajectoryHeader>(), 96);
+        assert_eq!(std::mem::size_of::<TrajectoryAck>(), 40);
         assert_eq!(std::mem::size_of::<RobotState>(), 240);
         assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
         assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
         assert_eq!(std::mem::size_of::<AdapterRequest>(), 4);
         assert_eq!(std::mem::size_of::<AdapterResponse>(), 24);
         assert!(std::mem::size_of::<CameraFrame>() > 1_800_000);
-        assert!(services::JOINT_COMMAND.contains(&format!("v{CONTRACT_VERSION}")));
+        assert!(services::TRAJECTORY.contains(&format!("v{CONTRACT_VERSION}")));
     }
 
     #[test]
     fn bad_messages_are_named() {
-        let mut c = JointCommand {
-            sequence: 0,
-            answers: 0,
-            timestamp_ns: 0,
-            q: [0.0; 7],
-            dq: [0.0; 7],
-            ddq: [0.0; 7],
-        };
-        assert!(c.validate().is_ok());
-        c.dq[2] = f64::NAN;
-        assert_eq!(c.validate(), Err("dq"));
         let g = GripperRequest {
             action: GripperAction::Grasp as u32,
             width: 0.2,
@@ -437,11 +561,30 @@ mod tests {
         assert!(bad.validate().unwrap_err().contains("unknown action"));
         assert_eq!(RobotMode::from_wire(2), Some(RobotMode::Reflex));
         assert_eq!(
-            errors::names(errors::WATCHDOG | errors::VELOCITY_DISCONTINUITY),
+            errors::names(errors::JOINT_REFLEX | errors::VELOCITY_DISCONTINUITY),
             [
                 "joint_motion_generator_velocity_discontinuity",
-                "watchdog_setpoints_stopped"
+                "joint_reflex"
             ]
         );
+        let ack = TrajectoryAck {
+            id: 3,
+            refusal: Refusal::VelocityLimits as u32,
+            joint: 4,
+            index: 120,
+            value: 2.5,
+            limit: 2.175,
+        };
+        assert_eq!(
+            ack.reason(),
+            "joint_motion_generator_velocity_limits_violation at setpoint 120: joint 4 at \
+             2.500000 (limit 2.175000)"
+        );
+        let busy = TrajectoryAck {
+            refusal: Refusal::Busy as u32,
+            joint: 0,
+            ..ack
+        };
+        assert_eq!(busy.reason(), "busy_with_another_motion");
     }
 }

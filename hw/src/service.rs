@@ -6,14 +6,12 @@ use iceoryx2::service::port_factory::{event, publish_subscribe, request_response
 
 use crate::error::{HwError, ipc};
 use crate::messages::{
-    AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse, JointCommand,
-    RobotState, services,
+    AdapterRequest, AdapterResponse, CameraFrame, GripperRequest, GripperResponse, RobotState,
+    TrajectoryAck, TrajectoryHeader, TrajectoryPoint, services,
 };
 
-/// Commands buffered per subscriber before the oldest is overwritten.
-pub const COMMAND_BUFFER: usize = 64;
-/// States buffered per subscriber (a client that falls behind still sees each).
-pub const STATE_BUFFER: usize = 64;
+/// States buffered per subscriber: a client descheduled for up to a second still sees each.
+pub const STATE_BUFFER: usize = 1024;
 /// Frames kept per camera subscriber.
 const FRAME_BUFFER: usize = 2;
 
@@ -28,15 +26,25 @@ pub fn service_name(name: &str) -> Result<ServiceName, HwError> {
     ServiceName::new(name).map_err(ipc(name))
 }
 
-/// The joint command service.
-pub fn commands(
+/// The trajectory service: requests of setpoints (a slice) under a [`TrajectoryHeader`],
+/// each answered by one [`TrajectoryAck`].
+pub fn trajectories(
     node: &Node<ipc::Service>,
-) -> Result<publish_subscribe::PortFactory<ipc::Service, JointCommand, ()>, HwError> {
-    node.service_builder(&service_name(services::JOINT_COMMAND)?)
-        .publish_subscribe::<JointCommand>()
-        .subscriber_max_buffer_size(COMMAND_BUFFER)
+) -> Result<
+    request_response::PortFactory<
+        ipc::Service,
+        [TrajectoryPoint],
+        TrajectoryHeader,
+        TrajectoryAck,
+        (),
+    >,
+    HwError,
+> {
+    node.service_builder(&service_name(services::TRAJECTORY)?)
+        .request_response::<[TrajectoryPoint], TrajectoryAck>()
+        .request_user_header::<TrajectoryHeader>()
         .open_or_create()
-        .map_err(ipc("joint command service"))
+        .map_err(ipc("trajectory service"))
 }
 
 /// The robot state service.

@@ -1,8 +1,9 @@
 //! The mock Franka driver: it follows good streams and reacts to bad ones as a Panda does.
 
 use hw::driver::Driver;
+use hw::driver::JointCommand;
 use hw::driver::mock::{Fault, LinkTiming, MockConfig, MockDriver};
-use hw::messages::{GripperAction, GripperRequest, JointCommand, RobotMode, errors};
+use hw::messages::{GripperAction, GripperRequest, RobotMode, errors};
 
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 
@@ -23,8 +24,6 @@ fn smooth_stream() -> Vec<JointCommand> {
             ddq[0] = a * acc;
             JointCommand {
                 sequence: k as u64,
-                answers: 0,
-                timestamp_ns: k as u64 * 1_000_000,
                 q,
                 dq,
                 ddq,
@@ -43,7 +42,7 @@ fn a_smooth_stream_is_followed_and_ends_idle() {
     for c in smooth_stream() {
         let s = d.cycle(Some(&c)).expect("a state every cycle");
         assert_eq!(s.q, c.q, "the state follows within the cycle");
-        assert_eq!(s.last_command, c.sequence);
+        assert_eq!(d.last_applied(), c.sequence);
         assert_eq!(s.errors, 0);
     }
     assert_eq!(mode(&d), RobotMode::Moving);
@@ -75,7 +74,7 @@ fn a_discontinuous_stream_raises_the_named_reflex_and_the_arm_stops() {
     }
     let s = d.state();
     assert!(s.dq.iter().all(|v| *v == 0.0), "still moving: {:?}", s.dq);
-    assert!(s.last_command < 1001);
+    assert!(d.last_applied() < 1001);
     assert!(d.recover());
     assert_eq!(mode(&d), RobotMode::Idle);
 }
@@ -182,9 +181,9 @@ fn link_latency_delays_commands_and_losses_are_extrapolated() {
         ..MockConfig::default()
     });
     for (k, c) in stream.iter().enumerate().take(1000) {
-        let s = late.cycle(Some(c)).unwrap();
+        late.cycle(Some(c)).unwrap();
         if k >= 3 {
-            assert_eq!(s.last_command, k as u64 - 3, "three cycles late");
+            assert_eq!(late.last_applied(), k as u64 - 3, "three cycles late");
         }
     }
     let mut lossy = MockDriver::new(MockConfig {
@@ -199,7 +198,8 @@ fn link_latency_delays_commands_and_losses_are_extrapolated() {
     });
     let mut applied = Vec::new();
     for c in &stream {
-        applied.push(lossy.cycle(Some(c)).unwrap().last_command);
+        lossy.cycle(Some(c)).unwrap();
+        applied.push(lossy.last_applied());
     }
     applied.dedup();
     assert_eq!(

@@ -62,9 +62,9 @@ pub fn json_of(output: &Output) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
 
-/// A rest-to-rest quintic move from `from` to `to` over `seconds`, as 1 kHz joint commands
+/// A rest-to-rest quintic move from `from` to `to` over `seconds`, as 1 kHz setpoints
 /// numbered from 0 (the first equals `from`, the last `to`).
-pub fn quintic(from: &[f64; 7], to: &[f64; 7], seconds: f64) -> Vec<hw::messages::JointCommand> {
+pub fn quintic(from: &[f64; 7], to: &[f64; 7], seconds: f64) -> Vec<hw::driver::JointCommand> {
     let n = (seconds * 1000.0).round() as usize;
     (0..=n)
         .map(|k| {
@@ -72,10 +72,8 @@ pub fn quintic(from: &[f64; 7], to: &[f64; 7], seconds: f64) -> Vec<hw::messages
             let p = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
             let v = (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / seconds;
             let a = (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / (seconds * seconds);
-            let mut c = hw::messages::JointCommand {
+            let mut c = hw::driver::JointCommand {
                 sequence: k as u64,
-                answers: 0,
-                timestamp_ns: 0,
                 q: [0.0; 7],
                 dq: [0.0; 7],
                 ddq: [0.0; 7],

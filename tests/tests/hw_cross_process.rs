@@ -1,28 +1,48 @@
-//! The adapter as a real separate process: a client (this test) talks to `clutch-hw` over
-//! iceoryx2 the way the executive does — answering each robot state with the next setpoint —
-//! and checks what comes back.
+//! The adapter as a real separate process: a client (this test) hands `clutch-hw` whole
+//! trajectories over iceoryx2 the way the executive does, and checks what it plays, what it
+//! refuses, and how it stops.
 
 use std::process::{Child, Command, Stdio};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use clutch_tests::{bin, clutch, json_of, one_box_scene, quintic};
 use hw::client::Client;
 use hw::messages::{
-    AdapterAction, GripperAction, GripperRequest, JointCommand, RobotMode, RobotState, errors,
-    services,
+    AdapterAction, GripperAction, GripperRequest, MotionState, Refusal, RobotMode, RobotState,
+    TrajectoryAck, TrajectoryHeader, TrajectoryPoint, errors, services,
 };
 use iceoryx2::prelude::*;
 
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 const START_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// Joint 1 moves 0.5 rad and back over `seconds`.
-fn there_and_back(seconds: f64) -> Vec<JointCommand> {
+/// Joint 1 moves 0.5 rad and back over `seconds`, from `READY`.
+fn there_and_back(seconds: f64) -> Vec<TrajectoryPoint> {
     let mut out = READY;
     out[0] += 0.5;
     let mut commands = quintic(&READY, &out, 0.5 * seconds);
     commands.extend(quintic(&out, &READY, 0.5 * seconds).into_iter().skip(1));
     commands
+        .iter()
+        .map(|c| TrajectoryPoint {
+            q: c.q,
+            dq: c.dq,
+            ddq: c.ddq,
+        })
+        .collect()
+}
+
+/// The header of trajectory `id` starting at `start`, planned within half of Franka's
+/// velocity limits and a quarter of the rest.
+fn header(id: u64, start: [f64; 7]) -> TrajectoryHeader {
+    TrajectoryHeader {
+        id,
+        start,
+        velocity_scale: 0.5,
+        acceleration_scale: 0.25,
+        jerk_scale: 0.25,
+        position_margin: 0.001,
+    }
 }
 
 struct Adapter(Child);
@@ -54,15 +74,68 @@ fn mode(s: &RobotState) -> Option<RobotMode> {
     RobotMode::from_wire(s.mode)
 }
 
+fn motion_state(s: &RobotState) -> Option<MotionState> {
+    MotionState::from_wire(s.motion_state)
+}
+
+fn refusal(a: &TrajectoryAck) -> Option<Refusal> {
+    Refusal::from_wire(a.refusal)
+}
+
+/// Sends trajectory `id` and returns the adapter's answer.
+fn send(c: &Client, id: u64, points: &[TrajectoryPoint]) -> TrajectoryAck {
+    c.execute(&header(id, points[0].q), points, Duration::from_secs(1))
+        .unwrap()
+}
+
+/// Every state until motion `id` has ended, and the one that says how.
+fn watch(c: &Client, id: u64) -> (Vec<RobotState>, RobotState) {
+    let mut states = Vec::new();
+    let mut end = None;
+    while end.is_none() {
+        c.wait_states(Duration::from_secs(1), |s| {
+            states.push(s);
+            if s.motion_id == id && motion_state(&s) != Some(MotionState::Running) {
+                end.get_or_insert(s);
+            }
+        })
+        .unwrap();
+    }
+    (states, end.unwrap())
+}
+
 /// The scenarios share the contract's service names, so they run one after the other.
 #[test]
-fn the_adapter_process_follows_streams_and_stops_on_faults() {
-    ten_second_stream_to_the_sim_is_followed_without_a_lost_message();
-    silence_mid_motion_raises_communication_constraints();
-    a_killed_client_trips_the_watchdog_and_the_arm_stops();
-    bad_messages_are_rejected_and_nothing_crashes();
-    a_new_adapter_starts_after_the_old_one_is_killed();
-    the_bench_command_measures_the_loop();
+fn the_adapter_process_plays_trajectories_and_stops_on_faults() {
+    let scenarios: [(&str, fn()); 7] = [
+        (
+            "a ten-second trajectory",
+            a_ten_second_trajectory_to_the_sim_is_played_setpoint_by_setpoint,
+        ),
+        (
+            "bad trajectories",
+            bad_trajectories_are_refused_by_name_and_nothing_moves,
+        ),
+        ("a stop", a_stop_brakes_the_motion_within_a_cycle),
+        (
+            "a dropped link",
+            a_dropped_robot_link_fails_the_motion_with_its_name,
+        ),
+        (
+            "a killed client",
+            a_killed_client_leaves_the_motion_to_finish_as_planned,
+        ),
+        (
+            "a new adapter",
+            a_new_adapter_starts_after_the_old_one_is_killed,
+        ),
+        ("bench hw", the_bench_command_measures_the_loop),
+    ];
+    for (name, scenario) in scenarios {
+        let started = Instant::now();
+        scenario();
+        eprintln!("{name}: {:.1} s", started.elapsed().as_secs_f64());
+    }
 }
 
 fn the_bench_command_measures_the_loop() {
@@ -74,27 +147,30 @@ fn the_bench_command_measures_the_loop() {
         String::from_utf8_lossy(&out.stderr)
     );
     let r = json_of(&out);
-    assert_eq!(r["commands_sent"], r["commands_received"]);
-    assert!(r["commands_sent"].as_u64().unwrap() >= 2000);
-    assert_eq!(r["states_lost"], 0);
+    assert_eq!(r["setpoints_sent"], r["setpoints_applied"], "{r}");
+    assert!(r["setpoints_sent"].as_u64().unwrap() >= 1000, "{r}");
+    assert_eq!(r["setpoints_lost"], 0, "{r}");
+    assert_eq!(r["states_lost"], 0, "{r}");
     assert_eq!(r["errors"].as_array().unwrap().len(), 0, "{r}");
-    let p50 = r["round_trip_us"]["p50"].as_f64().unwrap();
-    assert!(p50 > 0.0 && p50 < 1000.0, "{r}");
+    let p50 = r["period_jitter_us"]["p50"].as_f64().unwrap();
+    assert!((0.0..1000.0).contains(&p50), "{r}");
 }
 
-/// Not a test on its own: run by `a_killed_client_trips_the_watchdog_and_the_arm_stops` as
-/// the client process, which streams a long motion until it is killed.
+/// Not a test on its own: run by `a_killed_client_leaves_the_motion_to_finish_as_planned` as
+/// the client process, which hands over a motion and waits until it is killed.
 #[test]
 #[ignore = "a helper process for the cross-process test"]
-fn client_process_streams_until_killed() {
+fn client_process_sends_a_motion_and_waits() {
     if std::env::var_os("CLUTCH_CLIENT_PROCESS").is_none() {
         return;
     }
     let c = connect();
-    c.stream(&there_and_back(20.0), |_| true).unwrap();
+    let ack = send(&c, 41, &there_and_back(3.0));
+    assert_eq!(refusal(&ack), Some(Refusal::Accepted), "{}", ack.reason());
+    std::thread::sleep(Duration::from_secs(60));
 }
 
-fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
+fn a_ten_second_trajectory_to_the_sim_is_played_setpoint_by_setpoint() {
     let dir = std::env::temp_dir().join(format!("clutch-hw-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene_path = dir.join("one-box.json");
@@ -104,9 +180,11 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     let _adapter = start_adapter(&args);
     let c = connect();
 
-    let commands = there_and_back(10.0);
-    let report = c.stream(&commands, |_| true).unwrap();
-    let states = &report.states;
+    let points = there_and_back(10.0);
+    let ack = send(&c, 1, &points);
+    assert_eq!(refusal(&ack), Some(Refusal::Accepted), "{}", ack.reason());
+    let (states, end) = watch(&c, 1);
+    assert_eq!(motion_state(&end), Some(MotionState::Finished));
     assert!(
         states.iter().all(|s| s.errors == 0),
         "errors: {:?}",
@@ -115,71 +193,24 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
             .map(|s| errors::names(s.errors))
             .find(|e| !e.is_empty())
     );
-    // No message lost: the adapter received every command, and each state (from the second
-    // on) applied exactly the command sent in answer to the state before — within one cycle.
-    let last = states.last().unwrap();
-    let first_received = states[0].received;
-    eprintln!(
-        "received {} sent {} last applied {} states {}",
-        last.received - first_received,
-        report.sent,
-        last.last_command,
-        states.len()
-    );
-    assert_eq!(last.received - first_received, report.sent, "commands lost");
-    assert_eq!(
-        last.last_command,
-        commands.len() as u64 - 1,
-        "the motion did not finish"
-    );
-    // The client answers state k with command k (counted from the first state); a state it
-    // answered too late shows as an extrapolated cycle.
-    let first = report.first_sequence.unwrap();
-    let mut late = 0;
-    for w in states.windows(2) {
+    // Every setpoint applied, in its own cycle: each state of the motion is the position of
+    // the last setpoint handed out before it, no state is missing, none extrapolated.
+    assert_eq!(end.motion_index, points.len() as u64);
+    assert_eq!(end.q, READY);
+    let ours: Vec<&RobotState> = states.iter().filter(|s| s.motion_id == 1).collect();
+    for w in ours.windows(2) {
         assert_eq!(w[1].sequence, w[0].sequence + 1, "a state was lost");
-        let Some(k) = w[0].sequence.checked_sub(first) else {
-            continue;
-        };
-        if w[1].last_command == k && mode(&w[1]) == Some(RobotMode::Moving) {
-            assert_eq!(
-                w[1].q, commands[k as usize].q,
-                "the state is the command's position"
-            );
-        } else if k > 0 && k < commands.len() as u64 && mode(&w[0]) == Some(RobotMode::Moving) {
-            // Missed while the arm moved: extrapolated. One missed while it rested (at the
-            // turn of there-and-back, where it goes idle) is not, and changes nothing.
-            late += 1;
+    }
+    for s in &ours {
+        if s.motion_index > 0 && motion_state(s) == Some(MotionState::Running) {
+            assert_eq!(s.q, points[s.motion_index as usize - 1].q, "state {s:?}");
         }
     }
-    let extrapolated = last.extrapolated - states[0].extrapolated;
-    eprintln!(
-        "10 s at 1 kHz: {} commands, {late} states not following within one cycle, {extrapolated} extrapolated cycles",
-        report.sent
-    );
     assert_eq!(
-        late, extrapolated,
-        "every miss is an extrapolated (late) cycle"
+        ours.last().unwrap().applied - ours[0].applied + ours[0].motion_index,
+        points.len() as u64
     );
-    // How many cycles come late is the machine's scheduling, measured by `clutch bench hw`;
-    // here only that the stream is followed at all, not replaced by extrapolation.
-    assert!(
-        late * 2 < report.sent,
-        "{late} of {} cycles late: the stream is not followed",
-        report.sent
-    );
-    let mut rt: Vec<u64> = states
-        .iter()
-        .map(|s| s.round_trip_ns)
-        .filter(|v| *v > 0)
-        .collect();
-    rt.sort_unstable();
-    eprintln!(
-        "round trip state → command: median {} µs, p99 {} µs, max {} µs",
-        rt[rt.len() / 2] / 1000,
-        rt[rt.len() * 99 / 100] / 1000,
-        rt.last().unwrap() / 1000
-    );
+    assert_eq!(ours.last().unwrap().extrapolated, ours[0].extrapolated);
 
     // The camera: the box seen from the ready pose, labelled as object 0.
     let (box_pixels, table_pixels) = c
@@ -216,86 +247,61 @@ fn ten_second_stream_to_the_sim_is_followed_without_a_lost_message() {
     assert_eq!(r.accepted, 0);
 }
 
-fn silence_mid_motion_raises_communication_constraints() {
-    // A watchdog longer than Franka's 20 lost packets: the robot's own reflex comes first.
-    let _adapter = start_adapter(&["--driver", "mock", "--watchdog-ms", "100"]);
-    let c = connect();
-    let commands = there_and_back(2.0);
-    c.stream(&commands[..700], |_| true).unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    let s = c.wait_state(Duration::from_secs(1)).unwrap();
-    assert_eq!(mode(&s), Some(RobotMode::Reflex));
-    assert_eq!(
-        errors::names(s.errors),
-        ["communication_constraints_violation"]
-    );
-    assert!(
-        s.dq.iter().all(|v| *v == 0.0),
-        "the arm did not stop: {:?}",
-        s.dq
-    );
-}
-
-fn a_killed_client_trips_the_watchdog_and_the_arm_stops() {
-    let _adapter = start_adapter(&["--driver", "mock"]);
-    let observer = connect();
-    let mut child = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "client_process_streams_until_killed",
-            "--exact",
-            "--ignored",
-            "--nocapture",
-        ])
-        .env("CLUTCH_CLIENT_PROCESS", "1")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let deadline = std::time::Instant::now() + START_TIMEOUT;
-    while mode(&observer.wait_state(Duration::from_secs(1)).unwrap()) != Some(RobotMode::Moving) {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "the client never started the arm"
-        );
-    }
-    std::thread::sleep(Duration::from_millis(1500));
-    unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
-    let _ = child.wait();
-    std::thread::sleep(Duration::from_millis(300));
-    let s = observer.wait_state(Duration::from_secs(1)).unwrap();
-    assert_eq!(mode(&s), Some(RobotMode::Reflex));
-    assert_eq!(errors::names(s.errors), ["watchdog_setpoints_stopped"]);
-    assert!(
-        s.dq.iter().all(|v| *v == 0.0),
-        "the arm did not stop: {:?}",
-        s.dq
-    );
-    // Recovering clears the fault; the arm is idle again.
-    let r = observer
-        .request(AdapterAction::Recover, Duration::from_secs(1))
-        .unwrap();
-    assert_eq!(
-        (RobotMode::from_wire(r.mode), r.errors),
-        (Some(RobotMode::Idle), 0)
-    );
-}
-
-fn bad_messages_are_rejected_and_nothing_crashes() {
+fn bad_trajectories_are_refused_by_name_and_nothing_moves() {
     let mut adapter = start_adapter(&["--driver", "mock"]);
     let c = connect();
-    // A NaN setpoint: refused with invalid_command, the arm does not move.
-    let mut bad = there_and_back(1.0)[0];
-    bad.q[3] = f64::NAN;
-    c.send(&bad).unwrap();
-    std::thread::sleep(Duration::from_millis(20));
+    let good = there_and_back(2.0);
+    // Not where the arm is.
+    let mut elsewhere = header(1, READY);
+    elsewhere.start[2] += 0.05;
+    let a = c
+        .execute(&elsewhere, &good, Duration::from_secs(1))
+        .unwrap();
+    assert_eq!(refusal(&a), Some(Refusal::StartMismatch), "{}", a.reason());
+    assert_eq!(a.joint, 3);
+    // A NaN, a jump, a motion that ends moving, a bad scale.
+    let mut nan = good.clone();
+    nan[300].q[3] = f64::NAN;
+    let a = send(&c, 2, &nan);
+    assert_eq!((refusal(&a), a.index), (Some(Refusal::NotFinite), 300));
+    let mut jump = good.clone();
+    jump[900].q[1] += 0.01;
+    let a = send(&c, 3, &jump);
+    assert!(
+        a.reason().starts_with(
+            "joint_motion_generator_velocity_limits_violation at setpoint 900: joint 2"
+        ),
+        "{}",
+        a.reason()
+    );
+    let a = send(&c, 4, &good[..1000]);
+    assert_eq!(refusal(&a), Some(Refusal::NotAtRest), "{}", a.reason());
+    let bad_scale = TrajectoryHeader {
+        velocity_scale: 0.0,
+        ..header(5, READY)
+    };
+    let a = c
+        .execute(&bad_scale, &good, Duration::from_secs(1))
+        .unwrap();
+    assert_eq!(refusal(&a), Some(Refusal::BadScale));
+    // Nothing moved.
     let s = c.wait_state(Duration::from_secs(1)).unwrap();
-    assert_eq!(errors::names(s.errors), ["invalid_command"]);
-    assert_eq!(s.q, READY);
-    // A payload of the wrong length cannot even open the service.
+    assert_eq!((s.q, s.errors, mode(&s)), (READY, 0, Some(RobotMode::Idle)));
+    // A second trajectory while one runs: refused as busy; the first goes on to its end.
+    let a = send(&c, 6, &good);
+    assert_eq!(refusal(&a), Some(Refusal::Accepted), "{}", a.reason());
+    let a = send(&c, 7, &good);
+    assert_eq!(refusal(&a), Some(Refusal::Busy), "{}", a.reason());
+    let (_, end) = watch(&c, 6);
+    assert_eq!(
+        (motion_state(&end), end.q),
+        (Some(MotionState::Finished), READY)
+    );
+    // A payload of another type cannot even open the service.
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
     let wrong = node
-        .service_builder(&ServiceName::new(services::JOINT_COMMAND).unwrap())
-        .publish_subscribe::<[f64; 6]>()
+        .service_builder(&ServiceName::new(services::TRAJECTORY).unwrap())
+        .request_response::<[f64], u64>()
         .open();
     let e = match wrong {
         Ok(_) => panic!("a wrong payload type was accepted"),
@@ -317,12 +323,126 @@ fn bad_messages_are_rejected_and_nothing_crashes() {
         )
         .unwrap();
     assert_eq!(r.accepted, 0);
-    // The adapter is still there and answers.
+    assert!(adapter.0.try_wait().unwrap().is_none(), "clutch-hw exited");
+}
+
+fn a_stop_brakes_the_motion_within_a_cycle() {
+    let _adapter = start_adapter(&["--driver", "mock"]);
+    let c = connect();
+    let points = there_and_back(2.0);
+    assert_eq!(refusal(&send(&c, 1, &points)), Some(Refusal::Accepted));
+    std::thread::sleep(Duration::from_millis(400));
+    let before = c.wait_state(Duration::from_secs(1)).unwrap();
+    assert_eq!(motion_state(&before), Some(MotionState::Running));
+    let r = c
+        .request(AdapterAction::Stop, Duration::from_secs(1))
+        .unwrap();
+    assert_eq!(RobotMode::from_wire(r.mode), Some(RobotMode::Stopped));
+    // The adapter answered in the cycle it braked in: the next state shows the motion
+    // stopped, and no setpoint was applied after it.
+    let (states, end) = watch(&c, 1);
+    assert_eq!(motion_state(&end), Some(MotionState::Stopped));
+    let stopped_at = end.motion_index;
+    assert!(stopped_at < points.len() as u64 - 500, "{stopped_at}");
+    // It brakes smoothly to rest: the speed only falls.
+    std::thread::sleep(Duration::from_millis(500));
+    let mut after = states;
+    c.receive_states(|s| after.push(s)).unwrap();
+    let speed = |s: &RobotState| s.dq.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let braking: Vec<f64> = after
+        .iter()
+        .filter(|s| s.sequence >= end.sequence)
+        .map(speed)
+        .collect();
+    assert!(
+        braking.windows(2).all(|w| w[1] <= w[0] + 1e-12),
+        "{braking:?}"
+    );
+    assert_eq!(*braking.last().unwrap(), 0.0);
+    assert!(
+        after
+            .iter()
+            .all(|s| s.motion_index <= stopped_at || s.sequence < end.sequence)
+    );
+    // Recovered, it takes the next motion from where it stopped.
     let r = c
         .request(AdapterAction::Recover, Duration::from_secs(1))
         .unwrap();
-    assert_eq!(r.errors, 0);
-    assert!(adapter.0.try_wait().unwrap().is_none(), "clutch-hw exited");
+    assert_eq!(
+        (RobotMode::from_wire(r.mode), r.errors),
+        (Some(RobotMode::Idle), 0)
+    );
+}
+
+fn a_dropped_robot_link_fails_the_motion_with_its_name() {
+    let _adapter = start_adapter(&["--driver", "mock", "--fault", "3000:link"]);
+    let c = connect();
+    let points = there_and_back(8.0);
+    assert_eq!(refusal(&send(&c, 1, &points)), Some(Refusal::Accepted));
+    let (_, end) = watch(&c, 1);
+    assert_eq!(motion_state(&end), Some(MotionState::Failed));
+    assert_eq!(
+        errors::names(end.errors),
+        ["communication_constraints_violation"]
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    let s = c.wait_state(Duration::from_secs(1)).unwrap();
+    assert!(
+        s.dq.iter().all(|v| *v == 0.0),
+        "the arm did not stop: {:?}",
+        s.dq
+    );
+    // A new motion is refused until the fault is cleared.
+    let a = c
+        .execute(
+            &header(2, s.q),
+            &[TrajectoryPoint {
+                q: s.q,
+                dq: [0.0; 7],
+                ddq: [0.0; 7],
+            }],
+            Duration::from_secs(1),
+        )
+        .unwrap();
+    assert_eq!(refusal(&a), Some(Refusal::NotReady));
+}
+
+/// The adapter owns the motion once it took it: a client that dies mid-motion leaves it to
+/// finish exactly as planned, with no fault.
+fn a_killed_client_leaves_the_motion_to_finish_as_planned() {
+    let _adapter = start_adapter(&["--driver", "mock"]);
+    let observer = connect();
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "client_process_sends_a_motion_and_waits",
+            "--exact",
+            "--ignored",
+            "--nocapture",
+        ])
+        .env("CLUTCH_CLIENT_PROCESS", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + START_TIMEOUT;
+    while observer
+        .wait_state(Duration::from_secs(1))
+        .unwrap()
+        .motion_id
+        != 41
+    {
+        assert!(
+            Instant::now() < deadline,
+            "the client never started the arm"
+        );
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    unsafe { libc::kill(child.id() as i32, libc::SIGKILL) };
+    let _ = child.wait();
+    let (_, end) = watch(&observer, 41);
+    assert_eq!(motion_state(&end), Some(MotionState::Finished));
+    assert_eq!((end.q, end.errors), (READY, 0));
+    assert_eq!(end.motion_index, there_and_back(3.0).len() as u64);
 }
 
 fn a_new_adapter_starts_after_the_old_one_is_killed() {
@@ -332,12 +452,15 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
     std::thread::sleep(Duration::from_millis(100));
     drop(old);
     let mut new = start_adapter(&["--driver", "mock"]);
-    // Fresh states flow again from the new process, and it follows a motion.
+    // Fresh states flow again from the new process, and it plays a motion.
     c.wait_state(START_TIMEOUT).unwrap();
-    let report = c.stream(&there_and_back(1.0), |_| true).unwrap();
-    let last = report.states.last().unwrap();
-    assert_eq!(last.errors, 0, "{:?}", errors::names(last.errors));
-    assert_eq!(last.q, READY);
+    assert_eq!(
+        refusal(&send(&c, 9, &there_and_back(3.0))),
+        Some(Refusal::Accepted)
+    );
+    let (_, end) = watch(&c, 9);
+    assert_eq!(end.errors, 0, "{:?}", errors::names(end.errors));
+    assert_eq!(end.q, READY);
     // A second adapter next to a live one is refused, and the live one goes on.
     let second = Command::new(bin("hw", "clutch-hw"))
         .args(["--driver", "mock"])

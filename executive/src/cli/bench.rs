@@ -1,22 +1,21 @@
-//! `clutch bench hw`: the two-process control loop measured (`clutch bench clear` is in
-//! `bench_clear`). It starts `clutch-hw`, streams
-//! jerk-limited motions to it for the given time answering every robot state with the next
-//! setpoint (Franka's pattern), optionally with the other cores kept busy, and reports the
-//! round trip (state published → setpoint received by the adapter), the loop's period
-//! jitter, missed 1 ms deadlines and lost messages.
+//! `clutch bench hw`: the adapter's 1 kHz loop measured (`clutch bench clear` is in
+//! `bench_clear`). It starts `clutch-hw` and hands it jerk-limited back-and-forth motions as
+//! whole trajectories, one after the other, for the given time, optionally with the other
+//! cores kept busy, and reports the loop's period jitter, missed 1 ms deadlines, setpoints
+//! late or lost, and how often the loop's threads were preempted (the measured cause of a
+//! late cycle).
 
 use std::process::{Child, Command, Stdio};
 
 use crate::adapter_process::AdapterProcess;
-use crate::robot::command_of;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use crate::robot::point_of;
+use std::time::{Duration, Instant};
 
 use clap::{Args, Subcommand, ValueEnum};
 use hw::client::Client;
 use hw::config::READY;
-use hw::messages::{JointCommand, RobotState, errors};
+use hw::messages::{MotionState, Refusal, RobotState, TrajectoryHeader, TrajectoryPoint, errors};
+use kinematics::SafetyScale;
 use planner::motion::{JointTrajectory, MotionLimits};
 use serde::Serialize;
 
@@ -24,7 +23,7 @@ use super::CliError;
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
-    /// Round trip and jitter of the 1 kHz loop between two processes over iceoryx2.
+    /// Jitter and deadlines of the adapter's 1 kHz loop executing trajectories.
     Hw(HwBenchArgs),
     /// Clutter clearing over the simulated robot: success rate over picks, planning time.
     Clear(super::bench_clear::ClearBenchArgs),
@@ -43,7 +42,7 @@ pub enum BenchDriver {
 
 #[derive(Debug, Args)]
 pub struct HwBenchArgs {
-    /// How long to stream (s).
+    /// How long to run motions (s).
     #[arg(long, default_value_t = 60.0)]
     seconds: f64,
     /// The adapter's driver.
@@ -52,7 +51,7 @@ pub struct HwBenchArgs {
     /// Keep this many other cores busy with a spinning process meanwhile.
     #[arg(long, default_value_t = 0)]
     busy: usize,
-    /// Run both loops under SCHED_FIFO at this priority (the client one above).
+    /// Run the adapter's loop under SCHED_FIFO at this priority.
     #[arg(long, value_name = "PRIORITY")]
     realtime: Option<i32>,
     /// Print JSON.
@@ -105,15 +104,22 @@ struct HwBenchReport {
     busy_cores: usize,
     realtime: Option<i32>,
     cycles: u64,
-    commands_sent: u64,
-    commands_received: u64,
+    /// Trajectories sent and accepted.
+    trajectories: u64,
+    setpoints_sent: u64,
+    setpoints_applied: u64,
+    /// Setpoints of accepted trajectories that were never applied.
+    setpoints_lost: u64,
+    /// States the client missed (sequence gaps).
     states_lost: u64,
-    /// Cycles whose setpoint missed its 1 ms cycle (extrapolated by the robot).
-    missed_setpoint_deadlines: u64,
+    /// Cycles in which the moving arm had no setpoint (extrapolated by the robot).
+    setpoints_late: u64,
     /// Cycles the adapter itself started 1 ms or more late.
     loop_overruns: u64,
-    round_trip_us: Spread,
     period_jitter_us: Spread,
+    /// Times the adapter's threads were switched out against their will during the run
+    /// (`nonvoluntary_ctxt_switches`): how often another task took their core.
+    adapter_preemptions: u64,
     errors: Vec<&'static str>,
 }
 
@@ -143,41 +149,49 @@ fn busy(n: usize) -> Result<Busy, CliError> {
     Ok(Busy(children))
 }
 
-/// Back-and-forth jerk-limited moves of every joint, at least `seconds` of 1 kHz setpoints,
-/// ending at rest.
-fn motions(seconds: f64) -> Result<Vec<JointCommand>, CliError> {
+/// The back-and-forth jerk-limited moves of every joint the benchmark repeats, each from
+/// rest to rest, with the scale they were planned under.
+fn motions() -> Result<([Vec<TrajectoryPoint>; 2], SafetyScale), CliError> {
     let limits = MotionLimits::new(Default::default(), 0.1)?;
     let mut away = READY;
     for (j, q) in away.iter_mut().enumerate() {
         *q += if j % 2 == 0 { 0.4 } else { -0.3 };
     }
-    let out = JointTrajectory::plan(&READY, &away, &limits)?;
-    let back = JointTrajectory::plan(&away, &READY, &limits)?;
-    let n = (seconds * 1000.0) as usize;
-    let mut commands = Vec::with_capacity(n + 1);
-    while commands.len() < n {
-        for t in [&out, &back] {
-            let cycles = (t.duration() * 1000.0).ceil() as usize;
-            for k in 0..cycles {
-                commands.push(command_of(&t.sample(k as f64 / 1000.0)));
-            }
-        }
-    }
-    // The last pair of moves ends at rest at the ready pose.
-    commands.push(JointCommand {
-        q: READY,
-        dq: [0.0; 7],
-        ddq: [0.0; 7],
-        ..commands[0]
-    });
-    Ok(commands)
+    let sampled = |from, to| -> Result<Vec<TrajectoryPoint>, CliError> {
+        let t = JointTrajectory::plan(from, to, &limits)?;
+        let cycles = (t.duration() * 1000.0).ceil() as usize;
+        Ok((0..=cycles)
+            .map(|k| point_of(&t.sample((k as f64 / 1000.0).min(t.duration()))))
+            .collect())
+    };
+    Ok((
+        [sampled(&READY, &away)?, sampled(&away, &READY)?],
+        limits.scale,
+    ))
+}
+
+/// Times the threads of process `pid` were preempted so far.
+fn preemptions(pid: u32) -> u64 {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return 0;
+    };
+    tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("status")).ok())
+        .filter_map(|status| {
+            status
+                .lines()
+                .find_map(|l| l.strip_prefix("nonvoluntary_ctxt_switches:"))
+                .and_then(|v| v.trim().parse::<u64>().ok())
+        })
+        .sum()
 }
 
 fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
     if !(args.seconds.is_finite() && args.seconds >= 1.0) {
         return Err(format!("--seconds {}: at least 1", args.seconds).into());
     }
-    let commands = motions(args.seconds)?;
+    let (moves, scale) = motions()?;
     let mut adapter_args = vec![
         "--driver".to_string(),
         match args.driver {
@@ -187,64 +201,90 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         .to_string(),
     ];
     if let Some(p) = args.realtime {
-        hw::clock::make_realtime((p + 2).min(99))?;
         adapter_args.extend(["--realtime".to_string(), p.to_string()]);
     }
-    let _adapter = AdapterProcess::start(&adapter_args, true)?;
+    let adapter = AdapterProcess::start(&adapter_args, true)?;
     let client = Client::connect()?;
     client.wait_state(Duration::from_secs(30))?;
     let _busy = busy(args.busy)?;
     std::thread::sleep(Duration::from_millis(200));
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let progress = {
-        let stop = Arc::clone(&stop);
-        let seconds = args.seconds;
-        let quiet = args.json;
-        std::thread::spawn(move || {
-            let mut elapsed = 0;
-            while !stop.load(Ordering::Relaxed) && !quiet {
-                std::thread::sleep(Duration::from_secs(1));
-                elapsed += 1;
-                eprint!("\rstreaming {elapsed} / {seconds:.0} s");
+    let preempted_before = preemptions(adapter.pid());
+    let mut states: Vec<RobotState> = Vec::with_capacity((args.seconds * 1100.0) as usize);
+    let (mut trajectories, mut sent) = (0u64, 0u64);
+    let started = Instant::now();
+    let mut shown = 0;
+    while started.elapsed().as_secs_f64() < args.seconds {
+        let points = &moves[trajectories as usize % 2];
+        let id = trajectories + 1;
+        let header = TrajectoryHeader {
+            id,
+            start: points[0].q,
+            velocity_scale: scale.velocity,
+            acceleration_scale: scale.acceleration,
+            jerk_scale: scale.jerk,
+            position_margin: scale.position_margin,
+        };
+        let ack = client.execute(&header, points, Duration::from_secs(1))?;
+        if ack.refusal != Refusal::Accepted as u32 {
+            return Err(format!("the adapter refused motion {id}: {}", ack.reason()).into());
+        }
+        trajectories += 1;
+        sent += points.len() as u64;
+        let mut end = None;
+        while end.is_none() {
+            client.wait_states(Duration::from_secs(1), |s| {
+                if s.motion_id == id
+                    && MotionState::from_wire(s.motion_state) != Some(MotionState::Running)
+                {
+                    end = Some(s);
+                }
+                states.push(s);
+            })?;
+            let elapsed = started.elapsed().as_secs();
+            if !args.json && elapsed > shown {
+                shown = elapsed;
+                eprint!("\rrunning motions {elapsed} / {:.0} s", args.seconds);
             }
-        })
-    };
-    let streamed = client.stream(&commands, |_| true);
-    stop.store(true, Ordering::Relaxed);
-    let _ = progress.join();
+        }
+        if end
+            .is_some_and(|s| MotionState::from_wire(s.motion_state) != Some(MotionState::Finished))
+        {
+            break; // A fault: reported below.
+        }
+    }
+    let adapter_preemptions = preemptions(adapter.pid()).saturating_sub(preempted_before);
     if !args.json {
         eprintln!();
     }
-    let report = streamed?;
-    let states = &report.states;
-    let (first, last) = (states[0], *states.last().expect("states"));
+    let (Some(first), Some(last)) = (states.first().copied(), states.last().copied()) else {
+        return Err("no robot state came back".into());
+    };
     let lost: u64 = states
         .windows(2)
         .map(|w| w[1].sequence.saturating_sub(w[0].sequence + 1))
         .sum();
-    let round_trips: Vec<f64> = states
-        .iter()
-        .filter(|s| s.round_trip_ns > 0)
-        .map(|s| s.round_trip_ns as f64 / 1000.0)
-        .collect();
     let jitter: Vec<f64> = states
         .windows(2)
+        .filter(|w| w[1].sequence == w[0].sequence + 1)
         .map(|w| (w[1].timestamp_ns as f64 - w[0].timestamp_ns as f64 - 1e6).abs() / 1000.0)
         .collect();
+    let applied = last.applied - first.applied;
     let out = HwBenchReport {
         seconds: args.seconds,
         driver: format!("{:?}", args.driver).to_lowercase(),
         busy_cores: args.busy,
         realtime: args.realtime,
         cycles: last.sequence - first.sequence,
-        commands_sent: report.sent,
-        commands_received: last.received - first.received,
+        trajectories,
+        setpoints_sent: sent,
+        setpoints_applied: applied,
+        setpoints_lost: sent.saturating_sub(applied),
         states_lost: lost,
-        missed_setpoint_deadlines: last.extrapolated - first.extrapolated,
+        setpoints_late: last.extrapolated - first.extrapolated,
         loop_overruns: last.overruns - first.overruns,
-        round_trip_us: Spread::of(round_trips),
         period_jitter_us: Spread::of(jitter),
+        adapter_preemptions,
         errors: errors::names(states.iter().fold(0, |e, s: &RobotState| e | s.errors)),
     };
     if args.json {
@@ -265,22 +305,27 @@ fn print_report(r: &HwBenchReport) {
             .map_or("off".to_string(), |p| format!("SCHED_FIFO {p}"))
     );
     println!(
-        "  cycles {}  setpoints sent {}  received {}  states lost {}",
-        r.cycles, r.commands_sent, r.commands_received, r.states_lost
+        "  cycles {}  trajectories {}  setpoints sent {}  applied {}  lost {}  states lost {}",
+        r.cycles,
+        r.trajectories,
+        r.setpoints_sent,
+        r.setpoints_applied,
+        r.setpoints_lost,
+        r.states_lost
     );
     println!(
         "  missed 1 ms deadlines: {} setpoints late (extrapolated), {} loop overruns",
-        r.missed_setpoint_deadlines, r.loop_overruns
+        r.setpoints_late, r.loop_overruns
     );
-    for (name, s) in [
-        ("round trip state → setpoint", &r.round_trip_us),
-        ("loop period jitter", &r.period_jitter_us),
-    ] {
-        println!(
-            "  {name:<28} p50 {:>7.1} µs  p99 {:>7.1} µs  p99.9 {:>7.1} µs  max {:>7.1} µs",
-            s.p50, s.p99, s.p999, s.max
-        );
-    }
+    let s = &r.period_jitter_us;
+    println!(
+        "  loop period jitter  p50 {:>7.1} µs  p99 {:>7.1} µs  p99.9 {:>7.1} µs  max {:>7.1} µs",
+        s.p50, s.p99, s.p999, s.max
+    );
+    println!(
+        "  the adapter's threads were preempted {} times",
+        r.adapter_preemptions
+    );
     if !r.errors.is_empty() {
         println!("  robot errors: {}", r.errors.join(", "));
     }

@@ -1,55 +1,38 @@
-//! The adapter's 1 kHz loop, Franka's control-loop pattern across two processes: at each
-//! deadline it publishes the robot state and notifies the executive; it waits (up to a
-//! window) for the command answering that state, applies it in the driver, and answers
-//! adapter and gripper requests. The watchdog stops a motion whose commands
-//! stop arriving. Runs in `clutch-hw`.
+//! The adapter's 1 kHz loop: the robot's side of the contract, which owns the cycle and
+//! feeds the driver from its own copy of the trajectory it accepted, so nothing crosses
+//! processes inside a cycle. At each deadline it publishes the robot state with the motion's
+//! progress, answers adapter requests (a stop brakes in this very cycle), takes or refuses a
+//! trajectory (`validate`), hands the driver the cycle's setpoint (`player`) and answers
+//! gripper requests. Runs in `clutch-hw`.
 
+mod player;
 mod ports;
-mod queue;
-mod timer;
+mod validate;
 
 use std::time::Duration;
 
 use iceoryx2::active_request::ActiveRequest;
-use iceoryx2::port::listener::ListenerWaitError;
 use iceoryx2::prelude::*;
 
 use crate::clock::{make_realtime, now_ns, sleep_until, tighten_timer_slack};
 use crate::driver::Driver;
 use crate::error::{HwError, ipc};
 use crate::messages::{
-    AdapterAction, AdapterRequest, AdapterResponse, GripperRequest, GripperResponse, RobotMode,
-    RobotState, errors,
+    AdapterAction, AdapterRequest, AdapterResponse, GripperRequest, GripperResponse, Refusal,
+    RobotMode, RobotState, errors,
 };
 use crate::service::quiet_iceoryx2;
+use player::Player;
 use ports::AdapterPorts;
-use queue::CommandQueue;
-use timer::WindowTimer;
 
 /// Settings of the adapter loop.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AdapterConfig {
-    /// Cycles without a command while moving before the watchdog stops the arm (below
-    /// Franka's 20 lost packets, so clutch stops first and says why).
-    pub watchdog_cycles: u32,
-    /// How long after publishing a state the loop waits for the command answering it (µs).
-    pub command_window_us: u32,
     /// Stop after this many cycles (tests and benchmarks); run until terminated if `None`.
     pub max_cycles: Option<u64>,
     /// Run the loop's thread under SCHED_FIFO at this priority (the driver's own threads,
     /// started before, keep theirs).
     pub realtime_priority: Option<i32>,
-}
-
-impl Default for AdapterConfig {
-    fn default() -> Self {
-        Self {
-            watchdog_cycles: 10,
-            command_window_us: 500,
-            max_cycles: None,
-            realtime_priority: None,
-        }
-    }
 }
 
 /// What the loop did, reported when it ends.
@@ -66,35 +49,28 @@ pub struct AdapterReport {
 /// The 1 kHz period (ns).
 const PERIOD_NS: u64 = 1_000_000;
 
+/// A velocity below this counts as at rest (rad/s).
+const AT_REST: f64 = 1e-9;
+
 type GripperCall = ActiveRequest<ipc::Service, GripperRequest, (), GripperResponse, ()>;
 
 /// The loop's bookkeeping beyond the driver's own state.
 #[derive(Default)]
 struct Counters {
     sequence: u64,
-    received: u64,
-    round_trip_ns: u64,
     extrapolated: u64,
     overruns: u64,
-    /// Faults raised by the adapter itself (watchdog), until recovered.
-    faults: u64,
-    silent: u32,
 }
 
 impl Counters {
-    /// The driver's state with the adapter's fields filled in.
-    fn stamp(&mut self, mut state: RobotState) -> RobotState {
+    /// The driver's state with the adapter's fields and the motion's progress filled in.
+    fn stamp(&mut self, mut state: RobotState, player: &Player) -> RobotState {
         self.sequence += 1;
         state.sequence = self.sequence;
         state.timestamp_ns = now_ns();
-        state.errors |= self.faults;
-        if self.faults != 0 {
-            state.mode = RobotMode::Reflex as u32;
-        }
-        state.received = self.received;
-        state.round_trip_ns = self.round_trip_ns;
         state.extrapolated = self.extrapolated;
         state.overruns = self.overruns;
+        player.stamp(&mut state);
         state
     }
 }
@@ -119,17 +95,15 @@ pub fn run<D: Driver>(
         make_realtime(priority)?;
     }
     let ports = AdapterPorts::open(&node)?;
-    let timer = WindowTimer::start(config.realtime_priority.map(|p| (p + 1).min(99)))?;
     ready();
     let mut report = AdapterReport {
         stale_nodes_removed: cleaned.cleanups,
         ..AdapterReport::default()
     };
-    let mut queue = CommandQueue::default();
+    let mut player = Player::default();
     let mut counters = Counters::default();
     let mut gripper_call: Option<GripperCall> = None;
     let mut measured = Some(driver.state());
-    let window_ns = u64::from(config.command_window_us) * 1000;
     let mut deadline = now_ns();
     loop {
         if node.wait(Duration::ZERO).is_err() {
@@ -144,44 +118,26 @@ pub fn run<D: Driver>(
             deadline = started;
         }
         // The state measured at the end of the last cycle; a frozen driver sends none.
-        let published_at = match measured {
-            Some(state) => {
-                let state = counters.stamp(state);
-                ports
-                    .states
-                    .send_copy(state)
-                    .map_err(ipc("publish state"))?;
-                ports.state_events.notify().map_err(ipc("notify state"))?;
-                state.timestamp_ns
-            }
-            None => now_ns(),
-        };
-        let moving = RobotMode::from_wire(driver.state().mode) == Some(RobotMode::Moving);
-        let command = wait_for_command(
-            &ports,
-            &timer,
-            &mut queue,
-            &mut counters,
-            moving,
-            published_at,
-            deadline + window_ns,
-        )?;
-        counters.round_trip_ns = command
-            .filter(|(_, arrival)| *arrival > published_at)
-            .map_or(0, |(_, arrival)| arrival - published_at);
-        if command.is_some() {
-            counters.silent = 0;
-        } else if moving {
-            counters.silent += 1;
-            counters.extrapolated += 1;
-            queue.skip();
-            if counters.silent >= config.watchdog_cycles {
-                driver.stop();
-                counters.faults |= errors::WATCHDOG;
-            }
+        if let Some(state) = measured {
+            let state = counters.stamp(state, &player);
+            ports
+                .states
+                .send_copy(state)
+                .map_err(ipc("publish state"))?;
+            ports.state_events.notify().map_err(ipc("notify state"))?;
         }
-        measured = driver.cycle(command.as_ref().map(|(c, _)| c));
-        serve_adapter(&ports, &mut driver, &mut queue, &mut counters)?;
+        serve_adapter(&ports, &mut driver, &mut player)?;
+        serve_trajectories(&ports, &driver, &mut player)?;
+        let setpoint = player.next();
+        let before = driver.state();
+        if setpoint.is_none()
+            && RobotMode::from_wire(before.mode) == Some(RobotMode::Moving)
+            && before.dq.iter().any(|v| v.abs() > AT_REST)
+        {
+            counters.extrapolated += 1;
+        }
+        measured = driver.cycle(setpoint.as_ref());
+        player.settle(RobotMode::from_wire(driver.state().mode));
         serve_gripper(&ports, &mut driver, &mut gripper_call)?;
 
         report.cycles += 1;
@@ -194,64 +150,34 @@ pub fn run<D: Driver>(
     Ok(report)
 }
 
-/// An idle arm waits this long after publishing a state for a command that starts a
-/// motion, so that the first command lands in the cycle it answers (ns).
-const IDLE_WAIT_NS: u64 = 150_000;
-
-/// Receives commands until one can be applied in this cycle or the window closes (an idle
-/// arm waits [`IDLE_WAIT_NS`] at most), blocking on the command event between: a command
-/// wakes it at once, the window timer at the window's end.
-fn wait_for_command(
+/// Takes or refuses each trajectory that arrived, answering every one before its first
+/// setpoint is applied; an accepted one is copied and its sample released at once.
+fn serve_trajectories<D: Driver>(
     ports: &AdapterPorts,
-    timer: &WindowTimer,
-    queue: &mut CommandQueue,
-    counters: &mut Counters,
-    moving: bool,
-    published_ns: u64,
-    until_ns: u64,
-) -> Result<Option<(crate::messages::JointCommand, u64)>, HwError> {
-    let until = if moving {
-        until_ns
-    } else {
-        // Idle: one look after the wait, no timer.
-        sleep_until(until_ns.min(published_ns + IDLE_WAIT_NS));
-        0
-    };
-    if moving {
-        timer.arm(until);
+    driver: &D,
+    player: &mut Player,
+) -> Result<(), HwError> {
+    while let Some(request) = ports
+        .trajectories
+        .receive()
+        .map_err(ipc("trajectory request"))?
+    {
+        let header = *request.user_header();
+        let points = request.payload();
+        let ack = validate::check(&header, points, &driver.state(), player.running());
+        if ack.refusal == Refusal::Accepted as u32 {
+            player.start(header.id, points);
+        }
+        request.send_copy(ack).map_err(ipc("trajectory answer"))?;
     }
-    loop {
-        while let Some(sample) = ports.commands.receive().map_err(ipc("receive command"))? {
-            counters.received += 1;
-            queue.push(*sample, now_ns());
-        }
-        if let Some(c) = queue.take(moving, counters.sequence) {
-            return Ok(Some(c));
-        }
-        let now = now_ns();
-        if now >= until {
-            return Ok(None);
-        }
-        // The timeout is only a backstop (rounded up to scheduler ticks): the timer wakes the
-        // wait on time.
-        match ports
-            .command_events
-            .timed_wait(|_| {}, Duration::from_nanos(until - now))
-        {
-            Ok(_) => {}
-            // SIGINT/SIGTERM: the loop ends at the top of the next cycle.
-            Err(ListenerWaitError::InterruptSignal) => return Ok(None),
-            Err(e) => return Err(ipc("wait for a command")(e)),
-        }
-    }
+    Ok(())
 }
 
 /// Answers the adapter requests that arrived.
 fn serve_adapter<D: Driver>(
     ports: &AdapterPorts,
     driver: &mut D,
-    queue: &mut CommandQueue,
-    counters: &mut Counters,
+    player: &mut Player,
 ) -> Result<(), HwError> {
     while let Some(request) = ports.adapter.receive().map_err(ipc("adapter request"))? {
         let AdapterRequest { action } = *request;
@@ -259,18 +185,10 @@ fn serve_adapter<D: Driver>(
         let ok = match AdapterAction::from_wire(action) {
             Some(AdapterAction::Stop) => {
                 driver.stop();
-                queue.clear();
+                player.stop();
                 true
             }
-            Some(AdapterAction::Recover) => {
-                let ok = driver.recover();
-                if ok {
-                    counters.faults = 0;
-                    counters.silent = 0;
-                    queue.clear();
-                }
-                ok
-            }
+            Some(AdapterAction::Recover) => driver.recover(),
             Some(AdapterAction::Status) => true,
             Some(AdapterAction::CaptureFrame) => match driver.capture_frame() {
                 Ok(sequence) => {
@@ -283,14 +201,9 @@ fn serve_adapter<D: Driver>(
             None => false,
         };
         let s = driver.state();
-        let faulted = counters.faults != 0;
         let response = AdapterResponse {
-            mode: if faulted {
-                RobotMode::Reflex as u32
-            } else {
-                s.mode
-            },
-            errors: s.errors | counters.faults | if ok { 0 } else { errors::INVALID_COMMAND },
+            mode: s.mode,
+            errors: s.errors | if ok { 0 } else { errors::INVALID_COMMAND },
             frame_sequence,
         };
         request

@@ -13,7 +13,7 @@ use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
 const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
-[--fault CYCLE:estop|reflex|link|frozen]... [--watchdog-ms N] [--realtime PRIORITY] [--cycles N]";
+[--fault CYCLE:estop|reflex|link|frozen]... [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -60,9 +60,6 @@ fn parse() -> Result<HwConfig, String> {
                 config.mock.camera_scene = Some(PathBuf::from(scene));
             }
             "--fault" => config.add_fault(&value("--fault")?)?,
-            "--watchdog-ms" => {
-                config.watchdog_ms = number("--watchdog-ms", &value("--watchdog-ms")?)?
-            }
             "--realtime" => {
                 config.realtime_priority = Some(number("--realtime", &value("--realtime")?)?)
             }

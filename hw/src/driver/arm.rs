@@ -6,7 +6,8 @@
 use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
 use kinematics::{DOF, FRANKA_LIMITS, JointVector};
 
-use crate::messages::{JointCommand, RobotMode, RobotState, errors};
+use super::JointCommand;
+use crate::messages::{RobotMode, RobotState, errors};
 
 /// Packets lost in a row before Franka stops with `communication_constraints_violation`.
 pub const MAX_LOST_PACKETS: u32 = 20;
@@ -87,7 +88,6 @@ impl FollowingArm {
             q: self.q,
             dq: self.dq,
             errors: self.errors | extra_errors,
-            last_command: self.last_command,
             mode: self.mode as u32,
             ..RobotState::zeroed()
         }

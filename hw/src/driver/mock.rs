@@ -10,11 +10,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::Driver;
+use super::JointCommand;
 use super::arm::FollowingArm;
 pub use super::faults::Fault;
 use super::faults::FaultSchedule;
 use super::scene_camera::SceneCamera;
-use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
+use crate::messages::{GripperAction, GripperRequest, GripperResponse, RobotState};
 
 /// Franka-like timing of the link between the adapter and the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,6 +115,12 @@ impl MockDriver {
             camera: Some(camera),
             ..self
         }
+    }
+
+    /// The sequence number of the last setpoint the arm applied (the link may have delayed
+    /// or lost later ones).
+    pub fn last_applied(&self) -> u64 {
+        self.arm.last_command()
     }
 
     /// Sends `command` over the simulated link; returns the command that reaches the robot

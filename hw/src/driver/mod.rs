@@ -1,6 +1,6 @@
-//! The driver trait: what the adapter needs from a robot, one 1 kHz cycle at a time. The sim
-//! and mock drivers implement it; a real Franka driver (libfranka's joint-position interface)
-//! would too.
+//! The driver trait: what the adapter needs from a robot, one 1 kHz cycle at a time, and the
+//! numbered setpoint it hands the robot each cycle. The sim and mock drivers implement it; a
+//! real Franka driver (libfranka's joint-position interface) would too.
 
 pub mod arm;
 pub mod camera;
@@ -9,7 +9,46 @@ pub mod mock;
 pub mod scene_camera;
 pub mod sim;
 
-use crate::messages::{GripperRequest, GripperResponse, JointCommand, RobotState};
+use crate::messages::{GripperRequest, GripperResponse, JOINTS, RobotState, TrajectoryPoint};
+
+/// A setpoint as the adapter hands it to the robot in one cycle, numbered as Franka numbers
+/// its packets (0 starts a motion), so that a driver whose link delays or loses packets can
+/// tell a stale one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointCommand {
+    /// Index of the setpoint in its trajectory.
+    pub sequence: u64,
+    /// Joint positions (rad).
+    pub q: [f64; JOINTS],
+    /// Joint velocities (rad/s).
+    pub dq: [f64; JOINTS],
+    /// Joint accelerations (rad/s²).
+    pub ddq: [f64; JOINTS],
+}
+
+impl JointCommand {
+    /// Setpoint `sequence` of a trajectory.
+    pub fn of(sequence: u64, point: &TrajectoryPoint) -> Self {
+        Self {
+            sequence,
+            q: point.q,
+            dq: point.dq,
+            ddq: point.ddq,
+        }
+    }
+
+    /// Checks that every number is finite; the name of the first bad field otherwise.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let fields: [(&'static str, &[f64; JOINTS]); 3] =
+            [("q", &self.q), ("dq", &self.dq), ("ddq", &self.ddq)];
+        for (name, v) in fields {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(name);
+            }
+        }
+        Ok(())
+    }
+}
 
 /// A robot the adapter drives.
 pub trait Driver {

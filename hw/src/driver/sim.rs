@@ -14,11 +14,12 @@ use sim::Scene;
 use sim::world::SimWorld;
 
 use super::Driver;
+use super::JointCommand;
 use super::arm::FollowingArm;
 use super::camera::CameraWorker;
 use super::faults::{Fault, FaultSchedule};
 use crate::error::HwError;
-use crate::messages::{GripperAction, GripperRequest, GripperResponse, JointCommand, RobotState};
+use crate::messages::{GripperAction, GripperRequest, GripperResponse, RobotState};
 
 /// Settings of the simulated robot.
 #[derive(Debug, Clone)]
