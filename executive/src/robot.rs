@@ -201,6 +201,10 @@ impl Robot {
         let ack = self
             .client
             .execute(&header, &points, Duration::from_secs(1))?;
+        if ack.refusal == Refusal::NotReady as u32 {
+            let errors = errors::names(self.state()?.errors).join(", ");
+            return Err(RobotError::Refused(format!("{} ({errors})", ack.reason())));
+        }
         if ack.refusal != Refusal::Accepted as u32 {
             return Err(RobotError::Refused(ack.reason()));
         }

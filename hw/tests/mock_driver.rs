@@ -230,3 +230,24 @@ fn after_lost_packets_the_arm_brakes_to_rest() {
     assert_eq!(RobotMode::from_wire(s.mode), Some(RobotMode::Reflex));
     assert!(s.dq.iter().all(|v| *v == 0.0), "{:?}", s.dq);
 }
+
+#[test]
+fn a_lost_link_waits_for_the_arm_to_move() {
+    let mut d = MockDriver::new(MockConfig {
+        faults: vec![(5, Fault::LinkLost)],
+        ..MockConfig::default()
+    });
+    for _ in 0..100 {
+        d.cycle(None);
+    }
+    assert_eq!(mode(&d), RobotMode::Idle, "an idle arm has no link to lose");
+    let stream = smooth_stream();
+    for c in &stream[..10] {
+        d.cycle(Some(c));
+    }
+    assert_eq!(mode(&d), RobotMode::Reflex);
+    assert_eq!(
+        errors::names(d.state().errors),
+        ["communication_constraints_violation"]
+    );
+}

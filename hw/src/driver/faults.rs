@@ -2,7 +2,7 @@
 //! a reflex, a lost link or a frozen driver at a given cycle.
 
 use super::arm::FollowingArm;
-use crate::messages::errors;
+use crate::messages::{RobotMode, errors};
 
 /// A fault a driver plays at a given cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -11,8 +11,8 @@ pub enum Fault {
     EmergencyStop,
     /// A reflex (as on an external collision).
     Reflex,
-    /// The link to the controller drops (`communication_constraints_violation`, as after
-    /// 20 lost packets in a row).
+    /// The link to the robot drops (`communication_constraints_violation`, as after 20 lost
+    /// packets in a row), at the first moving cycle from its cycle on.
     LinkLost,
     /// The driver stops producing new states.
     Frozen,
@@ -21,7 +21,8 @@ pub enum Fault {
 /// Faults and the cycles they happen at.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FaultSchedule {
-    faults: Vec<(u64, Fault)>,
+    /// Each fault with its cycle, and whether it has played.
+    faults: Vec<(u64, Fault, bool)>,
     frozen: bool,
 }
 
@@ -29,19 +30,25 @@ impl FaultSchedule {
     /// The schedule of `faults` (cycle, fault).
     pub fn new(faults: Vec<(u64, Fault)>) -> Self {
         Self {
-            faults,
+            faults: faults.into_iter().map(|(at, f)| (at, f, false)).collect(),
             frozen: false,
         }
     }
 
-    /// Plays the faults due at `cycle` on `arm`.
+    /// Plays the faults due at `cycle` on `arm`. A lost link is due from its cycle on, at
+    /// the first cycle the arm moves: the link to the robot carries setpoints only then.
     pub fn play(&mut self, cycle: u64, arm: &mut FollowingArm) {
         // Indexed, not collected: the 1 kHz cycle allocates nothing.
         for k in 0..self.faults.len() {
-            let (at, fault) = self.faults[k];
-            if at != cycle {
+            let (at, fault, played) = self.faults[k];
+            let due = match fault {
+                Fault::LinkLost => at <= cycle && arm.mode() == RobotMode::Moving,
+                _ => at == cycle,
+            };
+            if played || !due {
                 continue;
             }
+            self.faults[k].2 = true;
             match fault {
                 Fault::EmergencyStop => arm.stop(errors::EMERGENCY_STOP),
                 Fault::Reflex => arm.reflex(errors::JOINT_REFLEX),
