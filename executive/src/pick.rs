@@ -231,6 +231,17 @@ pub struct Executive {
     started: Instant,
     /// Instance masks for frames that come without.
     masks: MaskMaker,
+    /// Motions executed to their goal, and how many of them went on after a lost link.
+    motions: MotionCount,
+}
+
+/// How many motions the robot executed to their goal.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MotionCount {
+    /// Motions that ended at their goal.
+    pub finished: usize,
+    /// Motions that went on after the link to the robot failed part-way.
+    pub resumed: usize,
 }
 
 impl Executive {
@@ -267,12 +278,18 @@ impl Executive {
             plans: 0,
             started: Instant::now(),
             masks: MaskMaker::new(MaskConfig::default()),
+            motions: MotionCount::default(),
         })
     }
 
     /// Every transition so far.
     pub fn log(&self) -> &[Transition] {
         &self.log
+    }
+
+    /// The motions executed so far.
+    pub fn motions(&self) -> MotionCount {
+        self.motions
     }
 
     /// Calls `watch` with every transition from now on (the operator interface publishes
@@ -331,6 +348,9 @@ impl Executive {
             match result {
                 Err(RobotError::LinkLost { faults, at }) if retry < LINK_RETRIES => {
                     retry += 1;
+                    if retry == 1 {
+                        self.motions.resumed += 1;
+                    }
                     eprintln!(
                         "[{:8.3} s] {:?}: the link failed {at:.3} s into the motion ({faults}); \
                          recovered, going on from where the arm stopped ({retry} of {LINK_RETRIES})",
@@ -348,7 +368,11 @@ impl Executive {
                         )
                         .map_err(|e| RobotError::Unfinished(format!("going on: {e}")))?;
                 }
-                other => return other.map(|_| ()),
+                Ok(_) => {
+                    self.motions.finished += 1;
+                    return Ok(());
+                }
+                Err(e) => return Err(e),
             }
         }
     }

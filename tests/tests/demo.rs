@@ -14,6 +14,7 @@ fn the_demo_over_real_processes() {
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
     a_reflex_brings_the_executive_to_fault_with_its_name();
     a_dropped_link_is_recovered_and_the_pick_goes_on();
+    a_stopped_executive_leaves_the_motion_to_finish_as_planned();
     bench_clear_accounts_for_every_object_of_a_pile();
     frames_without_masks_are_segmented_by_the_executive();
 }
@@ -109,6 +110,67 @@ fn a_dropped_link_is_recovered_and_the_pick_goes_on() {
         "{stderr}"
     );
     assert!(stderr.contains("Idle: pick of 1 ended"), "{stderr}");
+}
+
+/// The executive process is stopped (SIGSTOP) for 200 ms mid-transit and continued: the
+/// adapter plays the motion on from its own copy, so it finishes as planned — no fault,
+/// nothing resumed — and the pick runs to its end.
+fn a_stopped_executive_leaves_the_motion_to_finish_as_planned() {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::{Command, Stdio};
+    use std::time::Duration;
+
+    let path = one_box_file("demo-sigstop");
+    let mut demo = Command::new(bin("executive", "clutch"))
+        .args(demo_args(&path, &["--max-picks", "1"]))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(demo.stderr.take().unwrap()).lines();
+    let mut log = String::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("Plan → Approach") {
+            break;
+        }
+    }
+    assert!(
+        log.contains("Plan → Approach"),
+        "the pick never started:\n{log}"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    let pid = demo.id() as i32;
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_millis(200));
+    unsafe { libc::kill(pid, libc::SIGCONT) };
+    for line in lines {
+        log.push_str(&line.unwrap());
+        log.push('\n');
+    }
+    let mut stdout = String::new();
+    demo.stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut stdout)
+        .unwrap();
+    let status = demo.wait().unwrap();
+    assert!(status.success(), "{stdout}\n{log}");
+    the_box_is_gone(&stdout, &log);
+    assert!(
+        !log.contains("Fault") && !log.contains("link failed"),
+        "{log}"
+    );
+    assert!(stdout.contains("(0 resumed after a lost link)"), "{stdout}");
+    // The stop fell inside the approach's motion: it ran on for longer than the stop began.
+    let at = |stage: &str| -> f64 {
+        let line = log.lines().find(|l| l.contains(stage)).unwrap();
+        line[1..line.find(" s]").unwrap()].trim().parse().unwrap()
+    };
+    let approach = at("Approach → Grasp") - at("Plan → Approach");
+    assert!(approach > 0.7, "the approach took {approach} s:\n{log}");
 }
 
 fn the_demo_runs_every_stage_of_a_pick() {

@@ -126,7 +126,7 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         return Err(format!("the robot faulted: {e}").into());
     }
     println!(
-        "cleared {} of {} objects in {} picks, {} still on the table, {} knocked off, {:.0} s, {} transitions; planning pictures in {}",
+        "cleared {} of {} objects in {} picks, {} still on the table, {} knocked off, {:.0} s, {} transitions, {} motions ({} resumed after a lost link); planning pictures in {}",
         report.cleared(),
         scene.objects.len(),
         report.picks.len(),
@@ -134,6 +134,8 @@ pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
         report.knocked_off(scene.objects.len()).unwrap_or(0),
         started.elapsed().as_secs_f64(),
         executive.log().len(),
+        executive.motions().finished,
+        executive.motions().resumed,
         args.pictures.display()
     );
     Ok(())
