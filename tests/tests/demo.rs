@@ -86,6 +86,40 @@ fn drill(name: &str, fault: &str) -> std::process::Output {
     clutch(&demo_args(&path, &["--max-picks", "1", "--fault", fault]))
 }
 
+/// A one-pick `clutch demo` on a one-box scene named `name`, started and read until its log
+/// shows `stage`: the process, the rest of its log, and the log so far.
+fn demo_until(
+    name: &str,
+    stage: &str,
+) -> (
+    std::process::Child,
+    std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
+    String,
+) {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+
+    let path = one_box_file(name);
+    let mut demo = Command::new(bin("executive", "clutch"))
+        .args(demo_args(&path, &["--max-picks", "1"]))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(demo.stderr.take().unwrap()).lines();
+    let mut log = String::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains(stage) {
+            break;
+        }
+    }
+    assert!(log.contains(stage), "the pick never started:\n{log}");
+    (demo, lines, log)
+}
+
 /// The robot stops with a reflex mid-pick: the executive stops in Fault and names it.
 fn a_reflex_brings_the_executive_to_fault_with_its_name() {
     let out = drill("demo-reflex", "2500:reflex");
@@ -116,31 +150,10 @@ fn a_dropped_link_is_recovered_and_the_pick_goes_on() {
 /// adapter plays the motion on from its own copy, so it finishes as planned — no fault,
 /// nothing resumed — and the pick runs to its end.
 fn a_stopped_executive_leaves_the_motion_to_finish_as_planned() {
-    use std::io::{BufRead, BufReader, Read};
-    use std::process::{Command, Stdio};
+    use std::io::Read;
     use std::time::Duration;
 
-    let path = one_box_file("demo-sigstop");
-    let mut demo = Command::new(bin("executive", "clutch"))
-        .args(demo_args(&path, &["--max-picks", "1"]))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(demo.stderr.take().unwrap()).lines();
-    let mut log = String::new();
-    for line in lines.by_ref() {
-        let line = line.unwrap();
-        log.push_str(&line);
-        log.push('\n');
-        if line.contains("Plan → Approach") {
-            break;
-        }
-    }
-    assert!(
-        log.contains("Plan → Approach"),
-        "the pick never started:\n{log}"
-    );
+    let (mut demo, lines, mut log) = demo_until("demo-sigstop", "Plan → Approach");
     std::thread::sleep(Duration::from_millis(300));
     let pid = demo.id() as i32;
     unsafe { libc::kill(pid, libc::SIGSTOP) };
@@ -225,30 +238,11 @@ fn the_quick_start_clears_the_demo_table() {
 /// The adapter dies mid-pick: the executive stops with a fault that says why, and exits
 /// instead of hanging.
 fn a_killed_adapter_brings_the_executive_to_fault_without_hanging() {
-    use std::io::{BufRead, BufReader};
-    use std::process::{Command, Stdio};
     use std::time::{Duration, Instant};
 
     bin("hw", "clutch-hw");
-    let path = one_box_file("demo-killed");
-    let mut demo = Command::new(bin("executive", "clutch"))
-        .args(demo_args(&path, &["--max-picks", "1"]))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(demo.stderr.take().unwrap()).lines();
-    let mut log = String::new();
-    // Wait until the arm is on its way to the grasp, then kill the adapter (the demo's child).
-    for line in lines.by_ref() {
-        let line = line.unwrap();
-        log.push_str(&line);
-        log.push('\n');
-        if line.contains("→ Approach") {
-            break;
-        }
-    }
-    assert!(log.contains("→ Approach"), "the pick never started:\n{log}");
+    // Once the arm is on its way to the grasp, kill the adapter (the demo's child).
+    let (mut demo, lines, mut log) = demo_until("demo-killed", "Plan → Approach");
     let children =
         std::fs::read_to_string(format!("/proc/{}/task/{}/children", demo.id(), demo.id()))
             .unwrap();
