@@ -120,6 +120,9 @@ struct HwBenchReport {
     /// Times the adapter's threads were switched out against their will during the run
     /// (`nonvoluntary_ctxt_switches`): how often another task took their core.
     adapter_preemptions: u64,
+    /// Time the hypervisor ran something else on this machine's virtual CPUs during the run
+    /// (`steal` of `/proc/stat`, all CPUs together; 0 on bare metal) (ms).
+    steal_ms: f64,
     errors: Vec<&'static str>,
 }
 
@@ -170,6 +173,18 @@ fn motions() -> Result<([Vec<TrajectoryPoint>; 2], SafetyScale), CliError> {
     ))
 }
 
+/// The time stolen from this machine's CPUs by its hypervisor so far (ms), from the `cpu`
+/// line of `/proc/stat` (in USER_HZ ticks of 10 ms); 0 where it is not reported.
+fn steal_ms() -> f64 {
+    std::fs::read_to_string("/proc/stat")
+        .ok()
+        .and_then(|stat| {
+            let cpu = stat.lines().next()?.to_string();
+            cpu.split_whitespace().nth(8)?.parse::<f64>().ok()
+        })
+        .map_or(0.0, |ticks| ticks * 10.0)
+}
+
 /// Times the threads of process `pid` were preempted so far.
 fn preemptions(pid: u32) -> u64 {
     let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
@@ -210,6 +225,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
     std::thread::sleep(Duration::from_millis(200));
 
     let preempted_before = preemptions(adapter.pid());
+    let stolen_before = steal_ms();
     let mut states: Vec<RobotState> = Vec::with_capacity((args.seconds * 1100.0) as usize);
     let (mut trajectories, mut sent) = (0u64, 0u64);
     let started = Instant::now();
@@ -254,6 +270,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         }
     }
     let adapter_preemptions = preemptions(adapter.pid()).saturating_sub(preempted_before);
+    let steal_ms = steal_ms() - stolen_before;
     if !args.json {
         eprintln!();
     }
@@ -285,6 +302,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         loop_overruns: last.overruns - first.overruns,
         period_jitter_us: Spread::of(jitter),
         adapter_preemptions,
+        steal_ms,
         errors: errors::names(states.iter().fold(0, |e, s: &RobotState| e | s.errors)),
     };
     if args.json {
@@ -323,8 +341,8 @@ fn print_report(r: &HwBenchReport) {
         s.p50, s.p99, s.p999, s.max
     );
     println!(
-        "  the adapter's threads were preempted {} times",
-        r.adapter_preemptions
+        "  the adapter's threads were preempted {} times; the hypervisor took {:.0} ms of CPU",
+        r.adapter_preemptions, r.steal_ms
     );
     if !r.errors.is_empty() {
         println!("  robot errors: {}", r.errors.join(", "));
