@@ -198,9 +198,20 @@ impl Robot {
             jerk_scale: scale.jerk,
             position_margin: scale.position_margin,
         };
+        let mut states = Vec::with_capacity(points.len() + 16);
+        let end = std::cell::Cell::new(None);
+        let mut watch = |s: RobotState| {
+            if s.motion_id != id || end.get().is_some() {
+                return;
+            }
+            states.push(s);
+            if MotionState::from_wire(s.motion_state) != Some(MotionState::Running) {
+                end.set(Some(s));
+            }
+        };
         let ack = self
             .client
-            .execute(&header, &points, Duration::from_secs(1))?;
+            .execute(&header, &points, Duration::from_secs(1), &mut watch)?;
         if ack.refusal == Refusal::NotReady as u32 {
             let errors = errors::names(self.state()?.errors).join(", ");
             return Err(RobotError::Refused(format!("{} ({errors})", ack.reason())));
@@ -208,23 +219,14 @@ impl Robot {
         if ack.refusal != Refusal::Accepted as u32 {
             return Err(RobotError::Refused(ack.reason()));
         }
-        let mut states = Vec::with_capacity(points.len() + 16);
         let last = loop {
-            let mut end = None;
-            self.client.wait_states(Duration::from_secs(1), |s| {
-                if s.motion_id != id || end.is_some() {
-                    return;
-                }
-                states.push(s);
-                if MotionState::from_wire(s.motion_state) != Some(MotionState::Running) {
-                    end = Some(s);
-                }
-            })?;
+            self.client
+                .wait_states(Duration::from_secs(1), &mut watch)?;
             if self.abort.load(Ordering::SeqCst) {
                 self.stop()?;
                 return Err(RobotError::Aborted);
             }
-            if let Some(s) = end {
+            if let Some(s) = end.get() {
                 break s;
             }
         };

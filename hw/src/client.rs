@@ -134,12 +134,13 @@ impl Client {
 
     /// Hands trajectory `header` with its `points` to the adapter (written straight into
     /// shared memory) and waits up to `timeout` for its answer: accepted, or refused with the
-    /// rule it broke.
+    /// rule it broke. The states that arrive meanwhile go to `each`, oldest first.
     pub fn execute(
         &self,
         header: &TrajectoryHeader,
         points: &[TrajectoryPoint],
         timeout: Duration,
+        each: impl FnMut(RobotState),
     ) -> Result<TrajectoryAck, HwError> {
         let mut request = self
             .trajectories
@@ -148,7 +149,7 @@ impl Client {
         *request.user_header_mut() = *header;
         let request = request.write_from_slice(points);
         let pending = request.send().map_err(ipc("send a trajectory"))?;
-        self.poll_until(timeout, "no answer to the trajectory", || {
+        self.poll_until_each(timeout, "no answer to the trajectory", each, || {
             Ok(pending
                 .receive()
                 .map_err(ipc("trajectory answer"))?
@@ -236,6 +237,17 @@ impl Client {
         &self,
         timeout: Duration,
         what: &str,
+        poll: impl FnMut() -> Result<Option<T>, HwError>,
+    ) -> Result<T, HwError> {
+        self.poll_until_each(timeout, what, |_| {}, poll)
+    }
+
+    /// [`Client::poll_until`], handing the states that arrive meanwhile to `each`.
+    fn poll_until_each<T>(
+        &self,
+        timeout: Duration,
+        what: &str,
+        mut each: impl FnMut(RobotState),
         mut poll: impl FnMut() -> Result<Option<T>, HwError>,
     ) -> Result<T, HwError> {
         let deadline = Instant::now() + timeout;
@@ -245,7 +257,7 @@ impl Client {
                 return Ok(v);
             }
             let now = Instant::now();
-            if self.receive_states(|_| {})? > 0 {
+            if self.receive_states(&mut each)? > 0 {
                 last_state = now;
             } else if now.duration_since(last_state) >= STATE_SILENCE {
                 return Err(HwError::Timeout(format!(

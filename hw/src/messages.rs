@@ -278,7 +278,7 @@ pub mod errors {
 ///
 /// Layout: `sequence: u64`, `timestamp_ns: u64`, `q, dq, tau: [f64; 7]`, `errors: u64`,
 /// `motion_id: u64`, `motion_index: u64`, `applied: u64`, `extrapolated: u64`,
-/// `overruns: u64`, `mode: u32`, `motion_state: u32` — 240 bytes.
+/// `overruns: u64`, `work_ns: u64`, `mode: u32`, `motion_state: u32` — 248 bytes.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct RobotState {
@@ -306,6 +306,9 @@ pub struct RobotState {
     /// Cycles since the adapter started that began a whole period or more after their
     /// deadline (missed 1 ms deadlines of the loop).
     pub overruns: u64,
+    /// How long the loop worked in the previous cycle, from waking to going back to sleep
+    /// (ns): a late cycle after a short one was not late for its own work.
+    pub work_ns: u64,
     /// What the arm is doing: a [`RobotMode`] as u32.
     pub mode: u32,
     /// Where the motion of `motion_id` is: a [`MotionState`] as u32.
@@ -327,6 +330,7 @@ impl RobotState {
             applied: 0,
             extrapolated: 0,
             overruns: 0,
+            work_ns: 0,
             mode: RobotMode::Idle as u32,
             motion_state: MotionState::None as u32,
         }
@@ -531,7 +535,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<TrajectoryPoint>(), 168);
         assert_eq!(std::mem::size_of::<TrajectoryHeader>(), 96);
         assert_eq!(std::mem::size_of::<TrajectoryAck>(), 40);
-        assert_eq!(std::mem::size_of::<RobotState>(), 240);
+        assert_eq!(std::mem::size_of::<RobotState>(), 248);
         assert_eq!(std::mem::size_of::<GripperRequest>(), 48);
         assert_eq!(std::mem::size_of::<GripperResponse>(), 16);
         assert_eq!(std::mem::size_of::<AdapterRequest>(), 4);

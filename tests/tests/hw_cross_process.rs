@@ -84,8 +84,13 @@ fn refusal(a: &TrajectoryAck) -> Option<Refusal> {
 
 /// Sends trajectory `id` and returns the adapter's answer.
 fn send(c: &Client, id: u64, points: &[TrajectoryPoint]) -> TrajectoryAck {
-    c.execute(&header(id, points[0].q), points, Duration::from_secs(1))
-        .unwrap()
+    c.execute(
+        &header(id, points[0].q),
+        points,
+        Duration::from_secs(1),
+        |_| {},
+    )
+    .unwrap()
 }
 
 /// Every state until motion `id` has ended, and the one that says how.
@@ -255,7 +260,7 @@ fn bad_trajectories_are_refused_by_name_and_nothing_moves() {
     let mut elsewhere = header(1, READY);
     elsewhere.start[2] += 0.05;
     let a = c
-        .execute(&elsewhere, &good, Duration::from_secs(1))
+        .execute(&elsewhere, &good, Duration::from_secs(1), |_| {})
         .unwrap();
     assert_eq!(refusal(&a), Some(Refusal::StartMismatch), "{}", a.reason());
     assert_eq!(a.joint, 3);
@@ -281,7 +286,7 @@ fn bad_trajectories_are_refused_by_name_and_nothing_moves() {
         ..header(5, READY)
     };
     let a = c
-        .execute(&bad_scale, &good, Duration::from_secs(1))
+        .execute(&bad_scale, &good, Duration::from_secs(1), |_| {})
         .unwrap();
     assert_eq!(refusal(&a), Some(Refusal::BadScale));
     // Nothing moved.
@@ -402,6 +407,7 @@ fn a_dropped_robot_link_fails_the_motion_with_its_name() {
                 ddq: [0.0; 7],
             }],
             Duration::from_secs(1),
+            |_| {},
         )
         .unwrap();
     assert_eq!(refusal(&a), Some(Refusal::NotReady));

@@ -117,6 +117,9 @@ struct HwBenchReport {
     /// Cycles the adapter itself started 1 ms or more late.
     loop_overruns: u64,
     period_jitter_us: Spread,
+    /// How long the loop worked per cycle (µs): short work with late cycles says the lateness
+    /// was in waking up, not in the loop.
+    cycle_work_us: Spread,
     /// Times the adapter's threads were switched out against their will during the run
     /// (`nonvoluntary_ctxt_switches`): how often another task took their core.
     adapter_preemptions: u64,
@@ -241,7 +244,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
             jerk_scale: scale.jerk,
             position_margin: scale.position_margin,
         };
-        let ack = client.execute(&header, points, Duration::from_secs(1))?;
+        let ack = client.execute(&header, points, Duration::from_secs(1), |s| states.push(s))?;
         if ack.refusal != Refusal::Accepted as u32 {
             return Err(format!("the adapter refused motion {id}: {}", ack.reason()).into());
         }
@@ -286,6 +289,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         .filter(|w| w[1].sequence == w[0].sequence + 1)
         .map(|w| (w[1].timestamp_ns as f64 - w[0].timestamp_ns as f64 - 1e6).abs() / 1000.0)
         .collect();
+    let work: Vec<f64> = states.iter().map(|s| s.work_ns as f64 / 1000.0).collect();
     let applied = last.applied - first.applied;
     let out = HwBenchReport {
         seconds: args.seconds,
@@ -301,6 +305,7 @@ fn run_hw(args: &HwBenchArgs) -> Result<(), CliError> {
         setpoints_late: last.extrapolated - first.extrapolated,
         loop_overruns: last.overruns - first.overruns,
         period_jitter_us: Spread::of(jitter),
+        cycle_work_us: Spread::of(work),
         adapter_preemptions,
         steal_ms,
         errors: errors::names(states.iter().fold(0, |e, s: &RobotState| e | s.errors)),
@@ -335,11 +340,15 @@ fn print_report(r: &HwBenchReport) {
         "  missed 1 ms deadlines: {} setpoints late (extrapolated), {} loop overruns",
         r.setpoints_late, r.loop_overruns
     );
-    let s = &r.period_jitter_us;
-    println!(
-        "  loop period jitter  p50 {:>7.1} µs  p99 {:>7.1} µs  p99.9 {:>7.1} µs  max {:>7.1} µs",
-        s.p50, s.p99, s.p999, s.max
-    );
+    for (name, s) in [
+        ("loop period jitter", &r.period_jitter_us),
+        ("the loop's work per cycle", &r.cycle_work_us),
+    ] {
+        println!(
+            "  {name:<26} p50 {:>7.1} µs  p99 {:>7.1} µs  p99.9 {:>7.1} µs  max {:>7.1} µs",
+            s.p50, s.p99, s.p999, s.max
+        );
+    }
     println!(
         "  the adapter's threads were preempted {} times; the hypervisor took {:.0} ms of CPU",
         r.adapter_preemptions, r.steal_ms

@@ -60,6 +60,7 @@ struct Counters {
     sequence: u64,
     extrapolated: u64,
     overruns: u64,
+    work_ns: u64,
 }
 
 impl Counters {
@@ -70,6 +71,7 @@ impl Counters {
         state.timestamp_ns = now_ns();
         state.extrapolated = self.extrapolated;
         state.overruns = self.overruns;
+        state.work_ns = self.work_ns;
         player.stamp(&mut state);
         state
     }
@@ -139,6 +141,7 @@ pub fn run<D: Driver>(
         measured = driver.cycle(setpoint.as_ref());
         player.settle(RobotMode::from_wire(driver.state().mode));
         serve_gripper(&ports, &mut driver, &mut gripper_call)?;
+        counters.work_ns = now_ns() - started;
 
         report.cycles += 1;
         if config.max_cycles.is_some_and(|m| report.cycles >= m) {
