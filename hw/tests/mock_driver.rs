@@ -251,3 +251,31 @@ fn a_lost_link_waits_for_the_arm_to_move() {
         ["communication_constraints_violation"]
     );
 }
+
+#[test]
+fn a_stop_brakes_on_a_smooth_profile_to_rest() {
+    let mut d = MockDriver::new(MockConfig::default());
+    let stream = smooth_stream();
+    for c in &stream[..600] {
+        d.cycle(Some(c));
+    }
+    d.stop();
+    let mut states = vec![d.state()];
+    for _ in 0..200 {
+        states.push(d.cycle(None).unwrap());
+    }
+    let last = states.last().unwrap();
+    assert!(last.dq.iter().all(|v| *v == 0.0), "{:?}", last.dq);
+    assert_eq!(mode(&d), RobotMode::Stopped);
+    // The speed only falls, and the implied acceleration and jerk stay within Franka's
+    // limits (half of them, with rounding at the last cycle).
+    let v: Vec<f64> = states.iter().map(|s| s.dq[0]).collect();
+    assert!(v.windows(2).all(|w| w[1] <= w[0]), "{v:?}");
+    let acc: Vec<f64> = v.windows(2).map(|w| (w[1] - w[0]) / 1e-3).collect();
+    assert!(acc.iter().all(|a| a.abs() <= 15.0 * 0.5 + 1e-6), "{acc:?}");
+    let jerk_max = acc
+        .windows(2)
+        .map(|w| ((w[1] - w[0]) / 1e-3).abs())
+        .fold(0.0, f64::max);
+    assert!(jerk_max <= 7500.0, "jerk {jerk_max}");
+}

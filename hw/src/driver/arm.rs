@@ -1,7 +1,8 @@
 //! The arm as a position-controlled Panda behaves at 1 kHz, shared by the mock and the sim
 //! drivers: it follows each accepted command exactly, applies Franka's stream rules (a reflex
 //! with Franka's error name on a violation), extrapolates a lost packet at constant
-//! acceleration and stops after 20 in a row, and brakes to rest when stopped.
+//! acceleration and stops after 20 in a row, and brakes to rest on a jerk-limited profile when
+//! stopped.
 
 use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
 use kinematics::{DOF, FRANKA_LIMITS, JointVector};
@@ -146,26 +147,38 @@ impl FollowingArm {
         self.dq.iter().chain(&self.ddq).all(|v| v.abs() < 1e-9)
     }
 
-    /// One cycle of braking at half the acceleration limits.
+    /// One cycle of braking on a smooth profile: each joint's acceleration turns against its
+    /// velocity at half the jerk limit, up to half the acceleration limit, and eases back to
+    /// zero as the velocity does, so that the joint comes to rest without a jump in either.
     fn brake(&mut self) {
         let dt = CONTROL_PERIOD;
         let mut moving = false;
         for j in 0..DOF {
-            let a = FRANKA_LIMITS.ddq_max[j] * 0.5;
-            let v = self.dq[j];
-            let nv = if v.abs() <= a * dt {
-                0.0
-            } else {
-                v - v.signum() * a * dt
-            };
+            let (limit, jerk) = (
+                FRANKA_LIMITS.ddq_max[j] * 0.5,
+                FRANKA_LIMITS.dddq_max[j] * 0.5,
+            );
+            let (v, a) = (self.dq[j], self.ddq[j]);
+            if v == 0.0 && a == 0.0 {
+                continue;
+            }
+            let direction = if v != 0.0 { v.signum() } else { a.signum() };
+            // Easing the acceleration to zero at the jerk limit takes off a²/2J of speed.
+            let easing = a * direction < 0.0 && v.abs() <= a * a / (2.0 * jerk);
+            let target = if easing { 0.0 } else { -direction * limit };
+            let mut na = a + (target - a).clamp(-jerk * dt, jerk * dt);
+            let mut nv = v + 0.5 * (a + na) * dt;
+            if nv * direction <= 0.0 || (easing && na.abs() <= jerk * dt) {
+                // At rest within this cycle.
+                (nv, na) = (0.0, 0.0);
+            }
             self.q[j] += 0.5 * (v + nv) * dt;
             self.dq[j] = nv;
-            self.ddq[j] = (nv - v) / dt;
-            moving |= nv != 0.0;
+            self.ddq[j] = na;
+            moving |= nv != 0.0 || na != 0.0;
         }
         if !moving {
             self.braking = false;
-            self.ddq = [0.0; DOF];
         }
     }
 
