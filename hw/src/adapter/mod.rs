@@ -1,9 +1,9 @@
 //! The adapter's 1 kHz loop: the robot's side of the contract, which owns the cycle and
 //! feeds the driver from its own copy of the trajectory it accepted, so nothing crosses
 //! processes inside a cycle. At each deadline it publishes the robot state with the motion's
-//! progress, answers adapter requests (a stop brakes in this very cycle), takes or refuses a
-//! trajectory (`validate`), hands the driver the cycle's setpoint (`player`) and answers
-//! gripper requests. Runs in `clutch-hw`.
+//! progress, answers adapter requests (a stop brakes in this very cycle), checks a share of a
+//! trajectory that arrived and takes or refuses it once checked (`validate`), hands the driver
+//! the cycle's setpoint (`player`) and answers gripper requests. Runs in `clutch-hw`.
 
 mod player;
 mod ports;
@@ -19,11 +19,12 @@ use crate::driver::Driver;
 use crate::error::{HwError, ipc};
 use crate::messages::{
     AdapterAction, AdapterRequest, AdapterResponse, GripperRequest, GripperResponse, Refusal,
-    RobotMode, RobotState, errors,
+    RobotMode, RobotState, TrajectoryAck, TrajectoryHeader, TrajectoryPoint, errors,
 };
 use crate::service::quiet_iceoryx2;
 use player::Player;
 use ports::AdapterPorts;
+use validate::Validation;
 
 /// Settings of the adapter loop.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -105,6 +106,7 @@ pub fn run<D: Driver>(
     let mut player = Player::default();
     let mut counters = Counters::default();
     let mut gripper_call: Option<GripperCall> = None;
+    let mut pending: Option<Pending> = None;
     let mut measured = Some(driver.state());
     let mut deadline = now_ns();
     loop {
@@ -129,7 +131,7 @@ pub fn run<D: Driver>(
             ports.state_events.notify().map_err(ipc("notify state"))?;
         }
         serve_adapter(&ports, &mut driver, &mut player)?;
-        serve_trajectories(&ports, &driver, &mut player)?;
+        serve_trajectories(&ports, &driver, &mut player, &mut pending)?;
         let setpoint = player.next();
         let before = driver.state();
         if setpoint.is_none()
@@ -153,25 +155,53 @@ pub fn run<D: Driver>(
     Ok(report)
 }
 
-/// Takes or refuses each trajectory that arrived, answering every one before its first
-/// setpoint is applied; an accepted one is copied and its sample released at once.
+/// Setpoints of a trajectory checked and copied per cycle (about 0.1 ms of the loop's time).
+const CHECKED_PER_CYCLE: usize = 2_000;
+
+/// A trajectory request being checked, with its check so far.
+type Pending = (TrajectoryRequest, Validation);
+
+type TrajectoryRequest =
+    ActiveRequest<ipc::Service, [TrajectoryPoint], TrajectoryHeader, TrajectoryAck, ()>;
+
+/// Takes or refuses the trajectories that arrived: each is checked and copied
+/// [`CHECKED_PER_CYCLE`] setpoints a cycle (so that no cycle runs long on a long one), and
+/// answered before its first setpoint is applied; one that arrives while another is checked
+/// or played is refused as busy.
 fn serve_trajectories<D: Driver>(
     ports: &AdapterPorts,
     driver: &D,
     player: &mut Player,
+    pending: &mut Option<Pending>,
 ) -> Result<(), HwError> {
+    let state = driver.state();
     while let Some(request) = ports
         .trajectories
         .receive()
         .map_err(ipc("trajectory request"))?
     {
-        let header = *request.user_header();
-        let points = request.payload();
-        let ack = validate::check(&header, points, &driver.state(), player.running());
-        if ack.refusal == Refusal::Accepted as u32 {
-            player.start(header.id, points);
+        let busy = player.running() || pending.is_some();
+        match Validation::start(request.user_header(), request.payload().len(), &state, busy) {
+            Ok(validation) => *pending = Some((request, validation)),
+            Err(refusal) => request
+                .send_copy(refusal)
+                .map_err(ipc("trajectory answer"))?,
         }
-        request.send_copy(ack).map_err(ipc("trajectory answer"))?;
+    }
+    let Some((request, validation)) = pending.as_mut() else {
+        return Ok(());
+    };
+    let points = request.payload();
+    let from = validation.checked();
+    let answer = validation.advance(points, CHECKED_PER_CYCLE, &state);
+    player.stage(&points[from..validation.checked()], from == 0);
+    if let Some(ack) = answer {
+        if ack.refusal == Refusal::Accepted as u32 {
+            player.start(ack.id);
+        }
+        if let Some((request, _)) = pending.take() {
+            request.send_copy(ack).map_err(ipc("trajectory answer"))?;
+        }
     }
     Ok(())
 }

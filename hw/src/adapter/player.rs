@@ -1,5 +1,5 @@
-//! The trajectory the adapter plays: its own copy of the accepted setpoints, handed to the
-//! driver one per cycle, and where the motion is.
+//! The trajectory the adapter plays: its own copy of the accepted setpoints (staged while
+//! they are checked), handed to the driver one per cycle, and where the motion is.
 
 use crate::driver::JointCommand;
 use crate::messages::{MotionState, RobotMode, RobotState, TrajectoryPoint};
@@ -9,6 +9,7 @@ use crate::messages::{MotionState, RobotMode, RobotState, TrajectoryPoint};
 pub struct Player {
     id: u64,
     points: Vec<TrajectoryPoint>,
+    staged: Vec<TrajectoryPoint>,
     next: usize,
     state: MotionState,
     applied: u64,
@@ -19,6 +20,7 @@ impl Default for Player {
         Self {
             id: 0,
             points: Vec::new(),
+            staged: Vec::new(),
             next: 0,
             state: MotionState::None,
             applied: 0,
@@ -32,13 +34,29 @@ impl Player {
         self.state == MotionState::Running
     }
 
-    /// Starts motion `id` with a copy of `points` (the sender's sample is released after).
-    pub fn start(&mut self, id: u64, points: &[TrajectoryPoint]) {
-        self.points.clear();
-        self.points.extend_from_slice(points);
+    /// Copies `points` after those staged so far for the next motion (the first call of a
+    /// motion with `fresh`); the motion being played, if any, is left alone.
+    pub fn stage(&mut self, points: &[TrajectoryPoint], fresh: bool) {
+        if fresh {
+            self.staged.clear();
+        }
+        self.staged.extend_from_slice(points);
+    }
+
+    /// Starts motion `id` with the setpoints staged for it.
+    pub fn start(&mut self, id: u64) {
+        std::mem::swap(&mut self.points, &mut self.staged);
+        self.staged.clear();
         self.id = id;
         self.next = 0;
         self.state = MotionState::Running;
+    }
+
+    /// Starts motion `id` with a copy of `points`.
+    #[cfg(test)]
+    fn start_with(&mut self, id: u64, points: &[TrajectoryPoint]) {
+        self.stage(points, true);
+        self.start(id);
     }
 
     /// The setpoint for this cycle, if a motion runs and has one left.
@@ -112,7 +130,7 @@ mod tests {
     fn every_setpoint_is_handed_out_once_and_the_motion_finishes_at_rest() {
         let mut p = Player::default();
         assert_eq!(progress(&p), (0, 0, MotionState::None));
-        p.start(7, &points(3));
+        p.start_with(7, &points(3));
         let sequences: Vec<u64> = std::iter::from_fn(|| {
             let c = p.next();
             p.settle(Some(RobotMode::Moving));
@@ -129,18 +147,18 @@ mod tests {
     #[test]
     fn stops_and_reflexes_end_the_motion_where_it_was() {
         let mut p = Player::default();
-        p.start(1, &points(10));
+        p.start_with(1, &points(10));
         p.next();
         p.stop();
         assert_eq!(progress(&p), (1, 1, MotionState::Stopped));
         assert!(p.next().is_none(), "nothing more after a stop");
-        p.start(2, &points(10));
+        p.start_with(2, &points(10));
         p.next();
         p.next();
         p.settle(Some(RobotMode::Reflex));
         assert_eq!(progress(&p), (2, 2, MotionState::Failed));
         // An arm idle part-way (at rest on a held setpoint) has not finished.
-        p.start(3, &points(10));
+        p.start_with(3, &points(10));
         p.next();
         p.settle(Some(RobotMode::Idle));
         assert_eq!(progress(&p), (3, 1, MotionState::Running));

@@ -1,5 +1,5 @@
-//! Whether the adapter takes a trajectory: every check runs before anything moves, and a
-//! refusal names the rule, the setpoint and the joint. The rules are Franka's own (start
+//! Whether the adapter takes a trajectory: every check runs before anything moves, a share of
+//! the setpoints per cycle, and a refusal names the rule, the setpoint and the joint. The rules are Franka's own (start
 //! pose, position limits, velocity, acceleration and jerk by finite differences, as the
 //! robot checks them), under the limit scales the trajectory was planned with.
 
@@ -14,88 +14,192 @@ use crate::messages::{
 /// A velocity or acceleration below this counts as at rest (rad/s, rad/s²).
 const AT_REST: f64 = 1e-9;
 
+/// A trajectory being checked, a share of its setpoints per cycle, so that however long it
+/// is, no cycle of the loop spends more than that share's time on it.
+#[derive(Debug, Clone)]
+pub struct Validation {
+    header: TrajectoryHeader,
+    checker: StreamChecker,
+    next: usize,
+}
+
+impl TrajectoryAck {
+    /// The answer to the trajectory `id`: `refusal`, with no rule broken.
+    fn of(id: u64, refusal: Refusal) -> Self {
+        Self {
+            id,
+            refusal: refusal as u32,
+            joint: 0,
+            index: 0,
+            value: 0.0,
+            limit: 0.0,
+        }
+    }
+
+    /// A refusal for setpoint `index`'s 0-based `joint`, at `value` against `limit`.
+    fn broken(
+        id: u64,
+        refusal: Refusal,
+        index: usize,
+        joint: usize,
+        value: f64,
+        limit: f64,
+    ) -> Self {
+        Self {
+            joint: joint as u32 + 1,
+            index: index as u64,
+            value,
+            limit,
+            ..Self::of(id, refusal)
+        }
+    }
+}
+
+impl Validation {
+    /// Starts checking trajectory `header` of `len` setpoints for an arm measured in
+    /// `state` (`busy`: another motion runs): the refusal when the header alone rules it out.
+    pub fn start(
+        header: &TrajectoryHeader,
+        len: usize,
+        state: &RobotState,
+        busy: bool,
+    ) -> Result<Self, TrajectoryAck> {
+        let id = header.id;
+        if busy {
+            return Err(TrajectoryAck::of(id, Refusal::Busy));
+        }
+        ready(header, state)?;
+        if id == 0 || len == 0 {
+            return Err(TrajectoryAck::of(id, Refusal::Empty));
+        }
+        if len > MAX_TRAJECTORY_POINTS {
+            return Err(TrajectoryAck {
+                index: len as u64,
+                ..TrajectoryAck::of(id, Refusal::TooLong)
+            });
+        }
+        let scale = SafetyScale {
+            velocity: header.velocity_scale,
+            acceleration: header.acceleration_scale,
+            jerk: header.jerk_scale,
+            torque: 1.0,
+            position_margin: header.position_margin,
+        };
+        let limits = FRANKA_LIMITS
+            .scaled(&scale)
+            .map_err(|_| TrajectoryAck::of(id, Refusal::BadScale))?;
+        Ok(Self {
+            header: *header,
+            checker: StreamChecker::new(limits, header.start),
+            next: 0,
+        })
+    }
+
+    /// How many setpoints have passed so far.
+    pub fn checked(&self) -> usize {
+        self.next
+    }
+
+    /// Checks up to `budget` more of `points` (the whole trajectory, the same each call); the
+    /// answer once every setpoint has passed or one has broken a rule, for an arm measured in
+    /// `state` by then.
+    pub fn advance(
+        &mut self,
+        points: &[TrajectoryPoint],
+        budget: usize,
+        state: &RobotState,
+    ) -> Option<TrajectoryAck> {
+        let id = self.header.id;
+        let end = (self.next + budget).min(points.len());
+        for (k, p) in points.iter().enumerate().take(end).skip(self.next) {
+            let values = p.q.iter().chain(&p.dq).chain(&p.ddq);
+            if let Some(i) = values.clone().position(|v| !v.is_finite()) {
+                let value = values.copied().nth(i).unwrap_or(f64::NAN);
+                return Some(TrajectoryAck::broken(
+                    id,
+                    Refusal::NotFinite,
+                    k,
+                    i % p.q.len(),
+                    value,
+                    0.0,
+                ));
+            }
+            if let Err(v) = self.checker.push(&p.q) {
+                return Some(TrajectoryAck::broken(
+                    id,
+                    refusal_of(v.kind),
+                    k,
+                    v.joint - 1,
+                    v.value,
+                    v.limit,
+                ));
+            }
+        }
+        self.next = end;
+        if end < points.len() {
+            return None;
+        }
+        let last = points[end - 1];
+        let moving = (0..last.dq.len())
+            .map(|j| (j, last.dq[j]))
+            .chain((0..last.ddq.len()).map(|j| (j, last.ddq[j])))
+            .find(|(_, v)| v.abs() > AT_REST);
+        if let Some((j, v)) = moving {
+            return Some(TrajectoryAck::broken(
+                id,
+                Refusal::NotAtRest,
+                end - 1,
+                j,
+                v,
+                AT_REST,
+            ));
+        }
+        // The arm may have been stopped or faulted while the checks ran: judged again as it
+        // is now.
+        Some(ready(&self.header, state).map_or_else(
+            |refusal| refusal,
+            |()| TrajectoryAck::of(id, Refusal::Accepted),
+        ))
+    }
+}
+
+/// Refused unless the arm is idle without faults, where the trajectory starts.
+fn ready(header: &TrajectoryHeader, state: &RobotState) -> Result<(), TrajectoryAck> {
+    let id = header.id;
+    if RobotMode::from_wire(state.mode) != Some(RobotMode::Idle) || state.errors != 0 {
+        return Err(TrajectoryAck::of(id, Refusal::NotReady));
+    }
+    for (j, (&s, &m)) in header.start.iter().zip(&state.q).enumerate() {
+        let off = s - m;
+        if off.is_nan() || off.abs() > START_POSE_TOLERANCE {
+            return Err(TrajectoryAck::broken(
+                id,
+                Refusal::StartMismatch,
+                0,
+                j,
+                off,
+                START_POSE_TOLERANCE,
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The answer to trajectory `header` with `points` for an arm measured in `state`; `busy`
-/// when another motion runs.
+/// when another motion runs: every check at once.
+#[cfg(test)]
 pub fn check(
     header: &TrajectoryHeader,
     points: &[TrajectoryPoint],
     state: &RobotState,
     busy: bool,
 ) -> TrajectoryAck {
-    let ack = |refusal: Refusal| TrajectoryAck {
-        id: header.id,
-        refusal: refusal as u32,
-        joint: 0,
-        index: 0,
-        value: 0.0,
-        limit: 0.0,
-    };
-    let broken =
-        |refusal: Refusal, index: usize, joint: usize, value: f64, limit: f64| TrajectoryAck {
-            joint: joint as u32 + 1,
-            index: index as u64,
-            value,
-            limit,
-            ..ack(refusal)
-        };
-    if busy {
-        return ack(Refusal::Busy);
+    match Validation::start(header, points.len(), state, busy) {
+        Ok(mut v) => v
+            .advance(points, points.len(), state)
+            .expect("every setpoint checked"),
+        Err(refusal) => refusal,
     }
-    if RobotMode::from_wire(state.mode) != Some(RobotMode::Idle) || state.errors != 0 {
-        return ack(Refusal::NotReady);
-    }
-    if header.id == 0 || points.is_empty() {
-        return ack(Refusal::Empty);
-    }
-    if points.len() > MAX_TRAJECTORY_POINTS {
-        return TrajectoryAck {
-            index: points.len() as u64,
-            ..ack(Refusal::TooLong)
-        };
-    }
-    let scale = SafetyScale {
-        velocity: header.velocity_scale,
-        acceleration: header.acceleration_scale,
-        jerk: header.jerk_scale,
-        torque: 1.0,
-        position_margin: header.position_margin,
-    };
-    let Ok(limits) = FRANKA_LIMITS.scaled(&scale) else {
-        return ack(Refusal::BadScale);
-    };
-    for (j, (&s, &m)) in header.start.iter().zip(&state.q).enumerate() {
-        let off = s - m;
-        if off.is_nan() || off.abs() > START_POSE_TOLERANCE {
-            return broken(Refusal::StartMismatch, 0, j, off, START_POSE_TOLERANCE);
-        }
-    }
-    for (k, p) in points.iter().enumerate() {
-        let values = p.q.iter().chain(&p.dq).chain(&p.ddq);
-        if let Some(i) = values.clone().position(|v| !v.is_finite()) {
-            let value = values.copied().nth(i).unwrap_or(f64::NAN);
-            return broken(Refusal::NotFinite, k, i % p.q.len(), value, 0.0);
-        }
-    }
-    let mut checker = StreamChecker::new(limits, header.start);
-    for (k, p) in points.iter().enumerate() {
-        if let Err(v) = checker.push(&p.q) {
-            return broken(refusal_of(v.kind), k, v.joint - 1, v.value, v.limit);
-        }
-    }
-    let last = points[points.len() - 1];
-    if let Some(j) = (0..last.dq.len()).find(|&j| last.dq[j].abs() > AT_REST) {
-        return broken(Refusal::NotAtRest, points.len() - 1, j, last.dq[j], AT_REST);
-    }
-    if let Some(j) = (0..last.ddq.len()).find(|&j| last.ddq[j].abs() > AT_REST) {
-        return broken(
-            Refusal::NotAtRest,
-            points.len() - 1,
-            j,
-            last.ddq[j],
-            AT_REST,
-        );
-    }
-    ack(Refusal::Accepted)
 }
 
 fn refusal_of(kind: ViolationKind) -> Refusal {
@@ -153,6 +257,26 @@ mod tests {
 
     fn refusal(a: TrajectoryAck) -> Refusal {
         Refusal::from_wire(a.refusal).unwrap()
+    }
+
+    #[test]
+    fn checked_a_share_per_cycle_a_trajectory_gets_the_same_answer() {
+        let mut jump = quintic(0.2);
+        jump[1500].q[0] += 2e-6;
+        for points in [quintic(0.2), jump] {
+            let whole = check(&header(), &points, &idle(), false);
+            let mut v = Validation::start(&header(), points.len(), &idle(), false).unwrap();
+            let mut cycles = 1;
+            let sliced = loop {
+                if let Some(a) = v.advance(&points, 300, &idle()) {
+                    break a;
+                }
+                assert_eq!(v.checked(), 300 * cycles);
+                cycles += 1;
+            };
+            assert_eq!(sliced, whole);
+            assert!(cycles > 1);
+        }
     }
 
     #[test]
