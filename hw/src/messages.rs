@@ -7,6 +7,7 @@
 //! adapter of different versions never open each other's services.
 
 use iceoryx2::prelude::ZeroCopySend;
+use kinematics::franka_rules::ViolationKind;
 
 /// Version of this contract, part of every service name.
 pub const CONTRACT_VERSION: u32 = 2;
@@ -122,12 +123,12 @@ impl Refusal {
             Refusal::BadScale => "limit_scale_out_of_range",
             Refusal::StartMismatch => "start_not_the_measured_configuration",
             Refusal::NotFinite => "setpoint_not_finite",
-            Refusal::StartPoseInvalid => "joint_position_motion_generator_start_pose_invalid",
-            Refusal::PositionLimits => "joint_motion_generator_position_limits_violation",
-            Refusal::VelocityLimits => "joint_motion_generator_velocity_limits_violation",
-            Refusal::VelocityDiscontinuity => "joint_motion_generator_velocity_discontinuity",
+            Refusal::StartPoseInvalid => ViolationKind::StartPoseInvalid.franka_name(),
+            Refusal::PositionLimits => ViolationKind::PositionLimits.franka_name(),
+            Refusal::VelocityLimits => ViolationKind::VelocityLimits.franka_name(),
+            Refusal::VelocityDiscontinuity => ViolationKind::VelocityDiscontinuity.franka_name(),
             Refusal::AccelerationDiscontinuity => {
-                "joint_motion_generator_acceleration_discontinuity"
+                ViolationKind::AccelerationDiscontinuity.franka_name()
             }
             Refusal::NotAtRest => "trajectory_does_not_end_at_rest",
         }
