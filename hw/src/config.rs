@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use crate::adapter::AdapterConfig;
 use crate::driver::faults::Fault;
+use crate::driver::franka::{FrankaConfig, LimitsFrom};
 use crate::driver::mock::{LinkTiming, MockConfig};
 use crate::error::HwError;
 
@@ -22,6 +23,8 @@ pub enum DriverKind {
     Sim,
     /// The mock Franka driver.
     Mock,
+    /// A real Panda or FR3 over FCI (or franka-sim).
+    Franka,
 }
 
 /// A fault in the file: `{"cycle": 3000, "fault": "estop"}`.
@@ -88,9 +91,38 @@ pub struct MockSection {
     pub seed: Option<u64>,
     /// Width of a pretend object between the fingers (m).
     pub held_width: Option<f64>,
-    /// A scene file the mock's wrist camera renders (relative to the config file; also
-    /// `--camera sim:SCENE`); no camera if absent.
-    pub camera_scene: Option<PathBuf>,
+}
+
+/// Where the Franka driver takes the joint limits from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LimitsName {
+    /// The URDF the robot serves.
+    Robot,
+    /// The Panda's published limits.
+    Panda,
+}
+
+/// The Franka driver's section.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrankaSection {
+    /// The robot's address (also `--robot HOST`).
+    pub robot: Option<String>,
+    /// `robot` (the URDF it serves) or `panda` (also `--robot-limits`).
+    pub limits: LimitsName,
+    /// Connect and home the Franka Hand.
+    pub gripper: bool,
+}
+
+impl Default for FrankaSection {
+    fn default() -> Self {
+        Self {
+            robot: None,
+            limits: LimitsName::Robot,
+            gripper: true,
+        }
+    }
 }
 
 /// The sim driver's section.
@@ -131,10 +163,15 @@ pub struct HwConfig {
     pub cycles: Option<u64>,
     /// Start configuration of the arm (rad).
     pub start: Option<JointVector>,
-    /// The fault schedule (both drivers).
+    /// The fault schedule (sim and mock drivers).
     pub faults: Vec<FaultEntry>,
+    /// A scene file the wrist camera of the mock or Franka driver renders (relative to the
+    /// config file; also `--camera sim:SCENE`); no camera if absent.
+    pub camera_scene: Option<PathBuf>,
     /// Mock driver settings.
     pub mock: MockSection,
+    /// Franka driver settings.
+    pub franka: FrankaSection,
     /// Sim driver settings.
     pub sim: SimSection,
 }
@@ -148,7 +185,7 @@ impl HwConfig {
         let de = &mut serde_json::Deserializer::from_str(&text);
         let mut config: HwConfig = serde_path_to_error::deserialize(de)
             .map_err(|e| HwError::Config(format!("config {name}: {}: {}", e.path(), e.inner())))?;
-        for scene in [config.sim.scene.as_mut(), config.mock.camera_scene.as_mut()]
+        for scene in [config.sim.scene.as_mut(), config.camera_scene.as_mut()]
             .into_iter()
             .flatten()
         {
@@ -213,6 +250,23 @@ impl HwConfig {
             .collect()
     }
 
+    /// The Franka driver's settings; an error when no robot is named.
+    pub fn franka_config(&self) -> Result<FrankaConfig, String> {
+        Ok(FrankaConfig {
+            host: self
+                .franka
+                .robot
+                .clone()
+                .ok_or("the franka driver needs the robot's address: --robot HOST")?,
+            realtime: self.realtime_priority.is_some(),
+            limits: match self.franka.limits {
+                LimitsName::Robot => LimitsFrom::Robot,
+                LimitsName::Panda => LimitsFrom::Panda,
+            },
+            gripper: self.franka.gripper,
+        })
+    }
+
     /// The mock driver's settings.
     pub fn mock_config(&self) -> MockConfig {
         let defaults = LinkTiming::default();
@@ -248,7 +302,7 @@ mod tests {
         let c = parse(
             r#"{"driver": "mock", "realtime_priority": 80,
                 "faults": [{"cycle": 3000, "fault": "estop"}], "mock": {"latency_cycles": 2},
-                "sim": {"scene": "scene.json"}}"#,
+                "sim": {"scene": "scene.json"}, "franka": {"robot": "172.16.0.2", "limits": "panda"}}"#,
         )
         .unwrap();
         assert_eq!(c.driver, Some(DriverKind::Mock));
@@ -256,6 +310,14 @@ mod tests {
         let mock = c.mock_config();
         assert_eq!(mock.timing.latency_cycles, 2);
         assert_eq!(mock.faults, [(3000, Fault::EmergencyStop)]);
+        let franka = c.franka_config().unwrap();
+        assert_eq!(franka.host, "172.16.0.2");
+        assert_eq!(
+            (franka.limits, franka.realtime, franka.gripper),
+            (LimitsFrom::Panda, true, true)
+        );
+        let e = HwConfig::default().franka_config().unwrap_err();
+        assert!(e.contains("--robot"), "{e}");
         assert!(c.sim.scene.unwrap().ends_with(
             "clutch-hw-config-".to_string() + &std::process::id().to_string() + "/scene.json"
         ));

@@ -228,13 +228,24 @@ pub mod errors {
     /// collision).
     pub const JOINT_REFLEX: u64 = 1 << 9;
 
+    /// `cartesian_reflex`: a Cartesian force passed its collision threshold.
+    pub const CARTESIAN_REFLEX: u64 = 1 << 10;
+    /// `joint_position_limits_violation`: a measured joint position left its range.
+    pub const JOINT_POSITION_LIMITS: u64 = 1 << 11;
+    /// `joint_velocity_violation`: a measured joint velocity passed its limit.
+    pub const JOINT_VELOCITY: u64 = 1 << 12;
+    /// `self_collision_avoidance_violation`: the arm came too close to itself.
+    pub const SELF_COLLISION: u64 = 1 << 13;
+    /// Any other of a real robot's errors (the adapter's log names it).
+    pub const ROBOT_ERROR: u64 = 1 << 14;
+
     /// The flags that say the link between the adapter and the robot failed, not the
     /// motion: the arm stopped because setpoints did not reach it, and may go on once
     /// recovered.
     pub const LINK: u64 = COMMUNICATION_CONSTRAINTS;
 
     /// Every flag with its name.
-    pub const NAMES: [(u64, &str); 10] = [
+    pub const NAMES: [(u64, &str); 15] = [
         (
             START_POSE_INVALID,
             "joint_position_motion_generator_start_pose_invalid",
@@ -263,6 +274,11 @@ pub mod errors {
         (EMERGENCY_STOP, "emergency_stop"),
         (DRIVER_FROZEN, "driver_frozen"),
         (JOINT_REFLEX, "joint_reflex"),
+        (CARTESIAN_REFLEX, "cartesian_reflex"),
+        (JOINT_POSITION_LIMITS, "joint_position_limits_violation"),
+        (JOINT_VELOCITY, "joint_velocity_violation"),
+        (SELF_COLLISION, "self_collision_avoidance_violation"),
+        (ROBOT_ERROR, "robot_error"),
     ];
 
     /// The names of the flags set in `bits`.
@@ -305,7 +321,8 @@ pub struct RobotState {
     /// (extrapolated, as Franka extrapolates a lost packet).
     pub extrapolated: u64,
     /// Cycles since the adapter started that began a whole period or more after their
-    /// deadline (missed 1 ms deadlines of the loop).
+    /// deadline (missed 1 ms deadlines of the loop); with a real robot, the robot's cycles
+    /// the loop missed.
     pub overruns: u64,
     /// How long the loop worked in the previous cycle, from waking to going back to sleep
     /// (ns): a late cycle after a short one was not late for its own work.

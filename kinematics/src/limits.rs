@@ -39,6 +39,23 @@ pub const FRANKA_LIMITS: JointLimits = JointLimits {
     tau_max: [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0],
 };
 
+impl JointLimits {
+    /// The limits that keep within both `self` and `other`: the narrower range and the
+    /// smaller bound of each.
+    pub fn within(&self, other: &JointLimits) -> JointLimits {
+        let min = |a: &JointVector, b: &JointVector| std::array::from_fn(|j| a[j].min(b[j]));
+        let max = |a: &JointVector, b: &JointVector| std::array::from_fn(|j| a[j].max(b[j]));
+        JointLimits {
+            q_min: max(&self.q_min, &other.q_min),
+            q_max: min(&self.q_max, &other.q_max),
+            dq_max: min(&self.dq_max, &other.dq_max),
+            ddq_max: min(&self.ddq_max, &other.ddq_max),
+            dddq_max: min(&self.dddq_max, &other.dddq_max),
+            tau_max: min(&self.tau_max, &other.tau_max),
+        }
+    }
+}
+
 /// Franka's Cartesian limits for the flange.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CartesianLimits {

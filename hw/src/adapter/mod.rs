@@ -109,13 +109,18 @@ pub fn run<D: Driver>(
     let mut pending: Option<Pending> = None;
     let mut measured = Some(driver.state());
     let mut deadline = now_ns();
+    let paced = driver.paced();
     loop {
         if node.wait(Duration::ZERO).is_err() {
             break; // Termination requested.
         }
-        sleep_until(deadline);
+        // A paced driver's robot keeps the time (its cycle waits for the robot's next
+        // state, and says how many of the robot's cycles went by); else the timer does.
+        if !paced {
+            sleep_until(deadline);
+        }
         let started = now_ns();
-        if started >= deadline + PERIOD_NS {
+        if !paced && started >= deadline + PERIOD_NS {
             // Too late for this cycle: count it and start again from now, as a robot's
             // clock would not wait for a late controller.
             counters.overruns += 1;
@@ -141,6 +146,12 @@ pub fn run<D: Driver>(
             counters.extrapolated += 1;
         }
         measured = driver.cycle(setpoint.as_ref());
+        let missed = driver.elapsed_cycles().saturating_sub(1);
+        if missed > 0 {
+            counters.overruns += missed;
+            counters.extrapolated += missed;
+            player.skip(missed);
+        }
         player.settle(RobotMode::from_wire(driver.state().mode));
         serve_gripper(&ports, &mut driver, &mut gripper_call)?;
         counters.work_ns = now_ns() - started;
@@ -175,13 +186,15 @@ fn serve_trajectories<D: Driver>(
     pending: &mut Option<Pending>,
 ) -> Result<(), HwError> {
     let state = driver.state();
+    let limits = driver.limits();
     while let Some(request) = ports
         .trajectories
         .receive()
         .map_err(ipc("trajectory request"))?
     {
         let busy = player.running() || pending.is_some();
-        match Validation::start(request.user_header(), request.payload().len(), &state, busy) {
+        let header = request.user_header();
+        match Validation::start(header, request.payload().len(), &state, &limits, busy) {
             Ok(validation) => *pending = Some((request, validation)),
             Err(refusal) => request
                 .send_copy(refusal)

@@ -71,6 +71,14 @@ impl Player {
         Some(command)
     }
 
+    /// Passes over `n` setpoints the robot's time has gone past (it extrapolated those
+    /// cycles), never past the last, which brings the arm to rest at the goal.
+    pub fn skip(&mut self, n: u64) {
+        if self.running() && self.next < self.points.len() {
+            self.next = (self.next + n as usize).min(self.points.len() - 1);
+        }
+    }
+
     /// Ends the motion on a stop request: the rest is not played.
     pub fn stop(&mut self) {
         if self.running() {

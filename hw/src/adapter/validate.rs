@@ -4,7 +4,7 @@
 //! robot checks them), under the limit scales the trajectory was planned with.
 
 use kinematics::franka_rules::{START_POSE_TOLERANCE, StreamChecker, ViolationKind};
-use kinematics::{FRANKA_LIMITS, SafetyScale};
+use kinematics::{FRANKA_LIMITS, JointLimits, SafetyScale};
 
 use crate::messages::{
     MAX_TRAJECTORY_POINTS, Refusal, RobotMode, RobotState, TrajectoryAck, TrajectoryHeader,
@@ -57,11 +57,14 @@ impl TrajectoryAck {
 
 impl Validation {
     /// Starts checking trajectory `header` of `len` setpoints for an arm measured in
-    /// `state` (`busy`: another motion runs): the refusal when the header alone rules it out.
+    /// `state` whose own limits are `robot` (`busy`: another motion runs): the refusal when
+    /// the header alone rules it out. The setpoints must keep within Franka's limits under
+    /// the header's scales and within the robot's.
     pub fn start(
         header: &TrajectoryHeader,
         len: usize,
         state: &RobotState,
+        robot: &JointLimits,
         busy: bool,
     ) -> Result<Self, TrajectoryAck> {
         let id = header.id;
@@ -87,7 +90,8 @@ impl Validation {
         };
         let limits = FRANKA_LIMITS
             .scaled(&scale)
-            .map_err(|_| TrajectoryAck::of(id, Refusal::BadScale))?;
+            .map_err(|_| TrajectoryAck::of(id, Refusal::BadScale))?
+            .within(robot);
         Ok(Self {
             header: *header,
             checker: StreamChecker::new(limits, header.start),
@@ -194,7 +198,7 @@ pub fn check(
     state: &RobotState,
     busy: bool,
 ) -> TrajectoryAck {
-    match Validation::start(header, points.len(), state, busy) {
+    match Validation::start(header, points.len(), state, &FRANKA_LIMITS, busy) {
         Ok(mut v) => v
             .advance(points, points.len(), state)
             .expect("every setpoint checked"),
@@ -260,12 +264,30 @@ mod tests {
     }
 
     #[test]
+    fn the_robots_own_narrower_limits_bound_a_trajectory_too() {
+        // Joint 4 ends 0.4 rad higher, at -1.956 rad: inside the Panda's range, above this
+        // robot's (an FR3's joint 4 ends at -0.1458; here at -2.0).
+        let points = quintic(0.4);
+        let mut robot = FRANKA_LIMITS;
+        robot.q_max[3] = -2.0;
+        let check_with = |limits: &JointLimits| {
+            let mut v = Validation::start(&header(), points.len(), &idle(), limits, false).unwrap();
+            v.advance(&points, points.len(), &idle()).unwrap()
+        };
+        assert_eq!(refusal(check_with(&FRANKA_LIMITS)), Refusal::Accepted);
+        let a = check_with(&robot);
+        assert_eq!(refusal(a), Refusal::PositionLimits);
+        assert_eq!((a.joint, a.limit), (4, -2.0));
+    }
+
+    #[test]
     fn checked_a_share_per_cycle_a_trajectory_gets_the_same_answer() {
         let mut jump = quintic(0.2);
         jump[1500].q[0] += 2e-6;
         for points in [quintic(0.2), jump] {
             let whole = check(&header(), &points, &idle(), false);
-            let mut v = Validation::start(&header(), points.len(), &idle(), false).unwrap();
+            let mut v =
+                Validation::start(&header(), points.len(), &idle(), &FRANKA_LIMITS, false).unwrap();
             let mut cycles = 1;
             let sliced = loop {
                 if let Some(a) = v.advance(&points, 300, &idle()) {

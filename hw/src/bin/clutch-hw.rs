@@ -1,19 +1,21 @@
-//! `clutch-hw`: the hardware adapter process. It drives a robot (the simulated robot or the
-//! mock Franka driver) at 1 kHz and talks to the executive over iceoryx2.
+//! `clutch-hw`: the hardware adapter process. It drives a robot (the simulated robot, the
+//! mock Franka driver, or a real Panda/FR3 over FCI) at 1 kHz and talks to the executive over
+//! iceoryx2.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use hw::HwError;
 use hw::adapter::{AdapterReport, run};
-use hw::config::{DriverKind, HwConfig, READY};
+use hw::config::{DriverKind, HwConfig, LimitsName, READY};
+use hw::driver::franka::FrankaDriver;
 use hw::driver::mock::MockDriver;
 use hw::driver::scene_camera::SceneCamera;
 use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
-const USAGE: &str = "usage: clutch-hw --driver sim|mock [--config FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
-[--fault CYCLE:estop|reflex|link|frozen]... [--realtime PRIORITY] [--cycles N]";
+const USAGE: &str = "usage: clutch-hw --driver sim|mock|franka [--config FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
+[--fault CYCLE:estop|reflex|link|frozen]... [--robot HOST] [--robot-limits robot|panda] [--no-gripper] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -47,7 +49,8 @@ fn parse() -> Result<HwConfig, String> {
                 config.driver = Some(match value("--driver")?.as_str() {
                     "sim" => DriverKind::Sim,
                     "mock" => DriverKind::Mock,
-                    other => return Err(format!("unknown driver {other}; sim or mock")),
+                    "franka" => DriverKind::Franka,
+                    other => return Err(format!("unknown driver {other}; sim, mock or franka")),
                 })
             }
             "--scene" => config.sim.scene = Some(PathBuf::from(value("--scene")?)),
@@ -57,8 +60,17 @@ fn parse() -> Result<HwConfig, String> {
                 let scene = source.strip_prefix("sim:").ok_or_else(|| {
                     format!("--camera {source}: unknown source; sim:SCENE renders a scene file")
                 })?;
-                config.mock.camera_scene = Some(PathBuf::from(scene));
+                config.camera_scene = Some(PathBuf::from(scene));
             }
+            "--robot" => config.franka.robot = Some(value("--robot")?),
+            "--robot-limits" => {
+                config.franka.limits = match value("--robot-limits")?.as_str() {
+                    "robot" => LimitsName::Robot,
+                    "panda" => LimitsName::Panda,
+                    other => return Err(format!("--robot-limits {other}: robot or panda")),
+                }
+            }
+            "--no-gripper" => config.franka.gripper = false,
             "--fault" => config.add_fault(&value("--fault")?)?,
             "--realtime" => {
                 config.realtime_priority = Some(number("--realtime", &value("--realtime")?)?)
@@ -72,13 +84,19 @@ fn parse() -> Result<HwConfig, String> {
     if config.driver.is_none() {
         return Err(format!("--driver is required\n{USAGE}"));
     }
-    if config.driver == Some(DriverKind::Mock) && config.sim.scene.is_some() {
+    if config.driver != Some(DriverKind::Sim) && config.sim.scene.is_some() {
         return Err(
-            "--scene is for --driver sim; the mock driver has no objects (a camera on a scene: --camera sim:SCENE)"
+            "--scene is for --driver sim; the mock and franka drivers have no objects (a camera on a scene: --camera sim:SCENE)"
                 .into(),
         );
     }
-    if config.driver == Some(DriverKind::Sim) && config.mock.camera_scene.is_some() {
+    if config.driver != Some(DriverKind::Franka) && config.franka.robot.is_some() {
+        return Err("--robot is for --driver franka".into());
+    }
+    if config.driver == Some(DriverKind::Franka) && !config.faults.is_empty() {
+        return Err("--fault is for the sim and mock drivers; a real robot has its own".into());
+    }
+    if config.driver == Some(DriverKind::Sim) && config.camera_scene.is_some() {
         return Err(
             "--camera is for --driver mock; the simulated robot's camera sees its own world".into(),
         );
@@ -90,16 +108,27 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
     match config.driver.expect("checked") {
         DriverKind::Mock => {
             let mut driver = MockDriver::new(config.mock_config());
-            if let Some(path) = &config.mock.camera_scene {
-                let scene = Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?;
-                driver = driver.with_camera(SceneCamera::new(
-                    &scene,
-                    config.sim.camera_noise,
-                    config.sim.camera_masks,
-                )?);
+            if let Some(camera) = scene_camera(config)? {
+                driver = driver.with_camera(camera);
             }
             run(driver, &config.adapter(), || {
                 eprintln!("clutch-hw: mock robot ready")
+            })
+        }
+        DriverKind::Franka => {
+            let franka = config.franka_config().map_err(HwError::Config)?;
+            if !franka.realtime {
+                eprintln!(
+                    "clutch-hw: franka: not real-time (no --realtime): fine for franka-sim, not for a real arm"
+                );
+            }
+            let mut driver = FrankaDriver::connect(&franka)?;
+            if let Some(camera) = scene_camera(config)? {
+                driver = driver.with_camera(camera);
+            }
+            let about = driver.describe();
+            run(driver, &config.adapter(), || {
+                eprintln!("clutch-hw: franka robot at {} ready: {about}", franka.host)
             })
         }
         DriverKind::Sim => {
@@ -121,6 +150,15 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
             })
         }
     }
+}
+
+/// The wrist camera on `config`'s scene file, if it names one.
+fn scene_camera(config: &HwConfig) -> Result<Option<SceneCamera>, HwError> {
+    let Some(path) = &config.camera_scene else {
+        return Ok(None);
+    };
+    let scene = Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?;
+    SceneCamera::new(&scene, config.sim.camera_noise, config.sim.camera_masks).map(Some)
 }
 
 fn main() -> ExitCode {

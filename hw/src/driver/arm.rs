@@ -5,7 +5,7 @@
 //! stopped.
 
 use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
-use kinematics::{DOF, FRANKA_LIMITS, JointVector};
+use kinematics::{DOF, FRANKA_LIMITS, JointLimits, JointVector};
 
 use super::JointCommand;
 use crate::messages::{RobotMode, RobotState, errors};
@@ -147,37 +147,9 @@ impl FollowingArm {
         self.dq.iter().chain(&self.ddq).all(|v| v.abs() < 1e-9)
     }
 
-    /// One cycle of braking on a smooth profile: each joint's acceleration turns against its
-    /// velocity at half the jerk limit, up to half the acceleration limit, and eases back to
-    /// zero as the velocity does, so that the joint comes to rest without a jump in either.
+    /// One cycle of braking ([`brake_step`]); done braking once at rest.
     fn brake(&mut self) {
-        let dt = CONTROL_PERIOD;
-        let mut moving = false;
-        for j in 0..DOF {
-            let (limit, jerk) = (
-                FRANKA_LIMITS.ddq_max[j] * 0.5,
-                FRANKA_LIMITS.dddq_max[j] * 0.5,
-            );
-            let (v, a) = (self.dq[j], self.ddq[j]);
-            if v == 0.0 && a == 0.0 {
-                continue;
-            }
-            let direction = if v != 0.0 { v.signum() } else { a.signum() };
-            // Easing the acceleration to zero at the jerk limit takes off a²/2J of speed.
-            let easing = a * direction < 0.0 && v.abs() <= a * a / (2.0 * jerk);
-            let target = if easing { 0.0 } else { -direction * limit };
-            let mut na = a + (target - a).clamp(-jerk * dt, jerk * dt);
-            let mut nv = v + 0.5 * (a + na) * dt;
-            if nv * direction <= 0.0 || (easing && na.abs() <= jerk * dt) {
-                // At rest within this cycle.
-                (nv, na) = (0.0, 0.0);
-            }
-            self.q[j] += 0.5 * (v + nv) * dt;
-            self.dq[j] = nv;
-            self.ddq[j] = na;
-            moving |= nv != 0.0 || na != 0.0;
-        }
-        if !moving {
+        if !brake_step(&FRANKA_LIMITS, &mut self.q, &mut self.dq, &mut self.ddq) {
             self.braking = false;
         }
     }
@@ -239,4 +211,41 @@ impl FollowingArm {
         }
         self.q = q;
     }
+}
+
+/// One cycle of braking on a smooth profile from positions `q`, velocities `dq` and
+/// accelerations `ddq`, updated in place: each joint's acceleration turns against its velocity
+/// at half the jerk limit of `limits`, up to half its acceleration limit, and eases back to zero as the
+/// velocity does, so that the joint comes to rest without a jump in either. False once every
+/// joint is at rest.
+pub fn brake_step(
+    limits: &JointLimits,
+    q: &mut JointVector,
+    dq: &mut JointVector,
+    ddq: &mut JointVector,
+) -> bool {
+    let dt = CONTROL_PERIOD;
+    let mut moving = false;
+    for j in 0..DOF {
+        let (limit, jerk) = (limits.ddq_max[j] * 0.5, limits.dddq_max[j] * 0.5);
+        let (v, a) = (dq[j], ddq[j]);
+        if v == 0.0 && a == 0.0 {
+            continue;
+        }
+        let direction = if v != 0.0 { v.signum() } else { a.signum() };
+        // Easing the acceleration to zero at the jerk limit takes off a²/2J of speed.
+        let easing = a * direction < 0.0 && v.abs() <= a * a / (2.0 * jerk);
+        let target = if easing { 0.0 } else { -direction * limit };
+        let mut na = a + (target - a).clamp(-jerk * dt, jerk * dt);
+        let mut nv = v + 0.5 * (a + na) * dt;
+        if nv * direction <= 0.0 || (easing && na.abs() <= jerk * dt) {
+            // At rest within this cycle.
+            (nv, na) = (0.0, 0.0);
+        }
+        q[j] += 0.5 * (v + nv) * dt;
+        dq[j] = nv;
+        ddq[j] = na;
+        moving |= nv != 0.0 || na != 0.0;
+    }
+    moving
 }

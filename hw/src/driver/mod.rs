@@ -1,13 +1,16 @@
 //! The driver trait: what the adapter needs from a robot, one 1 kHz cycle at a time, and the
-//! numbered setpoint it hands the robot each cycle. The sim and mock drivers implement it; a
-//! real Franka driver (libfranka's joint-position interface) would too.
+//! numbered setpoint it hands the robot each cycle. The sim and mock drivers implement it, and
+//! the Franka driver drives a real arm over FCI.
 
 pub mod arm;
 pub mod camera;
 pub mod faults;
+pub mod franka;
 pub mod mock;
 pub mod scene_camera;
 pub mod sim;
+
+use kinematics::{FRANKA_LIMITS, JointLimits};
 
 use crate::messages::{GripperRequest, GripperResponse, JOINTS, RobotState, TrajectoryPoint};
 
@@ -56,6 +59,25 @@ pub trait Driver {
     /// and returns the state measured at its end; `None` when the robot sent no state (a
     /// frozen driver).
     fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState>;
+
+    /// True when [`Driver::cycle`] itself waits for the robot's next cycle (a real robot's
+    /// clock paces the loop); false when the adapter's timer must.
+    fn paced(&self) -> bool {
+        false
+    }
+
+    /// The robot's cycles the last [`Driver::cycle`] spanned: one, or more when a paced
+    /// driver's robot went on without the loop (it extrapolated the cycles it missed, and the
+    /// next setpoint must be the one for its time).
+    fn elapsed_cycles(&self) -> u64 {
+        1
+    }
+
+    /// The joint limits of the robot driven, which bound every trajectory beside the limits
+    /// it was planned within: the Panda's published ones unless the robot says otherwise.
+    fn limits(&self) -> JointLimits {
+        FRANKA_LIMITS
+    }
 
     /// Starts a gripper request; the reason when it is rejected (nothing moves then).
     fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String>;

@@ -1,0 +1,605 @@
+//! The Franka driver: a real Panda (FCI v5) or FR3 (FCI v10) over Franka's own protocol with
+//! franka-rs. Each cycle blocks on the robot's next state, so the robot's clock paces the
+//! adapter's loop. A trajectory's setpoints go out as one joint-position motion (joint
+//! impedance), opened at its first setpoint and finished after its last; a stop brakes on the
+//! same jerk-limited profile as the other drivers and then finishes the motion. Franka's
+//! errors are mapped onto the contract's names, the Franka Hand runs on a thread of its own,
+//! and the connected robot's joint limits (from the URDF it serves) bound every trajectory.
+
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+
+use franka::robot::ActiveMotionGenerator;
+use franka::{
+    FciVersion, FrankaError, Gripper, JointPositions, MoveControllerMode, RealtimeConfig, Robot,
+    RobotMode as FrankaMode, RobotState as FrankaState, motion_finished,
+};
+use kinematics::{DOF, FRANKA_LIMITS, JointLimits, JointVector};
+
+use super::arm::brake_step;
+use super::scene_camera::SceneCamera;
+use super::{Driver, JointCommand};
+use crate::error::HwError;
+use crate::messages::{
+    GripperAction, GripperRequest, GripperResponse, RobotMode, RobotState, errors,
+};
+
+/// Where the limits that bound every trajectory come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitsFrom {
+    /// The URDF the robot serves (FCI v10); the Panda's published limits on FCI v5, which
+    /// serves none.
+    Robot,
+    /// The Panda's published limits, whatever the robot says (for a cell whose integrator
+    /// vouches for them).
+    Panda,
+}
+
+/// Settings of the Franka driver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrankaConfig {
+    /// The robot's address (`HOST` or `HOST:PORT`; FCI's port 1337 by default).
+    pub host: String,
+    /// Require a real-time kernel and scheduling for franka-rs's network thread (a real arm
+    /// needs it; franka-sim does not).
+    pub realtime: bool,
+    /// Where the joint limits come from.
+    pub limits: LimitsFrom,
+    /// Connect the Franka Hand (its server on port 1338 of the same host) and home it.
+    pub gripper: bool,
+}
+
+/// The Franka Hand's thread: one blocking command at a time, its answer sent back.
+struct HandWorker {
+    requests: Sender<GripperRequest>,
+    answers: Receiver<(GripperResponse, f64)>,
+    width: f64,
+}
+
+impl HandWorker {
+    /// Connects to the hand at `host`, homes it and starts its thread.
+    fn start(host: &str) -> Result<Self, HwError> {
+        let name = host.rsplit_once(':').map_or(host, |(h, _)| h).to_string();
+        let hand = Gripper::new(&name)
+            .map_err(|e| HwError::Config(format!("Franka Hand at {name}: {e}")))?;
+        hand.homing()
+            .map_err(|e| HwError::Config(format!("Franka Hand at {name}: homing: {e}")))?;
+        let width = hand
+            .read_once()
+            .map_err(|e| HwError::Config(format!("Franka Hand at {name}: {e}")))?
+            .width;
+        let (requests, inbox) = channel::<GripperRequest>();
+        let (outbox, answers) = channel();
+        std::thread::Builder::new()
+            .name("franka-hand".into())
+            .spawn(move || {
+                for request in inbox {
+                    let answer = carry_out(&hand, &request);
+                    if outbox.send(answer).is_err() {
+                        break;
+                    }
+                }
+            })
+            .map_err(|e| HwError::Config(format!("franka-hand thread: {e}")))?;
+        Ok(Self {
+            requests,
+            answers,
+            width,
+        })
+    }
+}
+
+/// Carries out one validated request on the hand: the answer and the opening after it.
+fn carry_out(hand: &Gripper, r: &GripperRequest) -> (GripperResponse, f64) {
+    let done = match GripperAction::from_wire(r.action) {
+        Some(GripperAction::Move) => hand.move_gripper(r.width, r.speed).map(|_| false),
+        Some(GripperAction::Grasp) => {
+            hand.grasp(r.width, r.speed, r.force, r.epsilon_inner, r.epsilon_outer)
+        }
+        Some(GripperAction::Stop) => hand.stop().map(|_| false),
+        None => Err(FrankaError::InvalidArgument("unknown action".into())),
+    };
+    let width = hand.read_once().map(|s| s.width).unwrap_or(f64::NAN);
+    let response = match done {
+        Ok(grasped) => GripperResponse {
+            accepted: 1,
+            grasped: u32::from(grasped),
+            width,
+        },
+        Err(e) => {
+            eprintln!("clutch-hw: Franka Hand: {e}");
+            GripperResponse {
+                accepted: 0,
+                grasped: 0,
+                width,
+            }
+        }
+    };
+    (response, width)
+}
+
+/// The braking that ends a stopped motion: from the last setpoint, one jerk-limited step a
+/// cycle.
+#[derive(Debug, Clone, Copy)]
+struct Brake {
+    q: JointVector,
+    dq: JointVector,
+    ddq: JointVector,
+}
+
+/// A Panda or an FR3 over FCI.
+pub struct FrankaDriver {
+    robot: &'static Robot,
+    motion: Option<ActiveMotionGenerator<'static, JointPositions>>,
+    limits: JointLimits,
+    last: Option<JointCommand>,
+    brake: Option<Brake>,
+    stopped: bool,
+    /// Errors the driver saw itself (the link lost), beside the robot's own.
+    own_errors: u64,
+    state: RobotState,
+    /// The robot's clock at the last state (ms), and the cycles the last exchange spanned.
+    time_ms: u64,
+    elapsed: u64,
+    hand: Option<HandWorker>,
+    camera: Option<SceneCamera>,
+    gripping: Option<GripperAction>,
+}
+
+impl FrankaDriver {
+    /// Connects to the robot (FCI version checked by franka-rs: v10 for an FR3, v5 for a
+    /// Panda), reads its joint limits and first state, sets Franka's default collision
+    /// behaviour and impedance, and connects the hand.
+    pub fn connect(config: &FrankaConfig) -> Result<Self, HwError> {
+        let at = &config.host;
+        let realtime = if config.realtime {
+            RealtimeConfig::Enforce
+        } else {
+            RealtimeConfig::Ignore
+        };
+        let robot = Robot::new(at, realtime).map_err(|e| connect_error(at, e))?;
+        // The connection lives as long as the process: the motion handle borrows it.
+        let robot: &'static Robot = Box::leak(Box::new(robot));
+        let limits = match config.limits {
+            LimitsFrom::Panda => FRANKA_LIMITS,
+            LimitsFrom::Robot => match robot.fci_version() {
+                FciVersion::V5 => FRANKA_LIMITS,
+                FciVersion::V10 => {
+                    let urdf = robot
+                        .robot_model()
+                        .map_err(|e| HwError::Config(format!("robot {at}: its URDF: {e}")))?;
+                    served_limits(&urdf, robot.fci_version())
+                        .map_err(|e| HwError::Config(format!("robot {at}: its URDF: {e}")))?
+                }
+            },
+        };
+        robot
+            .set_collision_behavior(
+                [20.0; 7], [20.0; 7], [10.0; 7], [10.0; 7], [20.0; 6], [20.0; 6], [10.0; 6],
+                [10.0; 6],
+            )
+            .and_then(|()| {
+                robot.set_joint_impedance([3000.0, 3000.0, 3000.0, 2500.0, 2500.0, 2000.0, 2000.0])
+            })
+            .map_err(|e| HwError::Config(format!("robot {at}: setting its behaviour: {e}")))?;
+        let first = robot
+            .read_once()
+            .map_err(|e| HwError::Config(format!("robot {at}: reading its state: {e}")))?;
+        let hand = if config.gripper {
+            Some(HandWorker::start(at)?)
+        } else {
+            None
+        };
+        let mut driver = Self {
+            robot,
+            motion: None,
+            limits,
+            last: None,
+            brake: None,
+            stopped: false,
+            own_errors: 0,
+            state: RobotState::zeroed(),
+            time_ms: first.time.as_millis(),
+            elapsed: 1,
+            hand,
+            camera: None,
+            gripping: None,
+        };
+        driver.absorb(&first);
+        Ok(driver)
+    }
+
+    /// The driver with a wrist camera on a scene file (the robot has none that clutch reads):
+    /// frames render the scene from where the measured arm holds the camera, and an object
+    /// the hand grasps rides in it.
+    pub fn with_camera(self, camera: SceneCamera) -> Self {
+        Self {
+            camera: Some(camera),
+            ..self
+        }
+    }
+
+    /// The robot's server version and FCI version, for the log.
+    pub fn describe(&self) -> String {
+        let version = match self.robot.fci_version() {
+            FciVersion::V5 => "FCI v5 (Panda)",
+            FciVersion::V10 => "FCI v10 (FR3)",
+        };
+        format!("server version {}, {version}", self.robot.server_version())
+    }
+
+    /// The setpoint of this cycle: the next braking step while stopping, else `command`.
+    fn setpoint(&mut self, command: Option<&JointCommand>) -> Option<([f64; DOF], bool)> {
+        if let Some(b) = self.brake.as_mut() {
+            let moving = brake_step(&self.limits, &mut b.q, &mut b.dq, &mut b.ddq);
+            let q = b.q;
+            if !moving {
+                self.brake = None;
+            }
+            return Some((q, !moving));
+        }
+        command.map(|c| {
+            self.last = Some(*c);
+            (c.q, false)
+        })
+    }
+
+    /// One exchange with the robot: `setpoint` (and whether it is the motion's last) sent
+    /// when a motion runs or starts, the motion finished when none comes, and the next state.
+    fn exchange(
+        &mut self,
+        setpoint: Option<([f64; DOF], bool)>,
+    ) -> Result<FrankaState, FrankaError> {
+        match (self.motion.as_mut(), setpoint) {
+            (None, None) => self.robot.read_once(),
+            (None, Some((q, _))) => {
+                let motion = self.motion.insert(
+                    self.robot
+                        .start_joint_position_control(MoveControllerMode::JointImpedance)?,
+                );
+                motion.read_once()?;
+                motion.write_once(&JointPositions::new(q), None)?;
+                Ok(motion.read_once()?.0)
+            }
+            (Some(motion), Some((q, false))) => {
+                motion.write_once(&JointPositions::new(q), None)?;
+                Ok(motion.read_once()?.0)
+            }
+            (Some(motion), Some((q, true))) => {
+                motion.write_once(&motion_finished(JointPositions::new(q)), None)?;
+                self.motion = None;
+                self.robot.read_once()
+            }
+            (Some(motion), None) => {
+                let q = self.last.map_or(self.state.q, |c| c.q);
+                motion.write_once(&motion_finished(JointPositions::new(q)), None)?;
+                self.motion = None;
+                self.robot.read_once()
+            }
+        }
+    }
+
+    /// The contract's state of the robot's `s`.
+    fn absorb(&mut self, s: &FrankaState) {
+        let mut bits = self.own_errors | error_bits(&s.current_errors.names());
+        if s.robot_mode == FrankaMode::Reflex {
+            bits |= error_bits(&s.last_motion_errors.names());
+        }
+        let mode = match s.robot_mode {
+            FrankaMode::Reflex | FrankaMode::AutomaticErrorRecovery => RobotMode::Reflex,
+            FrankaMode::UserStopped => {
+                bits |= errors::EMERGENCY_STOP;
+                RobotMode::Stopped
+            }
+            _ if self.own_errors != 0 => RobotMode::Reflex,
+            _ if self.stopped => RobotMode::Stopped,
+            FrankaMode::Move => RobotMode::Moving,
+            FrankaMode::Idle => RobotMode::Idle,
+            FrankaMode::Guiding | FrankaMode::Other => RobotMode::Stopped,
+        };
+        self.state = RobotState {
+            q: s.q,
+            dq: s.dq,
+            tau: s.tau_J,
+            errors: bits,
+            mode: mode as u32,
+            ..RobotState::zeroed()
+        };
+    }
+
+    /// A failed exchange: the motion is over; the robot's state says why (a reflex), or the
+    /// link is gone.
+    fn failed(&mut self, e: &FrankaError) {
+        eprintln!("clutch-hw: franka: {e}");
+        self.motion = None;
+        self.brake = None;
+        match e {
+            FrankaError::Network(_) => self.own_errors |= errors::COMMUNICATION_CONSTRAINTS,
+            FrankaError::InvalidArgument(_) => self.own_errors |= errors::INVALID_COMMAND,
+            _ => {}
+        }
+        match self.robot.read_once() {
+            Ok(s) => self.absorb(&s),
+            Err(read) => {
+                eprintln!("clutch-hw: franka: no state after the failure: {read}");
+                self.own_errors |= errors::COMMUNICATION_CONSTRAINTS;
+                self.state.errors |= self.own_errors;
+                self.state.mode = RobotMode::Reflex as u32;
+            }
+        }
+    }
+}
+
+/// A connection error in words an integrator can act on.
+fn connect_error(at: &str, e: FrankaError) -> HwError {
+    let hint = match &e {
+        FrankaError::Network(_) => {
+            " (is the robot on and FCI activated in Desk, and this host on its network?)"
+        }
+        FrankaError::Realtime(_) => {
+            " (a real arm needs a real-time kernel: see docs/hw.md; without --realtime the \
+             driver runs without one)"
+        }
+        _ => "",
+    };
+    HwError::Config(format!("cannot connect to the robot at {at}: {e}{hint}"))
+}
+
+/// The contract's bits for Franka's error names: each the contract names as itself, any
+/// other as `robot_error`.
+fn error_bits(names: &[&str]) -> u64 {
+    names
+        .iter()
+        .map(|name| {
+            errors::NAMES
+                .iter()
+                .find(|(_, n)| n == name)
+                .map_or(errors::ROBOT_ERROR, |(b, _)| *b)
+        })
+        .fold(0, |a, b| a | b)
+}
+
+/// The joint limits of the URDF a robot serves: position, velocity and torque of its joints
+/// `*joint1` … `*joint7`, acceleration and jerk from Franka's rate limits for `version`.
+pub fn served_limits(urdf: &str, version: FciVersion) -> Result<JointLimits, String> {
+    let robot = urdf_rs::read_from_string(urdf).map_err(|e| e.to_string())?;
+    let mut limits = match version {
+        FciVersion::V5 => JointLimits {
+            ddq_max: franka::rate_limiting::fer::MAX_JOINT_ACCELERATION,
+            dddq_max: franka::rate_limiting::fer::MAX_JOINT_JERK,
+            ..FRANKA_LIMITS
+        },
+        FciVersion::V10 => JointLimits {
+            ddq_max: franka::rate_limiting::MAX_JOINT_ACCELERATION,
+            dddq_max: franka::rate_limiting::MAX_JOINT_JERK,
+            ..FRANKA_LIMITS
+        },
+    };
+    for j in 0..DOF {
+        let suffix = format!("joint{}", j + 1);
+        let joint = robot
+            .joints
+            .iter()
+            .find(|joint| {
+                joint.name.ends_with(&suffix)
+                    && !joint.name.contains("finger")
+                    && matches!(joint.joint_type, urdf_rs::JointType::Revolute)
+            })
+            .ok_or_else(|| format!("no revolute joint named *{suffix}"))?;
+        let l = &joint.limit;
+        if !(l.lower < l.upper && l.velocity > 0.0 && l.effort > 0.0) {
+            return Err(format!(
+                "{}: limits lower {} upper {} velocity {} effort {} are not a range",
+                joint.name, l.lower, l.upper, l.velocity, l.effort
+            ));
+        }
+        limits.q_min[j] = l.lower;
+        limits.q_max[j] = l.upper;
+        limits.dq_max[j] = l.velocity;
+        limits.tau_max[j] = l.effort;
+    }
+    Ok(limits)
+}
+
+impl Driver for FrankaDriver {
+    fn cycle(&mut self, command: Option<&JointCommand>) -> Option<RobotState> {
+        let setpoint = self.setpoint(command);
+        let moving = self.motion.is_some();
+        match self.exchange(setpoint) {
+            Ok(s) => {
+                // Starting a motion takes the robot a few cycles of its own; once running,
+                // each exchange should span one.
+                let now = s.time.as_millis();
+                self.elapsed = if moving {
+                    now.saturating_sub(self.time_ms).max(1)
+                } else {
+                    1
+                };
+                self.time_ms = now;
+                self.absorb(&s);
+            }
+            Err(e) => {
+                self.elapsed = 1;
+                self.failed(&e);
+            }
+        }
+        Some(self.state)
+    }
+
+    fn elapsed_cycles(&self) -> u64 {
+        self.elapsed
+    }
+
+    fn paced(&self) -> bool {
+        true
+    }
+
+    fn limits(&self) -> JointLimits {
+        self.limits
+    }
+
+    fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String> {
+        request.validate()?;
+        let hand = self
+            .hand
+            .as_ref()
+            .ok_or("the Franka Hand is not connected (franka.gripper is off)")?;
+        let action = GripperAction::from_wire(request.action).ok_or("unknown action")?;
+        if let Some(camera) = self.camera.as_mut()
+            && action == GripperAction::Move
+            && request.width > hand.width
+        {
+            camera.objects_mut().release(&self.state.q);
+        }
+        hand.requests
+            .send(*request)
+            .map_err(|_| "the Franka Hand's thread has ended".to_string())?;
+        self.gripping = Some(action);
+        Ok(())
+    }
+
+    fn gripper_done(&mut self) -> Option<GripperResponse> {
+        let hand = self.hand.as_mut()?;
+        let (response, width) = match hand.answers.try_recv() {
+            Ok(answer) => answer,
+            Err(TryRecvError::Empty) => return None,
+            Err(TryRecvError::Disconnected) => (
+                GripperResponse {
+                    accepted: 0,
+                    grasped: 0,
+                    width: hand.width,
+                },
+                hand.width,
+            ),
+        };
+        hand.width = width;
+        let grasp = self.gripping.take() == Some(GripperAction::Grasp);
+        if let Some(camera) = self.camera.as_mut()
+            && grasp
+            && response.grasped == 1
+            && let Some((object, _)) = camera.objects().between_fingers(&self.state.q, 0.08)
+        {
+            camera.objects_mut().hold(&self.state.q, object);
+        }
+        Some(response)
+    }
+
+    fn gripper_width(&self) -> f64 {
+        self.hand.as_ref().map_or(0.0, |h| h.width)
+    }
+
+    fn capture_frame(&mut self) -> Result<u64, String> {
+        let q = self.state.q;
+        match self.camera.as_mut() {
+            Some(camera) => camera.capture(&q),
+            None => Err(
+                "the franka driver reads no camera; give it frames of a scene with --camera sim:SCENE"
+                    .into(),
+            ),
+        }
+    }
+
+    fn stop(&mut self) {
+        self.stopped = true;
+        if self.motion.is_some()
+            && self.brake.is_none()
+            && let Some(c) = self.last
+        {
+            self.brake = Some(Brake {
+                q: c.q,
+                dq: c.dq,
+                ddq: c.ddq,
+            });
+        }
+    }
+
+    fn recover(&mut self) -> bool {
+        if self.motion.is_some() {
+            return false;
+        }
+        let reflex = RobotMode::from_wire(self.state.mode) == Some(RobotMode::Reflex);
+        if reflex
+            && self.own_errors == 0
+            && let Err(e) = self.robot.automatic_error_recovery()
+        {
+            eprintln!("clutch-hw: franka: error recovery: {e}");
+            return false;
+        }
+        if self.own_errors != 0 {
+            // A lost link stays lost: the robot must be reconnected.
+            if self.robot.read_once().is_err() {
+                return false;
+            }
+            self.own_errors = 0;
+        }
+        self.stopped = false;
+        match self.robot.read_once() {
+            Ok(s) => {
+                self.absorb(&s);
+                RobotMode::from_wire(self.state.mode) == Some(RobotMode::Idle)
+            }
+            Err(_) => false,
+        }
+    }
+
+    fn state(&self) -> RobotState {
+        self.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const URDF: &str = r#"<robot name="fr3">
+  <link name="base"/>
+  <joint name="fr3_joint1" type="revolute"><parent link="base"/><child link="l1"/>
+    <limit effort="87.0" lower="-2.7501" upper="2.7501" velocity="2.62"/></joint><link name="l1"/>
+  <joint name="fr3_joint2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <limit effort="87.0" lower="-1.7918" upper="1.7918" velocity="2.62"/></joint><link name="l2"/>
+  <joint name="fr3_joint3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <limit effort="87.0" lower="-2.9065" upper="2.9065" velocity="2.62"/></joint><link name="l3"/>
+  <joint name="fr3_joint4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <limit effort="87.0" lower="-3.0481" upper="-0.1458" velocity="2.62"/></joint><link name="l4"/>
+  <joint name="fr3_joint5" type="revolute"><parent link="l4"/><child link="l5"/>
+    <limit effort="12.0" lower="-2.8101" upper="2.8101" velocity="5.26"/></joint><link name="l5"/>
+  <joint name="fr3_joint6" type="revolute"><parent link="l5"/><child link="l6"/>
+    <limit effort="12.0" lower="0.5409" upper="4.5205" velocity="4.18"/></joint><link name="l6"/>
+  <joint name="fr3_joint7" type="revolute"><parent link="l6"/><child link="l7"/>
+    <limit effort="12.0" lower="-3.0196" upper="3.0196" velocity="5.26"/></joint><link name="l7"/>
+</robot>"#;
+
+    #[test]
+    fn a_served_urdf_gives_the_robots_own_limits() {
+        let l = served_limits(URDF, FciVersion::V10).unwrap();
+        assert_eq!(l.q_min[5], 0.5409);
+        assert_eq!(l.q_max[3], -0.1458);
+        assert_eq!(l.dq_max[5], 4.18);
+        assert_eq!(l.tau_max[4], 12.0);
+        assert!(l.ddq_max.iter().all(|&a| a < 10.0 && a > 9.9));
+        assert!(l.dddq_max.iter().all(|&j| j < 5000.0 && j > 4999.0));
+        let broken = URDF.replace("fr3_joint6", "fr3_wrist");
+        let e = served_limits(&broken, FciVersion::V10).unwrap_err();
+        assert!(e.contains("*joint6"), "{e}");
+        let inverted = URDF.replace(
+            r#"lower="0.5409" upper="4.5205""#,
+            r#"lower="4.5" upper="0.5""#,
+        );
+        let e = served_limits(&inverted, FciVersion::V10).unwrap_err();
+        assert!(e.contains("not a range"), "{e}");
+    }
+
+    #[test]
+    fn franka_error_names_map_onto_the_contracts() {
+        assert_eq!(
+            error_bits(&["joint_motion_generator_position_limits_violation"]),
+            errors::POSITION_LIMITS
+        );
+        assert_eq!(
+            error_bits(&["communication_constraints_violation", "joint_reflex"]),
+            errors::COMMUNICATION_CONSTRAINTS | errors::JOINT_REFLEX
+        );
+        assert_eq!(error_bits(&["cartesian_reflex"]), errors::CARTESIAN_REFLEX);
+        assert_eq!(error_bits(&["power_limit_violation"]), errors::ROBOT_ERROR);
+        assert_eq!(error_bits(&[]), 0);
+    }
+}
