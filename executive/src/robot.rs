@@ -84,8 +84,24 @@ pub struct Robot {
 /// observed width is off by the depth noise and by the squeeze.
 pub const GRASP_EPSILON: f64 = 0.015;
 
+/// How far from its goal a joint may end a finished motion (rad): the simulated arms end on
+/// it; a real one's joint impedance ends within about a milliradian, after settling.
+pub const GOAL_TOLERANCE: f64 = 0.01;
+
+/// How long a finished motion may take to settle within [`GOAL_TOLERANCE`] and
+/// [`SETTLED_VELOCITY`].
+const SETTLE_TIME: Duration = Duration::from_millis(500);
+
+/// A joint slower than this has settled after a motion (rad/s).
+const SETTLED_VELOCITY: f64 = 2e-3;
+
 /// How long a stopped arm may take to come to rest before it is recovered.
 const REST_TIMEOUT: Duration = Duration::from_secs(3);
+
+/// True when every joint of `state` has settled after a motion.
+fn settled(state: &RobotState) -> bool {
+    state.dq.iter().all(|v| v.abs() < SETTLED_VELOCITY)
+}
 
 /// True when no joint of `state` moves.
 fn at_rest(state: &RobotState) -> bool {
@@ -256,15 +272,24 @@ impl Robot {
                 )));
             }
         }
-        let off = last
-            .q
-            .iter()
-            .zip(motion.goal())
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        if off > 1e-6 {
+        // Every setpoint was applied; a real arm's joint impedance ends a little off the
+        // goal and settles.
+        let off = |s: &RobotState| {
+            s.q.iter()
+                .zip(motion.goal())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        // The next motion starts where this one ended: once the arm has stopped.
+        let mut now = last;
+        let settling = Instant::now();
+        while (off(&now) > GOAL_TOLERANCE || !settled(&now)) && settling.elapsed() < SETTLE_TIME {
+            now = self.client.wait_state(Duration::from_secs(1))?;
+        }
+        if off(&now) > GOAL_TOLERANCE {
             return Err(RobotError::Unfinished(format!(
-                "ended {off:.2e} rad from the goal"
+                "ended {:.2e} rad from the goal",
+                off(&now)
             )));
         }
         Ok(states)

@@ -258,7 +258,6 @@ impl HwConfig {
                 .robot
                 .clone()
                 .ok_or("the franka driver needs the robot's address: --robot HOST")?,
-            realtime: self.realtime_priority.is_some(),
             limits: match self.franka.limits {
                 LimitsName::Robot => LimitsFrom::Robot,
                 LimitsName::Panda => LimitsFrom::Panda,
@@ -312,10 +311,7 @@ mod tests {
         assert_eq!(mock.faults, [(3000, Fault::EmergencyStop)]);
         let franka = c.franka_config().unwrap();
         assert_eq!(franka.host, "172.16.0.2");
-        assert_eq!(
-            (franka.limits, franka.realtime, franka.gripper),
-            (LimitsFrom::Panda, true, true)
-        );
+        assert_eq!((franka.limits, franka.gripper), (LimitsFrom::Panda, true));
         let e = HwConfig::default().franka_config().unwrap_err();
         assert!(e.contains("--robot"), "{e}");
         assert!(c.sim.scene.unwrap().ends_with(

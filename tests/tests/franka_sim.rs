@@ -312,15 +312,19 @@ fn the_franka_driver_drives_franka_sim_over_fci() {
         let (_, held, _) = grasp(&c, GripperAction::Grasp, 0.02);
         assert!(!held, "a 2 cm grasp of a 4 cm object holds nothing");
 
-        // The FR3's joint 6 stops at 0.5409 rad (the Panda's at -0.0175): the robot's own
-        // limits refuse a motion below it before anything moves.
+        // The FR3's joint 6 stops at 0.5409 rad (the Panda's at -0.0175), and its velocity
+        // limit narrows towards there: the robot's own limits refuse a motion to 0.3 rad as
+        // fast as the Panda may go before anything moves.
         let mut low = READY;
         low[5] = 0.3;
         let (header, points) = motion(2, now(&c).q, low);
         let (ack, _) = run(&c, &header, &points);
-        assert_eq!(
-            ack.refusal,
-            Refusal::PositionLimits as u32,
+        assert!(
+            [
+                Refusal::VelocityLimits as u32,
+                Refusal::PositionLimits as u32
+            ]
+            .contains(&ack.refusal),
             "{}",
             ack.reason()
         );

@@ -15,6 +15,8 @@ use iceoryx2::active_request::ActiveRequest;
 use iceoryx2::prelude::*;
 
 use crate::clock::{make_realtime, now_ns, sleep_until, tighten_timer_slack};
+use kinematics::JointVector;
+
 use crate::driver::Driver;
 use crate::error::{HwError, ipc};
 use crate::messages::{
@@ -194,7 +196,9 @@ fn serve_trajectories<D: Driver>(
     {
         let busy = player.running() || pending.is_some();
         let header = request.user_header();
-        match Validation::start(header, request.payload().len(), &state, &limits, busy) {
+        let len = request.payload().len();
+        let tolerance = driver.start_tolerance();
+        match Validation::start(header, len, &state, &limits, tolerance, busy) {
             Ok(validation) => *pending = Some((request, validation)),
             Err(refusal) => request
                 .send_copy(refusal)
@@ -206,7 +210,8 @@ fn serve_trajectories<D: Driver>(
     };
     let points = request.payload();
     let from = validation.checked();
-    let answer = validation.advance(points, CHECKED_PER_CYCLE, &state);
+    let envelope = |q: &JointVector| driver.velocity_limits(q);
+    let answer = validation.advance(points, CHECKED_PER_CYCLE, &state, &envelope);
     player.stage(&points[from..validation.checked()], from == 0);
     if let Some(ack) = answer {
         if ack.refusal == Refusal::Accepted as u32 {

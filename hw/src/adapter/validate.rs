@@ -3,8 +3,10 @@
 //! pose, position limits, velocity, acceleration and jerk by finite differences, as the
 //! robot checks them), under the limit scales the trajectory was planned with.
 
-use kinematics::franka_rules::{START_POSE_TOLERANCE, StreamChecker, ViolationKind};
-use kinematics::{FRANKA_LIMITS, JointLimits, SafetyScale};
+#[cfg(test)]
+use kinematics::franka_rules::START_POSE_TOLERANCE;
+use kinematics::franka_rules::{CONTROL_PERIOD, StreamChecker, ViolationKind};
+use kinematics::{FRANKA_LIMITS, JointLimits, JointVector, SafetyScale};
 
 use crate::messages::{
     MAX_TRAJECTORY_POINTS, Refusal, RobotMode, RobotState, TrajectoryAck, TrajectoryHeader,
@@ -19,6 +21,7 @@ const AT_REST: f64 = 1e-9;
 #[derive(Debug, Clone)]
 pub struct Validation {
     header: TrajectoryHeader,
+    start_tolerance: f64,
     checker: StreamChecker,
     next: usize,
 }
@@ -59,19 +62,21 @@ impl Validation {
     /// Starts checking trajectory `header` of `len` setpoints for an arm measured in
     /// `state` whose own limits are `robot` (`busy`: another motion runs): the refusal when
     /// the header alone rules it out. The setpoints must keep within Franka's limits under
-    /// the header's scales and within the robot's.
+    /// the header's scales and within the robot's, and start within `start_tolerance` of the
+    /// measured configuration.
     pub fn start(
         header: &TrajectoryHeader,
         len: usize,
         state: &RobotState,
         robot: &JointLimits,
+        start_tolerance: f64,
         busy: bool,
     ) -> Result<Self, TrajectoryAck> {
         let id = header.id;
         if busy {
             return Err(TrajectoryAck::of(id, Refusal::Busy));
         }
-        ready(header, state)?;
+        ready(header, state, start_tolerance)?;
         if id == 0 || len == 0 {
             return Err(TrajectoryAck::of(id, Refusal::Empty));
         }
@@ -94,6 +99,7 @@ impl Validation {
             .within(robot);
         Ok(Self {
             header: *header,
+            start_tolerance,
             checker: StreamChecker::new(limits, header.start),
             next: 0,
         })
@@ -106,12 +112,14 @@ impl Validation {
 
     /// Checks up to `budget` more of `points` (the whole trajectory, the same each call); the
     /// answer once every setpoint has passed or one has broken a rule, for an arm measured in
-    /// `state` by then.
+    /// `state` by then. `envelope` is the robot's velocity range at a position where it
+    /// depends on the position ([`crate::driver::Driver::velocity_limits`]).
     pub fn advance(
         &mut self,
         points: &[TrajectoryPoint],
         budget: usize,
         state: &RobotState,
+        envelope: &dyn Fn(&JointVector) -> Option<(JointVector, JointVector)>,
     ) -> Option<TrajectoryAck> {
         let id = self.header.id;
         let end = (self.next + budget).min(points.len());
@@ -138,6 +146,25 @@ impl Validation {
                     v.limit,
                 ));
             }
+            if k > 0
+                && let Some((lower, upper)) = envelope(&points[k - 1].q)
+            {
+                // The velocity as the robot derives it from the positions commanded.
+                for j in 0..p.q.len() {
+                    let v = (p.q[j] - points[k - 1].q[j]) / CONTROL_PERIOD;
+                    if v > upper[j] || v < lower[j] {
+                        let limit = if v > upper[j] { upper[j] } else { lower[j] };
+                        return Some(TrajectoryAck::broken(
+                            id,
+                            Refusal::VelocityLimits,
+                            k,
+                            j,
+                            v,
+                            limit,
+                        ));
+                    }
+                }
+            }
         }
         self.next = end;
         if end < points.len() {
@@ -160,29 +187,36 @@ impl Validation {
         }
         // The arm may have been stopped or faulted while the checks ran: judged again as it
         // is now.
-        Some(ready(&self.header, state).map_or_else(
-            |refusal| refusal,
-            |()| TrajectoryAck::of(id, Refusal::Accepted),
-        ))
+        Some(
+            ready(&self.header, state, self.start_tolerance).map_or_else(
+                |refusal| refusal,
+                |()| TrajectoryAck::of(id, Refusal::Accepted),
+            ),
+        )
     }
 }
 
-/// Refused unless the arm is idle without faults, where the trajectory starts.
-fn ready(header: &TrajectoryHeader, state: &RobotState) -> Result<(), TrajectoryAck> {
+/// Refused unless the arm is idle without faults, within `tolerance` of where the trajectory
+/// starts.
+fn ready(
+    header: &TrajectoryHeader,
+    state: &RobotState,
+    tolerance: f64,
+) -> Result<(), TrajectoryAck> {
     let id = header.id;
     if RobotMode::from_wire(state.mode) != Some(RobotMode::Idle) || state.errors != 0 {
         return Err(TrajectoryAck::of(id, Refusal::NotReady));
     }
     for (j, (&s, &m)) in header.start.iter().zip(&state.q).enumerate() {
         let off = s - m;
-        if off.is_nan() || off.abs() > START_POSE_TOLERANCE {
+        if off.is_nan() || off.abs() > tolerance {
             return Err(TrajectoryAck::broken(
                 id,
                 Refusal::StartMismatch,
                 0,
                 j,
                 off,
-                START_POSE_TOLERANCE,
+                tolerance,
             ));
         }
     }
@@ -198,9 +232,16 @@ pub fn check(
     state: &RobotState,
     busy: bool,
 ) -> TrajectoryAck {
-    match Validation::start(header, points.len(), state, &FRANKA_LIMITS, busy) {
+    match Validation::start(
+        header,
+        points.len(),
+        state,
+        &FRANKA_LIMITS,
+        START_POSE_TOLERANCE,
+        busy,
+    ) {
         Ok(mut v) => v
-            .advance(points, points.len(), state)
+            .advance(points, points.len(), state, &|_| None)
             .expect("every setpoint checked"),
         Err(refusal) => refusal,
     }
@@ -252,6 +293,12 @@ mod tests {
             .collect()
     }
 
+    /// The check of [`header`]'s trajectory of `len` setpoints begun on an idle arm whose
+    /// own limits are `limits`.
+    fn validation(len: usize, limits: &JointLimits) -> Validation {
+        Validation::start(&header(), len, &idle(), limits, START_POSE_TOLERANCE, false).unwrap()
+    }
+
     fn idle() -> RobotState {
         RobotState {
             q: READY,
@@ -271,8 +318,9 @@ mod tests {
         let mut robot = FRANKA_LIMITS;
         robot.q_max[3] = -2.0;
         let check_with = |limits: &JointLimits| {
-            let mut v = Validation::start(&header(), points.len(), &idle(), limits, false).unwrap();
-            v.advance(&points, points.len(), &idle()).unwrap()
+            let mut v = validation(points.len(), limits);
+            v.advance(&points, points.len(), &idle(), &|_| None)
+                .unwrap()
         };
         assert_eq!(refusal(check_with(&FRANKA_LIMITS)), Refusal::Accepted);
         let a = check_with(&robot);
@@ -281,16 +329,35 @@ mod tests {
     }
 
     #[test]
+    fn a_position_dependent_velocity_envelope_bounds_a_trajectory() {
+        // Joint 4's upper velocity bound falls to zero 0.3 rad above the start: the quintic
+        // of 0.4 rad runs into it, the one of 0.2 rad does not.
+        let envelope = |q: &JointVector| {
+            let mut upper = [10.0; 7];
+            upper[3] = (2.0 * 5.0 * (READY[3] + 0.3 - q[3]).max(0.0)).sqrt();
+            Some(([-10.0; 7], upper))
+        };
+        let run = |points: &[TrajectoryPoint]| {
+            let mut v = validation(points.len(), &FRANKA_LIMITS);
+            v.advance(points, points.len(), &idle(), &envelope).unwrap()
+        };
+        assert_eq!(refusal(run(&quintic(0.2))), Refusal::Accepted);
+        let a = run(&quintic(0.4));
+        assert_eq!(refusal(a), Refusal::VelocityLimits);
+        assert_eq!(a.joint, 4);
+        assert!(a.value > a.limit, "{}", a.reason());
+    }
+
+    #[test]
     fn checked_a_share_per_cycle_a_trajectory_gets_the_same_answer() {
         let mut jump = quintic(0.2);
         jump[1500].q[0] += 2e-6;
         for points in [quintic(0.2), jump] {
             let whole = check(&header(), &points, &idle(), false);
-            let mut v =
-                Validation::start(&header(), points.len(), &idle(), &FRANKA_LIMITS, false).unwrap();
+            let mut v = validation(points.len(), &FRANKA_LIMITS);
             let mut cycles = 1;
             let sliced = loop {
-                if let Some(a) = v.advance(&points, 300, &idle()) {
+                if let Some(a) = v.advance(&points, 300, &idle(), &|_| None) {
                     break a;
                 }
                 assert_eq!(v.checked(), 300 * cycles);

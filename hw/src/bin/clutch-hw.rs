@@ -117,10 +117,16 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
         }
         DriverKind::Franka => {
             let franka = config.franka_config().map_err(HwError::Config)?;
-            if !franka.realtime {
-                eprintln!(
+            let rt_kernel =
+                std::fs::read_to_string("/sys/kernel/realtime").is_ok_and(|s| s.trim() == "1");
+            match (config.realtime_priority, rt_kernel) {
+                (None, _) => eprintln!(
                     "clutch-hw: franka: not real-time (no --realtime): fine for franka-sim, not for a real arm"
-                );
+                ),
+                (Some(_), false) => eprintln!(
+                    "clutch-hw: franka: this kernel is not PREEMPT_RT: the loop may miss the robot's cycles (docs/hw.md)"
+                ),
+                (Some(_), true) => {}
             }
             let mut driver = FrankaDriver::connect(&franka)?;
             if let Some(camera) = scene_camera(config)? {

@@ -39,9 +39,6 @@ pub enum LimitsFrom {
 pub struct FrankaConfig {
     /// The robot's address (`HOST` or `HOST:PORT`; FCI's port 1337 by default).
     pub host: String,
-    /// Require a real-time kernel and scheduling for franka-rs's network thread (a real arm
-    /// needs it; franka-sim does not).
-    pub realtime: bool,
     /// Where the joint limits come from.
     pub limits: LimitsFrom,
     /// Connect the Franka Hand (its server on port 1338 of the same host) and home it.
@@ -117,6 +114,12 @@ fn carry_out(hand: &Gripper, r: &GripperRequest) -> (GripperResponse, f64) {
     (response, width)
 }
 
+/// How far a trajectory may start from the measured position, and a Panda's held one from
+/// it (rad): a real arm's joint impedance ends a motion a few milliradians off its last
+/// setpoint (franka-sim's up to about 5), which is where the executive plans the next one from;
+/// as much as the executive lets a motion end from its goal.
+const HELD_TOLERANCE: f64 = 1e-2;
+
 /// The braking that ends a stopped motion: from the last setpoint, one jerk-limited step a
 /// cycle.
 #[derive(Debug, Clone, Copy)]
@@ -131,6 +134,12 @@ pub struct FrankaDriver {
     robot: &'static Robot,
     motion: Option<ActiveMotionGenerator<'static, JointPositions>>,
     limits: JointLimits,
+    /// What the running motion's setpoints are shifted by: on a Panda, the robot's held
+    /// position (`q_d`) less the trajectory's start, so that the motion opens where it holds.
+    offset: JointVector,
+    /// Whether the robot's position-dependent velocity limits bound trajectories (with the
+    /// robot's own limits; not when told to trust the Panda's).
+    envelope: bool,
     last: Option<JointCommand>,
     brake: Option<Brake>,
     stopped: bool,
@@ -151,12 +160,9 @@ impl FrankaDriver {
     /// behaviour and impedance, and connects the hand.
     pub fn connect(config: &FrankaConfig) -> Result<Self, HwError> {
         let at = &config.host;
-        let realtime = if config.realtime {
-            RealtimeConfig::Enforce
-        } else {
-            RealtimeConfig::Ignore
-        };
-        let robot = Robot::new(at, realtime).map_err(|e| connect_error(at, e))?;
+        // franka-rs runs in the adapter's loop thread, whose scheduling the adapter sets
+        // itself (`--realtime`).
+        let robot = Robot::new(at, RealtimeConfig::Ignore).map_err(|e| connect_error(at, e))?;
         // The connection lives as long as the process: the motion handle borrows it.
         let robot: &'static Robot = Box::leak(Box::new(robot));
         let limits = match config.limits {
@@ -193,6 +199,8 @@ impl FrankaDriver {
             robot,
             motion: None,
             limits,
+            offset: [0.0; DOF],
+            envelope: config.limits == LimitsFrom::Robot,
             last: None,
             brake: None,
             stopped: false,
@@ -249,6 +257,9 @@ impl FrankaDriver {
         &mut self,
         setpoint: Option<([f64; DOF], bool)>,
     ) -> Result<FrankaState, FrankaError> {
+        let shift = |offset: &JointVector, q: [f64; DOF]| -> JointPositions {
+            JointPositions::new(std::array::from_fn(|j| q[j] + offset[j]))
+        };
         match (self.motion.as_mut(), setpoint) {
             (None, None) => self.robot.read_once(),
             (None, Some((q, _))) => {
@@ -256,22 +267,32 @@ impl FrankaDriver {
                     self.robot
                         .start_joint_position_control(MoveControllerMode::JointImpedance)?,
                 );
-                motion.read_once()?;
-                motion.write_once(&JointPositions::new(q), None)?;
+                let (opening, _) = motion.read_once()?;
+                // A Panda (FCI v5) opens a motion from the position it holds (`q_d`), as
+                // libfranka's examples do; an FR3 (v10) from the measured one, where the
+                // trajectory starts (within the start tolerance).
+                self.offset = match self.robot.fci_version() {
+                    FciVersion::V5 => std::array::from_fn(|j| opening.q_d[j] - q[j]),
+                    FciVersion::V10 => [0.0; DOF],
+                };
+                if self.offset.iter().any(|d| d.abs() > HELD_TOLERANCE) {
+                    self.offset = [0.0; DOF];
+                }
+                motion.write_once(&shift(&self.offset, q), None)?;
                 Ok(motion.read_once()?.0)
             }
             (Some(motion), Some((q, false))) => {
-                motion.write_once(&JointPositions::new(q), None)?;
+                motion.write_once(&shift(&self.offset, q), None)?;
                 Ok(motion.read_once()?.0)
             }
             (Some(motion), Some((q, true))) => {
-                motion.write_once(&motion_finished(JointPositions::new(q)), None)?;
+                motion.write_once(&motion_finished(shift(&self.offset, q)), None)?;
                 self.motion = None;
                 self.robot.read_once()
             }
             (Some(motion), None) => {
                 let q = self.last.map_or(self.state.q, |c| c.q);
-                motion.write_once(&motion_finished(JointPositions::new(q)), None)?;
+                motion.write_once(&motion_finished(shift(&self.offset, q)), None)?;
                 self.motion = None;
                 self.robot.read_once()
             }
@@ -334,10 +355,6 @@ fn connect_error(at: &str, e: FrankaError) -> HwError {
     let hint = match &e {
         FrankaError::Network(_) => {
             " (is the robot on and FCI activated in Desk, and this host on its network?)"
-        }
-        FrankaError::Realtime(_) => {
-            " (a real arm needs a real-time kernel: see docs/hw.md; without --realtime the \
-             driver runs without one)"
         }
         _ => "",
     };
@@ -435,6 +452,19 @@ impl Driver for FrankaDriver {
 
     fn limits(&self) -> JointLimits {
         self.limits
+    }
+
+    fn start_tolerance(&self) -> f64 {
+        HELD_TOLERANCE
+    }
+
+    fn velocity_limits(&self, q: &JointVector) -> Option<(JointVector, JointVector)> {
+        (self.envelope && self.robot.fci_version() == FciVersion::V10).then(|| {
+            (
+                self.robot.lower_joint_velocity_limits(q),
+                self.robot.upper_joint_velocity_limits(q),
+            )
+        })
     }
 
     fn gripper_start(&mut self, request: &GripperRequest) -> Result<(), String> {

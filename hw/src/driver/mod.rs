@@ -10,7 +10,8 @@ pub mod mock;
 pub mod scene_camera;
 pub mod sim;
 
-use kinematics::{FRANKA_LIMITS, JointLimits};
+use kinematics::franka_rules::START_POSE_TOLERANCE;
+use kinematics::{FRANKA_LIMITS, JointLimits, JointVector};
 
 use crate::messages::{GripperRequest, GripperResponse, JOINTS, RobotState, TrajectoryPoint};
 
@@ -77,6 +78,21 @@ pub trait Driver {
     /// it was planned within: the Panda's published ones unless the robot says otherwise.
     fn limits(&self) -> JointLimits {
         FRANKA_LIMITS
+    }
+
+    /// How far a trajectory's start may lie from the measured configuration (rad): Franka's
+    /// 1e-4 for an arm that ends each motion on its last setpoint; more for a real arm, whose
+    /// measured position settles and sags under its joint impedance (the driver then starts
+    /// the motion from the position the robot holds).
+    fn start_tolerance(&self) -> f64 {
+        START_POSE_TOLERANCE
+    }
+
+    /// The robot's velocity range (lower, upper) at `q` where it depends on the position (an
+    /// FR3's narrows towards the ends of its joints' ranges); None where [`Driver::limits`]
+    /// alone bound it.
+    fn velocity_limits(&self, _q: &JointVector) -> Option<(JointVector, JointVector)> {
+        None
     }
 
     /// Starts a gripper request; the reason when it is rejected (nothing moves then).
