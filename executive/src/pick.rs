@@ -10,6 +10,8 @@ use std::time::Instant;
 
 use kinematics::camera::LabelImage;
 use kinematics::gripper::Grasp;
+use kinematics::observation::observation_configuration;
+use kinematics::workspace::Table;
 use kinematics::{JointVector, PandaModel, SafetyScale};
 use nalgebra::Isometry3;
 use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
@@ -17,8 +19,6 @@ use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
 use planner::motion::{JointTrajectory, Motion, MotionLimits, Segment, SegmentKind, SegmentPath};
-use sim::camera::observation::observation_configuration;
-use sim::scene::Table;
 
 use crate::operator::messages::id_of_label;
 use crate::pick_motion::{

@@ -10,6 +10,7 @@ use kinematics::camera::LabelImage;
 use kinematics::collision::mesh::DecompositionParams;
 use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
+use kinematics::workspace::Table;
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use perception::observation::TargetClouds;
@@ -22,7 +23,6 @@ use planner::motion::carry::{CarryRequest, plan_carries};
 use planner::motion::path_check::{PathChecker, SceneObstacles};
 use planner::motion::pick::{PickMotion, PickRequest, plan_pick};
 use planner::motion::{LineSampling, Motion, MotionLimits, SegmentKind};
-use sim::scene::Table;
 
 /// How many of the best-scored grasps get a motion planned before giving up.
 pub const CANDIDATES: usize = 30;

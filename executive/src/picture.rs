@@ -123,7 +123,8 @@ impl Canvas {
     /// Writes the canvas to `path` as a PNG: to a temporary file first, then renamed, so that
     /// no half-written picture is left.
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let png = sim::camera::files::png_rgb8(self.width as u32, self.height as u32, &self.px);
+        let png =
+            kinematics::camera_images::png_rgb8(self.width as u32, self.height as u32, &self.px);
         let tmp = path.with_extension("png.part");
         std::fs::write(&tmp, png).map_err(|e| format!("{}: {e}", tmp.display()))?;
         std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))

@@ -6,12 +6,12 @@
 use std::path::Path;
 
 use kinematics::camera::LabelImage;
+use kinematics::camera_images::ramp;
 use kinematics::gripper::Grasp;
 use nalgebra::{Point3, Vector3};
 use perception::cloud::LabeledCloud;
 use planner::grasp::blockers::Blocker;
 use planner::grasp::ranking::ScoredGrasp;
-use sim::camera::files::ramp;
 
 use crate::picture::Canvas;
 

@@ -3,6 +3,7 @@
 //! and the collision geometry of the arm and hand.
 
 pub mod camera;
+pub mod camera_images;
 pub mod collision;
 pub mod error;
 pub mod fk;
@@ -12,9 +13,11 @@ pub mod gripper;
 pub mod ik;
 pub mod limits;
 pub mod model;
+pub mod observation;
 pub mod pose;
 pub mod stable_hash;
 mod urdf_check;
+pub mod workspace;
 
 pub use collision::{ArmCollision, LinkSet};
 pub use error::{KinematicsError, Result};

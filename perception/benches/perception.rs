@@ -5,11 +5,11 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::observation::observation_configuration;
 use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetConfig, perceive_target};
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::observation_configuration;
 use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 

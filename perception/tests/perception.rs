@@ -2,6 +2,7 @@
 //! target pipeline, X̂_j, and mask-free clustering over 100 seeded scenes.
 
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use kinematics::observation::observation_configuration;
 use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
 use nalgebra::{Isometry3, Point3};
 use parry3d::query::PointQuery;
@@ -14,7 +15,6 @@ use perception::plane::{RansacConfig, fit_table_plane};
 use perception::removal::without_object;
 use sim::Scene;
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::observation_configuration;
 use sim::camera::render::{Frame, RenderScene};
 use sim::scene::generate::{GenerateConfig, generate};
 

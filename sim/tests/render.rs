@@ -2,11 +2,11 @@
 //! corrupted masks, and the observation pose.
 
 use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::observation::{camera_pose, observation_configuration, sees_workspace};
 use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
 use nalgebra::{Isometry3, Point2, Point3, UnitQuaternion, Vector3};
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::{camera_pose, observation_configuration, sees_workspace};
 use sim::camera::render::RenderScene;
 use sim::objects::MeshSpec;
 use sim::scene::{PoseSpec, SCENE_VERSION, Scene, SceneObject, Table};

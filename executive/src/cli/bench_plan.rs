@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use clap::Args;
 use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::observation::default_observation;
 use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::learned::manifest::Manifest;
@@ -17,7 +18,6 @@ use planner::grasp::learned::{Clouds, Models};
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use serde::Serialize;
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 

@@ -294,7 +294,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
     );
     write_atomically(
         &args.out.join("chart.png"),
-        &sim::camera::files::png_rgb8(w, h, &px),
+        &kinematics::camera_images::png_rgb8(w, h, &px),
     )?;
     println!(
         "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5} {:>5}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::observation::observation_configuration;
 use kinematics::{CameraMount, IkConfig, IkSolver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -11,7 +12,6 @@ use sim::Scene;
 use sim::camera::files::write_frame;
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::observation_configuration;
 use sim::camera::render::RenderScene;
 use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};

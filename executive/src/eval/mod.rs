@@ -12,13 +12,13 @@ pub mod metrics;
 
 use kinematics::PandaModel;
 use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::observation::default_observation;
 use metrics::{Choice, Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::PlannerError;
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlanConfig, LearnedConfig, Method, Observation, plan_grasps};
 use sim::camera::noise::DepthNoise;
-use sim::camera::observation::default_observation;
 use sim::camera::render::RenderScene;
 use sim::grasps::label::{LabelConfig, label_scene_object};
 use sim::grasps::physics::TrialConfig;

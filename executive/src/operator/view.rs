@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use kinematics::camera_images::mask_overlay;
 use perception::cloud::depth_to_cloud;
-use sim::camera::files::mask_overlay;
 
 use super::messages::{MAX_OBJECTS, SeenObject, id_of_label};
 use crate::pick::Executive;

@@ -1,12 +1,12 @@
 //! The default observation pose: the wrist camera above the table, looking down at the
 //! workspace, reached by the arm with IK from the ready pose.
 
-use kinematics::camera::Intrinsics;
-use kinematics::{CameraMount, IkSolver, JointVector, frames};
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use crate::error::{Result, SimError};
-use crate::scene::Table;
+use crate::camera::Intrinsics;
+use crate::error::{KinematicsError, Result};
+use crate::workspace::Table;
+use crate::{CameraMount, IkSolver, JointVector, frames};
 
 /// The Panda's ready pose, the seed of the observation IK.
 pub const READY: JointVector = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
@@ -85,7 +85,7 @@ pub fn observation_configuration(
             }
         }
     }
-    Err(SimError::Generation {
+    Err(KinematicsError::Unreachable {
         reason: "no reachable camera placement sees the whole table".into(),
     })
 }
@@ -93,10 +93,10 @@ pub fn observation_configuration(
 /// The observation configuration and the camera pose there, for the D415-like intrinsics and
 /// the default mount.
 pub fn default_observation(
-    model: &kinematics::PandaModel,
+    model: &crate::PandaModel,
     table: &Table,
 ) -> Result<(JointVector, Isometry3<f64>)> {
-    let ik = IkSolver::new(model.clone(), model.limits, kinematics::IkConfig::default())?;
+    let ik = IkSolver::new(model.clone(), model.limits, crate::IkConfig::default())?;
     let mount = CameraMount::default();
     let q = observation_configuration(&ik, &mount, &Intrinsics::d415(), table)?;
     Ok((q, mount.camera_pose(&model.hand_pose(&q))))
