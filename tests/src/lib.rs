@@ -50,7 +50,7 @@ pub fn bin(package: &str, name: &str) -> PathBuf {
 
 /// Runs `clutch` with `args` and returns what it did.
 pub fn clutch(args: &[&str]) -> Output {
-    Command::new(bin("executive", "clutch"))
+    Command::new(bin("clutch", "clutch"))
         .args(args)
         .output()
         .expect("clutch runs")

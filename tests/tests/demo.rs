@@ -100,7 +100,7 @@ fn demo_until(
     use std::process::{Command, Stdio};
 
     let path = one_box_file(name);
-    let mut demo = Command::new(bin("executive", "clutch"))
+    let mut demo = Command::new(bin("clutch", "clutch"))
         .args(demo_args(&path, &["--max-picks", "1"]))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

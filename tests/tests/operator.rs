@@ -80,7 +80,7 @@ fn serve(scene: &std::path::Path, pictures: &std::path::Path, extra: &[&str]) ->
         pictures.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let s = Running::start(&bin("executive", "clutch"), &args);
+    let s = Running::start(&bin("clutch", "clutch"), &args);
     s.wait_for("ready for orders");
     s
 }
@@ -187,7 +187,7 @@ fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
     let scene = one_box_file("operator-abort");
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures, &[]);
-    let mut clear = Command::new(bin("executive", "clutch"))
+    let mut clear = Command::new(bin("clutch", "clutch"))
         .arg("clear")
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -229,7 +229,7 @@ fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
         &["--driver", "mock", "--fault", "1500:reflex"],
     );
     _robot.wait_for("mock robot ready");
-    let serve = Running::start(&bin("executive", "clutch"), &["serve", "--connect"]);
+    let serve = Running::start(&bin("clutch", "clutch"), &["serve", "--connect"]);
     serve.wait_for("ready for orders");
     let out = clutch(&["look"]);
     let said = text(&out);
@@ -253,7 +253,7 @@ fn the_mock_driver_with_a_scene_camera_runs_a_pick_in_the_loop() {
     robot.wait_for("mock robot ready");
     let pictures = scene.with_file_name("pictures");
     let serve = Running::start(
-        &bin("executive", "clutch"),
+        &bin("clutch", "clutch"),
         &[
             "serve",
             "--connect",

@@ -16,7 +16,7 @@ use franka::{
 use kinematics::{DOF, FRANKA_LIMITS, JointLimits, JointVector};
 
 use super::arm::brake_step;
-use super::scene_camera::SceneCamera;
+use super::wrist_camera::WristCamera;
 use super::{Driver, JointCommand};
 use crate::error::HwError;
 use crate::messages::{
@@ -150,7 +150,7 @@ pub struct FrankaDriver {
     time_ms: u64,
     elapsed: u64,
     hand: Option<HandWorker>,
-    camera: Option<SceneCamera>,
+    camera: Option<Box<dyn WristCamera>>,
     gripping: Option<GripperAction>,
 }
 
@@ -219,9 +219,9 @@ impl FrankaDriver {
     /// The driver with a wrist camera on a scene file (the robot has none that clutch reads):
     /// frames render the scene from where the measured arm holds the camera, and an object
     /// the hand grasps rides in it.
-    pub fn with_camera(self, camera: SceneCamera) -> Self {
+    pub fn with_camera(self, camera: impl WristCamera + 'static) -> Self {
         Self {
-            camera: Some(camera),
+            camera: Some(Box::new(camera)),
             ..self
         }
     }
@@ -478,7 +478,7 @@ impl Driver for FrankaDriver {
             && action == GripperAction::Move
             && request.width > hand.width
         {
-            camera.objects_mut().release(&self.state.q);
+            camera.release(&self.state.q);
         }
         hand.requests
             .send(*request)
@@ -506,9 +506,9 @@ impl Driver for FrankaDriver {
         if let Some(camera) = self.camera.as_mut()
             && grasp
             && response.grasped == 1
-            && let Some((object, _)) = camera.objects().between_fingers(&self.state.q, 0.08)
+            && let Some((object, _)) = camera.between_fingers(&self.state.q, 0.08)
         {
-            camera.objects_mut().hold(&self.state.q, object);
+            camera.hold(&self.state.q, object);
         }
         Some(response)
     }

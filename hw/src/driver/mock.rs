@@ -2,7 +2,7 @@
 //! commands as a Panda does ([`FollowingArm`]), with Franka-like link timing (latency, jitter
 //! and packet loss, seeded), a gripper that takes the time its speed allows, and a fault
 //! schedule (emergency stop, reflex, lost link, frozen driver) for the executive's tests.
-//! With a [`SceneCamera`] it has a camera, and its fingers stop on the object they close on.
+//! With a [`WristCamera`] it has a camera, and its fingers stop on the object they close on.
 
 use kinematics::JointVector;
 use kinematics::franka_rules::CONTROL_PERIOD;
@@ -14,7 +14,7 @@ use super::JointCommand;
 use super::arm::FollowingArm;
 pub use super::faults::Fault;
 use super::faults::FaultSchedule;
-use super::scene_camera::SceneCamera;
+use super::wrist_camera::WristCamera;
 use crate::messages::{GripperAction, GripperRequest, GripperResponse, RobotState};
 
 /// Franka-like timing of the link between the adapter and the robot.
@@ -89,7 +89,7 @@ pub struct MockDriver {
     faults: FaultSchedule,
     width: f64,
     finger: Option<FingerMotion>,
-    camera: Option<SceneCamera>,
+    camera: Option<Box<dyn WristCamera>>,
 }
 
 impl MockDriver {
@@ -110,9 +110,9 @@ impl MockDriver {
 
     /// The driver with a wrist camera on a scene file: frames on request, and a grasp stops
     /// where the fingers meet the scene's object between them (not at `held_width`).
-    pub fn with_camera(self, camera: SceneCamera) -> Self {
+    pub fn with_camera(self, camera: impl WristCamera + 'static) -> Self {
         Self {
-            camera: Some(camera),
+            camera: Some(Box::new(camera)),
             ..self
         }
     }
@@ -181,13 +181,13 @@ impl Driver for MockDriver {
                 if let Some(camera) = self.camera.as_mut()
                     && request.width > self.width
                 {
-                    camera.objects_mut().release(&q);
+                    camera.release(&q);
                 }
                 (request.width, false)
             }
             GripperAction::Grasp => {
                 let (held, width) = match &self.camera {
-                    Some(camera) => match camera.objects().between_fingers(&q, self.width) {
+                    Some(camera) => match camera.between_fingers(&q, self.width) {
                         Some((object, width)) => (Some(object), Some(width)),
                         None => (None, None),
                     },
@@ -198,7 +198,7 @@ impl Driver for MockDriver {
                     && stop >= request.width - request.epsilon_inner
                     && stop <= request.width + request.epsilon_outer;
                 if let (Some(camera), Some(object), true) = (self.camera.as_mut(), held, grasped) {
-                    camera.objects_mut().hold(&q, object);
+                    camera.hold(&q, object);
                 }
                 (stop, grasped)
             }

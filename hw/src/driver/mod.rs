@@ -3,12 +3,16 @@
 //! the Franka driver drives a real arm over FCI.
 
 pub mod arm;
+#[cfg(feature = "sim")]
 pub mod camera;
 pub mod faults;
 pub mod franka;
 pub mod mock;
+#[cfg(feature = "sim")]
 pub mod scene_camera;
+#[cfg(feature = "sim")]
 pub mod sim;
+pub mod wrist_camera;
 
 use kinematics::franka_rules::START_POSE_TOLERANCE;
 use kinematics::{FRANKA_LIMITS, JointLimits, JointVector};

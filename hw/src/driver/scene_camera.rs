@@ -14,6 +14,7 @@ use sim::Scene;
 use sim::scene::Table;
 
 use super::camera::CameraWorker;
+use super::wrist_camera::WristCamera;
 use crate::error::HwError;
 
 /// Where the fingers' pads meet an object, sampled on each pad: offsets across the pad
@@ -173,6 +174,24 @@ impl SceneObjects {
     /// Whether object `i` is still on the table (or in the hand).
     pub fn present(&self, i: usize) -> bool {
         self.poses.get(i).is_some_and(|p| p.is_some())
+    }
+}
+
+impl WristCamera for SceneCamera {
+    fn capture(&mut self, q: &JointVector) -> Result<u64, String> {
+        SceneCamera::capture(self, q)
+    }
+
+    fn between_fingers(&self, q: &JointVector, width: f64) -> Option<(usize, f64)> {
+        self.objects.between_fingers(q, width)
+    }
+
+    fn hold(&mut self, q: &JointVector, object: usize) {
+        self.objects.hold(q, object);
+    }
+
+    fn release(&mut self, q: &JointVector) {
+        self.objects.release(q);
     }
 }
 

@@ -31,7 +31,7 @@ pub struct TargetResult {
     pub shape: &'static str,
     /// True when the target's family is held out of training.
     pub held_out: bool,
-    /// What came of the grasp the executive chooses ([`crate::pick_motion::first_pick`]: the
+    /// What came of the grasp the executive chooses ([`executive::pick_motion::first_pick`]: the
     /// best-scoring grasp with a clear pick motion).
     pub choice: Choice,
 }

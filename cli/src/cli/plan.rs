@@ -21,7 +21,7 @@ use sim::grasps::scene_labels::trial_in_scene;
 
 use super::CliError;
 use super::output::PoseOut;
-use crate::pick_motion::{
+use executive::pick_motion::{
     ArmModels, ArmPlanning, Candidate, Refusal, first_pick, path_blockers, refused_summary,
 };
 

@@ -26,7 +26,7 @@ use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
-use crate::cli::CliError;
+use crate::LabError;
 
 /// The dataset format version written into the manifest (2: the object families are
 /// recorded, objects carry random masses and frictions).
@@ -177,7 +177,7 @@ pub fn matrices(grasps: &[Grasp]) -> Vec<f32> {
         .collect()
 }
 
-fn save(dir: &Path, name: &str, bytes: Vec<u8>) -> Result<(), CliError> {
+fn save(dir: &Path, name: &str, bytes: Vec<u8>) -> Result<(), LabError> {
     write_atomically(&dir.join(name), &bytes)?;
     Ok(())
 }
@@ -199,7 +199,7 @@ fn export_scene(
     config: &DatasetConfig,
     model: &PandaModel,
     gripper: &Gripper,
-) -> Result<(Vec<Entry>, LabelStats), CliError> {
+) -> Result<(Vec<Entry>, LabelStats), LabError> {
     let seed = config.seed * 100_000 + i as u64;
     if seed >= crate::eval::EVAL_SEED_BASE {
         return Err(
@@ -334,7 +334,7 @@ pub fn export(
     model: &PandaModel,
     gripper: &Gripper,
     progress: impl FnMut(usize, usize) + Send,
-) -> Result<Manifest, CliError> {
+) -> Result<Manifest, LabError> {
     if let Some(f) = config.families.iter().find(|f| f.is_held_out()) {
         return Err(format!(
             "the {} family is held out of training: no dataset may contain it",
@@ -376,7 +376,7 @@ pub fn export(
     Ok(manifest)
 }
 
-fn write_manifest(out: &Path, manifest: &Manifest) -> Result<(), CliError> {
+fn write_manifest(out: &Path, manifest: &Manifest) -> Result<(), LabError> {
     let path = out.join(manifest.shard.manifest());
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -387,7 +387,7 @@ fn write_manifest(out: &Path, manifest: &Manifest) -> Result<(), CliError> {
 
 /// Merges the shards' manifests under `out/shards/` into `out/manifest.json`: every share
 /// of one export must be there (the same seed, scenes, objects and families), each once.
-pub fn merge(out: &Path) -> Result<Manifest, CliError> {
+pub fn merge(out: &Path) -> Result<Manifest, LabError> {
     let dir = out.join("shards");
     let listing = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut shards: Vec<Manifest> = Vec::new();

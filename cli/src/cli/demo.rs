@@ -12,10 +12,10 @@ use sim::Scene;
 use sim::scene::generate::{GenerateConfig, generate};
 
 use super::CliError;
-use crate::adapter_process::AdapterProcess;
-use crate::clear::clear;
-use crate::pick::{Executive, PickReport, PickResult};
-use crate::robot::Robot;
+use executive::adapter_process::AdapterProcess;
+use executive::clear::clear;
+use executive::pick::{Executive, PickReport, PickResult};
+use executive::robot::Robot;
 
 /// The demo table (scenes/demo.json, built in): five boxes and cylinders, two of them close.
 const DEMO_SCENE: &str = include_str!("../../../scenes/demo.json");

@@ -27,8 +27,8 @@ use sim::grasps::scene_labels::{label_in_scene, trial_in_scene};
 use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, Layout, generate};
 
-use crate::cli::CliError;
-use crate::pick_motion::{ArmModels, Candidate, MIN_SCORE, first_pick};
+use crate::LabError;
+use executive::pick_motion::{ArmModels, Candidate, MIN_SCORE, first_pick};
 
 /// First seed of evaluation scenes; training scenes use lower seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_000;
@@ -77,7 +77,7 @@ fn eval_scene(
     model: &PandaModel,
     arms: &ArmModels,
     models: &Models,
-) -> Result<Vec<Vec<TargetResult>>, CliError> {
+) -> Result<Vec<Vec<TargetResult>>, LabError> {
     let gripper = &arms.gripper;
     let seed = EVAL_SEED_BASE + config.seed * 100_000 + index as u64;
     let scene = generate(&GenerateConfig {
@@ -174,7 +174,7 @@ pub fn evaluate(
     config: &EvalConfig,
     model: &PandaModel,
     progress: impl FnMut(usize, usize) + Send,
-) -> Result<EvalResults, CliError> {
+) -> Result<EvalResults, LabError> {
     let models = Method::load_models(&config.methods, &default_models_dir())?;
     let arms = ArmModels::new(model)?;
     let scenes = crate::parallel::map_indexed(

@@ -1,7 +1,7 @@
 //! A small PNG line chart of success–coverage curves, drawn pixel by pixel.
 
 use super::metrics::CurvePoint;
-use crate::picture::Canvas;
+use executive::picture::Canvas;
 
 const W: usize = 800;
 const H: usize = 600;

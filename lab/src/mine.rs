@@ -23,7 +23,7 @@ use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
-use crate::cli::CliError;
+use crate::LabError;
 use crate::dataset::matrices;
 
 /// Which round of mining.
@@ -107,7 +107,7 @@ struct DatasetManifest {
     entries: Vec<DatasetEntry>,
 }
 
-fn points(dir: &Path, name: &str) -> Result<Vec<Point3<f32>>, CliError> {
+fn points(dir: &Path, name: &str) -> Result<Vec<Point3<f32>>, LabError> {
     let path = dir.join(name);
     let a = npy::read(&path)?;
     let v = a
@@ -118,7 +118,7 @@ fn points(dir: &Path, name: &str) -> Result<Vec<Point3<f32>>, CliError> {
         .collect())
 }
 
-fn labels(dir: &Path, name: &str) -> Result<Vec<u16>, CliError> {
+fn labels(dir: &Path, name: &str) -> Result<Vec<u16>, LabError> {
     let path = dir.join(name);
     let a = npy::read(&path)?;
     let v = a
@@ -138,7 +138,7 @@ fn mine_scene(
     config: &MineConfig,
     models: &Models,
     gripper: &Gripper,
-) -> Result<(usize, usize, usize), CliError> {
+) -> Result<(usize, usize, usize), LabError> {
     let sampler = models
         .sampler
         .as_ref()
@@ -236,7 +236,7 @@ fn mine_scene(
 }
 
 /// The sha256 of the `role` graph of the network `need` in `models`.
-fn graph_sha(models: &Path, need: Need, role: &str) -> Result<String, CliError> {
+fn graph_sha(models: &Path, need: Need, role: &str) -> Result<String, LabError> {
     let manifest = ModelManifest::load(models)?;
     let entry = manifest.model(need.name())?;
     Ok(entry
@@ -254,7 +254,7 @@ pub fn mine(
     config: &MineConfig,
     gripper: &Gripper,
     progress: impl FnMut(usize, usize) + Send,
-) -> Result<Option<MinedManifest>, CliError> {
+) -> Result<Option<MinedManifest>, LabError> {
     let started = std::time::Instant::now();
     let path = config.data.join("manifest.json");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -7,8 +7,8 @@
 
 use std::process::{Child, Command, Stdio};
 
-use crate::adapter_process::AdapterProcess;
-use crate::robot::point_of;
+use executive::adapter_process::AdapterProcess;
+use executive::robot::point_of;
 use std::time::{Duration, Instant};
 
 use clap::{Args, Subcommand, ValueEnum};

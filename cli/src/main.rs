@@ -1,19 +1,6 @@
 //! `clutch`: the operator's and integrator's command line.
 
-mod adapter_process;
-mod clear;
 mod cli;
-mod dataset;
-mod eval;
-mod mine;
-mod operator;
-mod parallel;
-mod pick;
-mod pick_motion;
-mod picture;
-mod plan_pictures;
-mod recording;
-mod robot;
 
 use std::process::ExitCode;
 

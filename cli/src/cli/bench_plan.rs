@@ -22,7 +22,7 @@ use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 
 use super::CliError;
-use crate::pick_motion::{ArmModels, Candidate, first_pick};
+use executive::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// `clutch bench plan` arguments.
 #[derive(Debug, Args)]
@@ -117,7 +117,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     }
     let model = super::kin::load(urdf)?;
     let scene = generate(&GenerateConfig::new(
-        crate::eval::EVAL_SEED_BASE + args.seed,
+        lab::eval::EVAL_SEED_BASE + args.seed,
         6,
     ))?;
     let intrinsics = Intrinsics::d415();
@@ -216,7 +216,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let out = PlanBench {
         method: method.name(),
         runs: args.runs,
-        target: crate::operator::messages::id_of_label(target),
+        target: executive::operator::messages::id_of_label(target),
         target_pixels,
         target_has_pick: has_pick,
         load_ms,

@@ -18,10 +18,10 @@ use serde::Serialize;
 use sim::scene::generate::{GenerateConfig, Layout, generate};
 
 use super::CliError;
-use crate::adapter_process::AdapterProcess;
-use crate::clear::clear;
-use crate::pick::{Executive, PickResult, Stage};
-use crate::robot::Robot;
+use executive::adapter_process::AdapterProcess;
+use executive::clear::clear;
+use executive::pick::{Executive, PickResult, Stage};
+use executive::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct ClearBenchArgs {

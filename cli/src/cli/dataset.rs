@@ -9,7 +9,7 @@ use sim::grasps::sampler::SamplerConfig;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::dataset::{DatasetConfig, Manifest, Shard, export, merge};
+use lab::dataset::{DatasetConfig, Manifest, Shard, export, merge};
 use sim::objects::Family;
 
 /// `clutch dataset` arguments.

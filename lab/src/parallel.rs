@@ -1,14 +1,14 @@
 //! Running independent jobs (scenes) on every core, in index order, with progress.
 
-use crate::cli::CliError;
+use crate::LabError;
 
 /// Runs `job(i)` for i in 0..count on every core and returns the results in index order;
 /// `progress(done, count)` is called after each job. The first error stops the run.
 pub fn map_indexed<T: Send>(
     count: usize,
-    job: impl Fn(usize) -> Result<T, CliError> + Sync,
+    job: impl Fn(usize) -> Result<T, LabError> + Sync,
     mut progress: impl FnMut(usize, usize) + Send,
-) -> Result<Vec<T>, CliError> {
+) -> Result<Vec<T>, LabError> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(count.max(1));

@@ -11,11 +11,11 @@ use sim::scene::Table;
 
 use super::CliError;
 use super::demo::SimArgs;
-use crate::operator::client::Operator;
-use crate::operator::messages::{OperatorAction, OperatorRequest, Progress, read_text};
-use crate::operator::server::serve;
-use crate::pick::{Executive, Stage};
-use crate::robot::Robot;
+use executive::operator::client::Operator;
+use executive::operator::messages::{OperatorAction, OperatorRequest, Progress, read_text};
+use executive::operator::server::serve;
+use executive::pick::{Executive, Stage};
+use executive::robot::Robot;
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {

@@ -9,12 +9,12 @@ use sim::scene::write_atomically;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::eval::metrics::{
+use lab::eval::metrics::{
     Choice, ChoiceShares, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc,
     best_coverage_succeeding, best_success_covering, by_shape, by_split, choice_shares, curve,
     first_pick, outcomes, ranking_auroc, unchosen,
 };
-use crate::eval::{EvalConfig, chart, evaluate};
+use lab::eval::{EvalConfig, chart, evaluate};
 use sim::objects::Family;
 
 /// `clutch eval` arguments.

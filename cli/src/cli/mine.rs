@@ -8,7 +8,7 @@ use planner::grasp::learned::default_models_dir;
 
 use super::CliError;
 use super::progress::Progress;
-use crate::mine::{MineConfig, Round, mine};
+use lab::mine::{MineConfig, Round, mine};
 
 /// `clutch mine` arguments.
 #[derive(Debug, Args)]

@@ -1,0 +1,22 @@
+//! A wrist camera for a driver whose robot has none that clutch reads (the mock driver, a real
+//! arm): it renders frames from where the measured arm holds it, and follows what the hand
+//! holds. [`super::scene_camera::SceneCamera`] renders a scene file (with the `sim` feature).
+
+use kinematics::JointVector;
+
+/// A wrist camera that knows the objects in front of it.
+pub trait WristCamera: Send {
+    /// Starts capturing a frame with the arm at `q`; the sequence number it will be published
+    /// with on the camera service, or why there is none.
+    fn capture(&mut self, q: &JointVector) -> Result<u64, String>;
+
+    /// The object between the fingers of the hand at `q` opened to `width` (m), and how
+    /// wide it is there (where the fingers stop).
+    fn between_fingers(&self, q: &JointVector, width: f64) -> Option<(usize, f64)>;
+
+    /// The hand at `q` has grasped `object`: it rides in the hand from now on.
+    fn hold(&mut self, q: &JointVector, object: usize);
+
+    /// The hand at `q` lets go of what it holds.
+    fn release(&mut self, q: &JointVector);
+}
