@@ -5,6 +5,15 @@
 //! table at Verify (the fingers closed on nothing, or it slipped) is tried once more from a
 //! new observation, without the grasp that failed (the paper's two-attempt protocol).
 
+mod choice;
+mod execution;
+mod report;
+
+use choice::Planned;
+pub(crate) use choice::motion_limits;
+use report::no_longer_seen;
+pub use report::{MotionCount, PickReport, PickResult, Stage, Transition};
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -29,128 +38,6 @@ use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
 use crate::robot::{CameraView, Robot, RobotError};
 
-/// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
-    /// Waiting for an order.
-    Idle,
-    /// At the observation pose, taking a frame.
-    Observe,
-    /// Planning grasps and the pick motion.
-    Plan,
-    /// Every grasp of the target collides: ranking the objects in the way.
-    RankBlockers,
-    /// Transit to the pre-grasp and the straight approach.
-    Approach,
-    /// Closing the fingers.
-    Grasp,
-    /// The straight lift.
-    Lift,
-    /// To the drop zone, opening the hand.
-    Place,
-    /// Back to the observation pose.
-    Retreat,
-    /// Looking whether the target is gone.
-    Verify,
-    /// The order is done.
-    Done,
-    /// Stopped by a fault.
-    Fault,
-}
-
-impl Stage {
-    /// Every stage, in the order of their wire index.
-    pub const ALL: [Stage; 12] = [
-        Stage::Idle,
-        Stage::Observe,
-        Stage::Plan,
-        Stage::RankBlockers,
-        Stage::Approach,
-        Stage::Grasp,
-        Stage::Lift,
-        Stage::Place,
-        Stage::Retreat,
-        Stage::Verify,
-        Stage::Done,
-        Stage::Fault,
-    ];
-
-    /// The stage of a wire index.
-    pub fn from_index(i: u32) -> Option<Stage> {
-        Self::ALL.get(i as usize).copied()
-    }
-}
-
-/// One logged transition.
-#[derive(Debug, Clone)]
-pub struct Transition {
-    /// From this stage …
-    pub from: Stage,
-    /// … to this one …
-    pub to: Stage,
-    /// … because.
-    pub reason: String,
-    /// Seconds since the executive started.
-    pub at: f64,
-    /// Instance label of the pick's target, if a pick runs.
-    pub target: Option<u16>,
-}
-
-/// How a pick ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PickResult {
-    /// The target left the table in the hand.
-    Picked,
-    /// No collision-free grasp the arm can reach.
-    NoGrasp,
-    /// The grasps closed on nothing, or the target is still on the table.
-    Missed,
-    /// A fault stopped the robot.
-    Fault(String),
-    /// The operator aborted it; the arm was braked to a stop.
-    Aborted,
-}
-
-impl std::fmt::Display for PickResult {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PickResult::Picked => f.write_str("picked"),
-            PickResult::NoGrasp => f.write_str("no grasp"),
-            PickResult::Missed => f.write_str("missed"),
-            PickResult::Fault(e) => write!(f, "fault: {e}"),
-            PickResult::Aborted => f.write_str("aborted by the operator"),
-        }
-    }
-}
-
-/// What one pick did.
-#[derive(Debug, Clone)]
-pub struct PickReport {
-    /// The target's instance label.
-    pub target: u16,
-    /// Grasp attempts made.
-    pub attempts: u32,
-    /// Score of the last grasp tried.
-    pub score: f64,
-    /// How it ended.
-    pub result: PickResult,
-    /// Seconds spent per stage.
-    pub stage_seconds: Vec<(Stage, f64)>,
-    /// Objects picked out of the way first, with how each of those picks ended.
-    pub blockers: Vec<(u16, PickResult)>,
-}
-
-/// What planning found for the target.
-enum Planned {
-    /// The best grasp the arm reaches: its score, the object's width between the fingers
-    /// (where they should stop), the pick motion and the grasp.
-    Pick(f64, f64, Motion, Grasp),
-    /// No grasp, and why.
-    NoGrasp(String),
-    /// Every grasp of positive quality collides with the clutter: the objects in the way.
-    Blocked(Vec<Blocker>),
-}
-
 /// Force of the grasps (N).
 const GRASP_FORCE: f64 = 20.0;
 /// A grasp within this of one that failed earlier in the same pick is not tried again (m,
@@ -158,30 +45,6 @@ const GRASP_FORCE: f64 = 20.0;
 const RETRY_DISTANCE: f64 = 0.02;
 /// A grasp whose collision score reaches this runs into the clutter.
 const COLLIDES: f64 = 0.5;
-/// Share of Franka's jerk limits the executive's motions use. When setpoints come late the
-/// robot extrapolates at constant acceleration and checks the jerk the next one implies: at
-/// a quarter (the default scale) three late cycles in a row at full jerk already read as
-/// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
-const MOTION_JERK_SCALE: f64 = 0.1;
-/// Share of Franka's velocity limits the executive's motions use: a transit at the full limit
-/// leaves the robot's constant-acceleration extrapolation of a late setpoint no room, and
-/// reads as `joint_motion_generator_velocity_limits_violation`.
-const MOTION_VELOCITY_SCALE: f64 = 0.8;
-
-/// The limits of the executive's motions: Franka's, scaled, and 10 cm/s on straight segments.
-pub(crate) fn motion_limits() -> planner::Result<MotionLimits> {
-    MotionLimits::new(
-        SafetyScale {
-            velocity: MOTION_VELOCITY_SCALE,
-            jerk: MOTION_JERK_SCALE,
-            ..Default::default()
-        },
-        0.1,
-    )
-}
-
-/// How many times one motion goes on after the link to the robot failed.
-const LINK_RETRIES: u32 = 3;
 /// Fewest pixels of an object that count it as visible.
 const MIN_VISIBLE_PIXELS: usize = 150;
 /// Most blocking objects removed for one target.
@@ -189,22 +52,6 @@ const MAX_REMOVALS: usize = 2;
 /// How deep removals nest: a blocker's pick removes nothing itself (as in the paper, one
 /// level), so that two objects blocking each other cannot recurse.
 const MAX_DEPTH: usize = 1;
-
-/// The objects other than `target` seen `before` a pick and not `after` it, as the end of a
-/// transition's reason ("" when there are none): knocked off the table, or hidden now.
-fn no_longer_seen(before: &CameraView, after: &CameraView, target: u16) -> String {
-    let now = Executive::visible(after);
-    let gone: Vec<String> = Executive::visible(before)
-        .iter()
-        .filter(|(l, _)| *l != target && !now.iter().any(|(n, _)| n == l))
-        .map(|(l, _)| id_of_label(*l).to_string())
-        .collect();
-    if gone.is_empty() {
-        String::new()
-    } else {
-        format!("; no longer seen: object {}", gone.join(", "))
-    }
-}
 
 /// What sees every transition.
 type Watcher = Box<dyn FnMut(&Transition)>;
@@ -233,15 +80,6 @@ pub struct Executive {
     masks: MaskMaker,
     /// Motions executed to their goal, and how many of them went on after a lost link.
     motions: MotionCount,
-}
-
-/// How many motions the robot executed to their goal.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct MotionCount {
-    /// Motions that ended at their goal.
-    pub finished: usize,
-    /// Motions that went on after the link to the robot failed part-way.
-    pub resumed: usize,
 }
 
 impl Executive {
@@ -317,81 +155,10 @@ impl Executive {
         self.log.push(t);
     }
 
-    /// A joint move from where the arm is to `q`.
-    fn move_to(&mut self, q: &JointVector) -> Result<(), RobotError> {
-        let from = self.robot.q()?;
-        let path = JointTrajectory::plan(&from, q, &self.arms.limits)
-            .map_err(|e| RobotError::Unfinished(e.to_string()))?;
-        let mut motion = Motion::new(from);
-        motion
-            .push(Segment {
-                kind: SegmentKind::Transit,
-                opening: 0.08,
-                path: SegmentPath::Joint(path),
-            })
-            .map_err(|e| RobotError::Unfinished(e.to_string()))?;
-        self.run(motion)
-    }
-
-    /// Executes `motion`; when the link between the adapter and the robot fails part-way (the
-    /// arm stops and is recovered), goes on from where the arm came to rest, [`LINK_RETRIES`]
-    /// times at most.
-    fn run(&mut self, mut motion: Motion) -> Result<(), RobotError> {
-        let mut retry = 0;
-        loop {
-            let at = self.started.elapsed().as_secs_f64();
-            let result = self.robot.execute(&motion, &self.arms.limits.scale);
-            if let (Ok(states), Some(r)) = (&result, self.recording.as_mut()) {
-                let opening = motion.segments().first().map_or(0.08, |s| s.opening);
-                r.motion(at, states, self.arms.ik.model(), opening);
-            }
-            match result {
-                Err(RobotError::LinkLost { faults, at }) if retry < LINK_RETRIES => {
-                    retry += 1;
-                    if retry == 1 {
-                        self.motions.resumed += 1;
-                    }
-                    eprintln!(
-                        "[{:8.3} s] {:?}: the link failed {at:.3} s into the motion ({faults}); \
-                         recovered, going on from where the arm stopped ({retry} of {LINK_RETRIES})",
-                        self.started.elapsed().as_secs_f64(),
-                        self.stage
-                    );
-                    let q = self.robot.q()?;
-                    motion = motion
-                        .resumed(
-                            at,
-                            &q,
-                            &self.arms.ik,
-                            &self.arms.limits,
-                            &self.arms.sampling,
-                        )
-                        .map_err(|e| RobotError::Unfinished(format!("going on: {e}")))?;
-                }
-                Ok(_) => {
-                    self.motions.finished += 1;
-                    return Ok(());
-                }
-                Err(e) => return Err(e),
-            }
-        }
-    }
-
     /// Goes to the observation pose and takes one frame; a robot error on the way brings the
     /// executive to Fault, stopping the robot.
     pub fn look(&mut self) -> Result<CameraView, RobotError> {
         self.observe().inspect_err(|e| self.stopped_by(e))
-    }
-
-    /// Where an error leaves the executive: Idle after an operator's abort, else Fault with
-    /// the robot stopped.
-    fn stopped_by(&mut self, e: &RobotError) {
-        if matches!(e, RobotError::Aborted) {
-            self.go(Stage::Idle, e.to_string());
-        } else {
-            self.go(Stage::Fault, e.to_string());
-            let _ = self.robot.stop();
-        }
     }
 
     /// The robot this executive drives.
@@ -669,133 +436,5 @@ impl Executive {
         std::fs::create_dir_all(&dir)?;
         self.pictures = Some(dir);
         Ok(())
-    }
-
-    /// The best grasp of `target` the arm reaches with a planned pick motion from the
-    /// observation pose; or the objects in the way when every grasp collides.
-    fn plan(&mut self, view: &CameraView, target: u16, failed: &[Grasp]) -> Planned {
-        let observation = Observation {
-            depth: &view.depth,
-            labels: &view.labels,
-            intrinsics: &view.intrinsics,
-            camera: view.camera,
-        };
-        let plan = match plan_grasps(
-            &observation,
-            target,
-            self.method,
-            &self.arms.gripper,
-            &self.config,
-            &self.models,
-        ) {
-            Ok(p) => p,
-            Err(e) => return Planned::NoGrasp(format!("no grasps planned: {e}")),
-        };
-        let mut plan = plan;
-        plan.ranked.retain(|s| {
-            failed
-                .iter()
-                .all(|f| f.distance(&s.grasp) >= RETRY_DISTANCE)
-        });
-        let planned = self.choose(&plan, target);
-        let chosen = match &planned {
-            Planned::Pick(_, _, _, g) => Some(g),
-            _ => None,
-        };
-        if let Some(r) = self.recording.as_mut() {
-            let at = self.started.elapsed().as_secs_f64();
-            let tcp = self.arms.gripper.tcp_depth;
-            r.planning(at, &plan.clouds.cloud, target, &plan.ranked, chosen, tcp);
-        }
-        if let Some(dir) = &self.pictures {
-            self.plans += 1;
-            let name = format!("plan-{:03}-object-{}", self.plans, id_of_label(target));
-            let cloud = &plan.clouds.cloud;
-            let tcp = self.arms.gripper.tcp_depth;
-            let mut written = write_grasps(
-                &dir.join(format!("{name}-grasps.png")),
-                cloud,
-                target,
-                &plan.ranked,
-                chosen,
-                tcp,
-            );
-            if let Planned::Blocked(blockers) = &planned {
-                written = written.and(write_blockers(
-                    &dir.join(format!("{name}-blockers.png")),
-                    cloud,
-                    target,
-                    blockers,
-                ));
-            }
-            if let Err(e) = written {
-                eprintln!("warning: planning picture not written: {e}");
-            }
-        }
-        planned
-    }
-
-    /// The best candidate of `plan` the arm reaches without running into the scene, or why
-    /// there is none.
-    fn choose(&self, plan: &GraspPlan, target: u16) -> Planned {
-        let arm = ArmPlanning {
-            ik: &self.arms.ik,
-            arm: &self.arms.arm,
-            limits: &self.arms.limits,
-            sampling: &self.arms.sampling,
-            start: self.observe_q,
-            quality: &self.config.quality,
-            drop: self.drop,
-        };
-        match first_pick(plan, target, &arm) {
-            Candidate::Found(score, width, motion, grasp) => {
-                return Planned::Pick(score, width, motion, grasp);
-            }
-            Candidate::NoScene(e) => {
-                return Planned::NoGrasp(format!("no scene for the path check: {e}"));
-            }
-            Candidate::Colliding(refused) => {
-                // The path check is the collision judgement the executive acts on: the
-                // objects whose removal lets refused motions through are the blockers.
-                let why = refused_summary(&refused);
-                return match path_blockers(plan, target, &refused, &arm) {
-                    Ok(blockers) if blockers.first().is_some_and(|b| b.alpha > 0.0) => {
-                        Planned::Blocked(blockers)
-                    }
-                    Ok(_) => Planned::NoGrasp(why),
-                    Err(e) => Planned::NoGrasp(format!("{why}; blockers not ranked: {e}")),
-                };
-            }
-            Candidate::Unreachable => {}
-        }
-        // Good grasps exist, and the clutter is what rules each of them out: of the grasps
-        // whose collision was scored, not those the evaluator already dropped.
-        let floor = MIN_SCORE.max(self.config.collision_scored_from(self.method));
-        let mut good = plan.ranked.iter().filter(|s| s.quality >= floor);
-        if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
-            let net = self.models.collision_net.as_ref();
-            return match rank_blockers(plan, target, &self.arms.gripper, &self.config, net) {
-                Ok(blockers) => Planned::Blocked(blockers),
-                Err(e) => Planned::NoGrasp(format!("blockers not ranked: {e}")),
-            };
-        }
-        Planned::NoGrasp(format!(
-            "none of {} grasps is collision-free and reachable",
-            plan.ranked.len()
-        ))
-    }
-
-    fn execute_segments(
-        &mut self,
-        segments: &[Segment],
-        start: &JointVector,
-    ) -> Result<(), RobotError> {
-        let mut motion = Motion::new(*start);
-        for s in segments {
-            motion
-                .push(s.clone())
-                .map_err(|e| RobotError::Unfinished(e.to_string()))?;
-        }
-        self.run(motion)
     }
 }
