@@ -176,7 +176,7 @@ pub fn evaluate(
     progress: impl FnMut(usize, usize) + Send,
 ) -> Result<EvalResults, LabError> {
     let models = Method::load_models(&config.methods, &default_models_dir())?;
-    let arms = ArmModels::new(model)?;
+    let arms = ArmModels::new(model).map_err(|e| format!("the arm's models: {e}"))?;
     let scenes = crate::parallel::map_indexed(
         config.scenes,
         |i| eval_scene(i, config, model, &arms, &models),
