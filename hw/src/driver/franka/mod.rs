@@ -223,13 +223,9 @@ impl FrankaDriver {
                 motion.write_once(&shift(&self.offset, q), None)?;
                 Ok(motion.read_once()?.0)
             }
-            (Some(motion), Some((q, true))) => {
-                motion.write_once(&motion_finished(shift(&self.offset, q)), None)?;
-                self.motion = None;
-                self.robot.read_once()
-            }
-            (Some(motion), None) => {
-                let q = self.last.map_or(self.state.q, |c| c.q);
+            // The motion's last setpoint, or none after it: finished there.
+            (Some(motion), last) => {
+                let q = last.map_or_else(|| self.last.map_or(self.state.q, |c| c.q), |(q, _)| q);
                 motion.write_once(&motion_finished(shift(&self.offset, q)), None)?;
                 self.motion = None;
                 self.robot.read_once()
