@@ -21,6 +21,8 @@ use planner::motion::joint::JointTrajectory;
 use planner::motion::limits::MotionLimits;
 
 const READY: JointVector = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+/// What franka-sim says when it takes a new client (it serves one at a time).
+const READY_FOR_CLIENT: &str = "Server ready for new client connection";
 /// The virtual object franka-sim's hand holds between its fingers (m).
 const OBJECT_WIDTH: f64 = 0.04;
 
@@ -49,12 +51,23 @@ impl Process {
         text
     }
 
+    /// How many times the output has said `line` so far.
+    fn said(&self, line: &str) -> usize {
+        self.output().matches(line).count()
+    }
+
     /// Waits until the output says `line`; panics with the output if the process ends
     /// first or `timeout` passes.
     fn wait_for(&mut self, line: &str, timeout: Duration) {
+        self.wait_for_more(line, 0, timeout);
+    }
+
+    /// Waits until the output has said `line` more than `times` times; panics with the
+    /// output if the process ends first or `timeout` passes.
+    fn wait_for_more(&mut self, line: &str, times: usize, timeout: Duration) {
         let start = Instant::now();
         loop {
-            if self.output().contains(line) {
+            if self.said(line) > times {
                 return;
             }
             if let Ok(Some(status)) = self.child.try_wait() {
@@ -123,10 +136,7 @@ fn start_server(server: &Path) -> Process {
             .env("FR3_MJCF", work_dir().join("panda.xml")),
         work_dir().join("server.log"),
     );
-    p.wait_for(
-        "Server ready for new client connection",
-        Duration::from_secs(60),
-    );
+    p.wait_for(READY_FOR_CLIENT, Duration::from_secs(60));
     p
 }
 
@@ -262,8 +272,8 @@ fn the_franka_driver_drives_franka_sim_over_fci() {
     );
 
     let server = setup();
-    let _server = start_server(&server);
-    {
+    let mut server = start_server(&server);
+    let served = {
         let adapter = start_adapter(&[], "adapter.log");
         let c = connect();
         let start = now(&c);
@@ -330,7 +340,10 @@ fn the_franka_driver_drives_franka_sim_over_fci() {
         );
         assert_eq!(ack.joint, 6, "{}", ack.reason());
         eprintln!("with the robot's limits: refused, {}", ack.reason());
-    }
+        server.said(READY_FOR_CLIENT)
+    };
+    // The server takes the next client once it has let go of this one.
+    server.wait_for_more(READY_FOR_CLIENT, served, Duration::from_secs(20));
     // An adapter told to trust the Panda's limits lets it through: the robot stops it with a
     // reflex of its own, by name (the FR3's joint velocity limits narrow towards the ends of
     // the joints' ranges, so its velocity limit may trip before the position limit), and
