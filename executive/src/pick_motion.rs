@@ -7,12 +7,11 @@
 //! choose by [`first_pick`].
 
 use kinematics::camera::LabelImage;
+use kinematics::cell::{Cell, MotionCell};
 use kinematics::collision::mesh::DecompositionParams;
-use kinematics::frames::grasp_from_hand;
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::workspace::Table;
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
-use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::Isometry3;
 use perception::observation::TargetClouds;
 use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
@@ -33,16 +32,9 @@ pub const MIN_SCORE: f64 = 0.1;
 /// rose from 0.317 to 0.383 and from 0.375 to 0.417 of the targets on two sets of held-out
 /// scenes, none of them blocked.
 const PATH_VOXEL: f64 = 0.005;
-/// Shortest lift (m).
-const MIN_LIFT: f64 = 0.10;
-/// Longest lift (m): the drop zone's height above the table.
-const MAX_LIFT: f64 = 0.30;
-/// How far the held object's bottom clears the tallest other object after the lift (m).
-const CARRY_CLEARANCE: f64 = 0.05;
-
-/// The lift that raises the held object (resting on the table) `CARRY_CLEARANCE` above the
-/// tallest other object seen, within [`MIN_LIFT`, `MAX_LIFT`].
-pub fn lift_height(clouds: &TargetClouds, target: u16) -> f64 {
+/// The lift that raises the held object (resting on the table) `reach.carry_clearance` above
+/// the tallest other object seen, within [`reach.min_lift`, `reach.max_lift`].
+pub fn lift_height(clouds: &TargetClouds, target: u16, reach: &MotionCell) -> f64 {
     let tallest = clouds
         .cloud
         .points
@@ -51,31 +43,11 @@ pub fn lift_height(clouds: &TargetClouds, target: u16) -> f64 {
         .filter(|(_, l)| **l > LabelImage::TABLE && **l != target)
         .map(|(p, _)| f64::from(clouds.plane.height(p)))
         .fold(0.0, f64::max);
-    (tallest + CARRY_CLEARANCE).clamp(MIN_LIFT, MAX_LIFT)
+    (tallest + reach.carry_clearance).clamp(reach.min_lift, reach.max_lift)
 }
 
-/// Opening of the hand on its way back from the drop zone (m).
-const OPEN: f64 = 0.08;
-
-/// Where picked objects go: beside `table` on its +y side, 30 cm above its top, the hand
-/// pointing down (the grasp frame's pose).
-pub fn drop_zone(table: &Table) -> Isometry3<f64> {
-    let hand = Isometry3::from_parts(
-        Vector3::new(
-            table.center[0] - 0.15,
-            0.5 * table.size[1] + 0.15,
-            table.top_height + MAX_LIFT,
-        )
-        .into(),
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-            Matrix3::from_columns(&[-Vector3::x(), Vector3::y(), -Vector3::z()]),
-        )),
-    );
-    grasp_from_hand(&hand)
-}
-
-/// The arm's models for planning picks, built once: IK, the collision model, the hand, the
-/// executive's motion limits and the Cartesian sampling.
+/// The arm's models for planning picks in a cell, built once: IK, the collision model, the
+/// hand, the cell's motion limits, reach and drop zone, and the Cartesian sampling.
 pub struct ArmModels {
     /// Inverse kinematics.
     pub ik: IkSolver,
@@ -87,14 +59,20 @@ pub struct ArmModels {
     pub limits: MotionLimits,
     /// Sampling of the Cartesian segments.
     pub sampling: LineSampling,
+    /// The approach and lift.
+    pub reach: MotionCell,
+    /// Where picked objects are let go of (grasp frame).
+    pub drop: Isometry3<f64>,
+    /// Opening of the hand on its way back from the drop zone (m).
+    pub open_width: f64,
 }
 
 impl ArmModels {
-    /// The models of `model`.
-    pub fn new(model: &PandaModel) -> Result<Self, Box<dyn std::error::Error>> {
+    /// The models of `model` in `cell`.
+    pub fn new(model: &PandaModel, cell: &Cell) -> Result<Self, Box<dyn std::error::Error>> {
         // IK within the motions' limits: a solution in Franka's last millimetre of a joint
         // would be refused by the motion planner after all.
-        let limits = crate::pick::motion_limits()?;
+        let limits = MotionLimits::new(cell.safety_scale(), cell.robot.cartesian_speed)?;
         let ik = IkSolver::new(model.clone(), limits.joint, IkConfig::default())?;
         let arm = ArmCollision::load(model, &DecompositionParams::default())?;
         let gripper = Gripper::new(model, &arm);
@@ -104,46 +82,35 @@ impl ArmModels {
             gripper,
             limits,
             sampling: LineSampling::default(),
+            reach: cell.motion,
+            drop: cell.drop_pose(),
+            open_width: cell.hand.open_width,
         })
     }
 
-    /// What [`first_pick`] needs, the motion starting at `start` and dropping the object
-    /// beside `table`.
+    /// What [`first_pick`] needs, the motion starting at `start`.
     pub fn planning<'a>(
         &'a self,
         start: JointVector,
         quality: &'a BetweenFingers,
-        table: &Table,
     ) -> ArmPlanning<'a> {
         ArmPlanning {
-            ik: &self.ik,
-            arm: &self.arm,
-            limits: &self.limits,
-            sampling: &self.sampling,
+            models: self,
             start,
             quality,
-            drop: drop_zone(table),
         }
     }
 }
 
 /// What planning a pick motion needs of the arm.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct ArmPlanning<'a> {
-    /// Inverse kinematics.
-    pub ik: &'a IkSolver,
-    /// The arm's collision model.
-    pub arm: &'a ArmCollision,
-    /// Motion limits.
-    pub limits: &'a MotionLimits,
-    /// Sampling of the Cartesian segments.
-    pub sampling: &'a LineSampling,
+    /// The arm's models in the cell.
+    pub models: &'a ArmModels,
     /// Where the motion starts (the observation pose).
     pub start: JointVector,
     /// Where the fingers should stop, from the target's points.
     pub quality: &'a BetweenFingers,
-    /// The grasp-frame pose to let go of the object at ([`drop_zone`]).
-    pub drop: Isometry3<f64>,
 }
 
 /// The outcome of the search.
@@ -194,13 +161,14 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
         Ok(scene) => scene,
         Err(e) => return Candidate::NoScene(e.to_string()),
     };
-    let checker = PathChecker::new(arm.ik.model(), arm.arm);
-    let lift = lift_height(&plan.clouds, target);
+    let checker = PathChecker::new(arm.models.ik.model(), &arm.models.arm);
+    let lift = lift_height(&plan.clouds, target, &arm.models.reach);
     let mut colliding = Vec::new();
     for s in candidates(plan, target) {
         let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
+            approach_distance: arm.models.reach.approach_distance,
             ..PickRequest::new(arm.start, s.grasp.pose)
         };
         // A transit that sweeps the hand through the clutter is tried again coming down
@@ -212,7 +180,12 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
         let mut refused = None;
         let mut motions = Vec::new();
         for request in [direct, hovering] {
-            let Ok(pick) = plan_pick(arm.ik, arm.limits, arm.sampling, &request) else {
+            let Ok(pick) = plan_pick(
+                &arm.models.ik,
+                &arm.models.limits,
+                &arm.models.sampling,
+                &request,
+            ) else {
                 break;
             };
             let e = match checker.check(&pick.motion, &scene) {
@@ -289,13 +262,18 @@ fn carried(
 ) -> Result<Motion, (PlannerError, Vec<Motion>)> {
     let request = CarryRequest {
         lifted: pick.lifted,
-        drop: arm.drop,
+        drop: arm.models.drop,
         look: arm.start,
         holding,
-        opening: OPEN,
+        opening: arm.models.open_width,
     };
-    let carries =
-        plan_carries(arm.ik, arm.limits, arm.sampling, &request).map_err(|e| (e, Vec::new()))?;
+    let carries = plan_carries(
+        &arm.models.ik,
+        &arm.models.limits,
+        &arm.models.sampling,
+        &request,
+    )
+    .map_err(|e| (e, Vec::new()))?;
     let mut tried = Vec::new();
     let mut last = None;
     for carry in carries {
@@ -336,7 +314,7 @@ pub fn path_blockers(
     refused: &[Refusal],
     arm: &ArmPlanning<'_>,
 ) -> planner::Result<Vec<Blocker>> {
-    let checker = PathChecker::new(arm.ik.model(), arm.arm);
+    let checker = PathChecker::new(arm.models.ik.model(), &arm.models.arm);
     let total: f64 = refused.iter().map(|r| r.score).sum();
     let labels = other_objects(&plan.clouds.cloud.labels, target);
     let observed = observed(plan, target)?;
@@ -429,7 +407,7 @@ mod tests {
         // With Franka's raw limits the IK offered configurations in a joint's last
         // millimetre (q7 = 2.8973 rad) that the motion planner, 1 mrad inside, then refused.
         let model = PandaModel::load_default().unwrap();
-        let arms = ArmModels::new(&model).unwrap();
+        let arms = ArmModels::new(&model, &Cell::sim()).unwrap();
         assert_eq!(arms.ik.limits(), &arms.limits.joint);
         assert_ne!(arms.limits.joint, model.limits);
     }
@@ -441,15 +419,26 @@ mod tests {
         let table = LabelImage::TABLE;
         // A 12 cm neighbour: the held object's bottom rises 5 cm above it; the target's own
         // height and the table's points do not count.
+        let reach = Cell::sim().motion;
         let lift = lift_height(
             &clouds(&[(0.12, other), (0.25, target), (0.6, table)]),
             target,
+            &reach,
         );
         assert!((lift - 0.17).abs() < 1e-6, "{lift}");
         // Nothing else on the table, or only low things: the shortest lift.
-        assert_eq!(lift_height(&clouds(&[(0.2, target)]), target), MIN_LIFT);
-        assert_eq!(lift_height(&clouds(&[(0.02, other)]), target), MIN_LIFT);
+        assert_eq!(
+            lift_height(&clouds(&[(0.2, target)]), target, &reach),
+            reach.min_lift
+        );
+        assert_eq!(
+            lift_height(&clouds(&[(0.02, other)]), target, &reach),
+            reach.min_lift
+        );
         // A tall bottle: no higher than the drop zone.
-        assert_eq!(lift_height(&clouds(&[(0.4, other)]), target), MAX_LIFT);
+        assert_eq!(
+            lift_height(&clouds(&[(0.4, other)]), target, &reach),
+            reach.max_lift
+        );
     }
 }

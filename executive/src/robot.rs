@@ -13,6 +13,7 @@ use hw::messages::{
     MotionState, Refusal, RobotMode, RobotState, TrajectoryHeader, TrajectoryPoint, errors,
 };
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use kinematics::cell::HandCell;
 use kinematics::franka_rules::CONTROL_PERIOD;
 use kinematics::{JointVector, SafetyScale};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
@@ -79,10 +80,6 @@ pub struct Robot {
     abort: Arc<AtomicBool>,
     next_id: AtomicU64,
 }
-
-/// How far from the expected width the fingers may stop for a grasp to count (m): the
-/// observed width is off by the depth noise and by the squeeze.
-pub const GRASP_EPSILON: f64 = 0.015;
 
 /// How far from its goal a joint may end a finished motion (rad): the simulated arms end on
 /// it; a real one's joint impedance ends within about a milliradian, after settling.
@@ -307,16 +304,16 @@ impl Robot {
         })
     }
 
-    /// Closes on an object expected `width` wide with `force` newtons; grasped (Franka's
-    /// rule) when the fingers stop within [`GRASP_EPSILON`] of that width.
-    pub fn grasp(&self, width: f64, force: f64) -> Result<GripperResponse, RobotError> {
+    /// Closes on an object expected `width` wide with the `hand`'s force; grasped (Franka's
+    /// rule) when the fingers stop within the hand's ε of that width.
+    pub fn grasp(&self, width: f64, hand: &HandCell) -> Result<GripperResponse, RobotError> {
         self.gripper(GripperRequest {
             action: GripperAction::Grasp as u32,
             width,
             speed: 0.05,
-            force,
-            epsilon_inner: GRASP_EPSILON.min(width),
-            epsilon_outer: GRASP_EPSILON,
+            force: hand.grasp_force,
+            epsilon_inner: hand.grasp_epsilon.min(width),
+            epsilon_outer: hand.grasp_epsilon,
         })
     }
 
@@ -339,11 +336,12 @@ impl Robot {
         Ok(())
     }
 
-    /// Takes one frame from the wrist camera.
-    pub fn observe(&self) -> Result<CameraView, RobotError> {
+    /// Takes one frame from the wrist camera, whose depth range is `camera`'s; the focal
+    /// lengths and the principal point are the frame's own.
+    pub fn observe(&self, camera: &Intrinsics) -> Result<CameraView, RobotError> {
         self.check_abort()?;
         Ok(self.client.capture(Duration::from_secs(10), |f| {
-            let mut intrinsics = Intrinsics::d415();
+            let mut intrinsics = *camera;
             (intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy) = (f.fx, f.fy, f.cx, f.cy);
             let p = f.pose;
             CameraView {

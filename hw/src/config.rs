@@ -4,12 +4,14 @@
 use std::path::{Path, PathBuf};
 
 use kinematics::JointVector;
+use kinematics::cell::Cell;
 use serde::Deserialize;
 
 use crate::adapter::AdapterConfig;
 use crate::driver::faults::Fault;
 use crate::driver::franka::{FrankaConfig, LimitsFrom};
 use crate::driver::mock::{LinkTiming, MockConfig};
+use crate::driver::wrist_camera::CameraSetup;
 use crate::error::HwError;
 
 /// The Panda's ready pose, where both drivers start unless told otherwise.
@@ -168,6 +170,10 @@ pub struct HwConfig {
     /// A scene file the wrist camera of the mock or Franka driver renders (relative to the
     /// config file; also `--camera sim:SCENE`); no camera if absent.
     pub camera_scene: Option<PathBuf>,
+    /// The cell file (relative to the config file; also `--cell FILE`) whose `[camera]` the
+    /// rendered frames come through: intrinsics and mount on the hand. Default: the simulated
+    /// cell, cells/sim.toml.
+    pub cell: Option<PathBuf>,
     /// Mock driver settings.
     pub mock: MockSection,
     /// Franka driver settings.
@@ -185,12 +191,16 @@ impl HwConfig {
         let de = &mut serde_json::Deserializer::from_str(&text);
         let mut config: HwConfig = serde_path_to_error::deserialize(de)
             .map_err(|e| HwError::Config(format!("config {name}: {}: {}", e.path(), e.inner())))?;
-        for scene in [config.sim.scene.as_mut(), config.camera_scene.as_mut()]
-            .into_iter()
-            .flatten()
+        for file in [
+            config.sim.scene.as_mut(),
+            config.camera_scene.as_mut(),
+            config.cell.as_mut(),
+        ]
+        .into_iter()
+        .flatten()
         {
-            if scene.is_relative() {
-                *scene = path.parent().unwrap_or(Path::new(".")).join(&*scene);
+            if file.is_relative() {
+                *file = path.parent().unwrap_or(Path::new(".")).join(&*file);
             }
         }
         config
@@ -221,6 +231,15 @@ impl HwConfig {
             return Err("start: not finite".into());
         }
         Ok(())
+    }
+
+    /// The wrist camera of the cell file (or of the simulated cell).
+    pub fn camera(&self) -> Result<CameraSetup, HwError> {
+        let cell = match &self.cell {
+            Some(path) => Cell::load(path).map_err(|e| HwError::Config(e.to_string()))?,
+            None => Cell::sim(),
+        };
+        Ok((&cell).into())
     }
 
     /// Adds a fault from the command line (`CYCLE:KIND`).

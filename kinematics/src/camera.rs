@@ -28,20 +28,6 @@ pub struct Intrinsics {
 }
 
 impl Intrinsics {
-    /// A RealSense D415-like depth stream at 640×480: 65° × 51° field of view, 0.16–3 m.
-    pub fn d415() -> Self {
-        Self {
-            width: 640,
-            height: 480,
-            fx: 502.0,
-            fy: 502.0,
-            cx: 319.5,
-            cy: 239.5,
-            min_depth: 0.16,
-            max_depth: 3.0,
-        }
-    }
-
     /// Checks that the numbers describe a usable camera.
     pub fn validate(&self) -> Result<()> {
         let bad = |reason: String| {
@@ -171,7 +157,7 @@ mod tests {
 
     #[test]
     fn project_inverts_unproject() {
-        let k = Intrinsics::d415();
+        let k = crate::cell::Cell::sim().intrinsics();
         k.validate().unwrap();
         let p = k.unproject(100.25, 400.5, 0.8);
         let (u, v) = k.project(&p).unwrap();

@@ -26,30 +26,12 @@ pub fn grasp_from_hand(hand: &Isometry3<f64>) -> Isometry3<f64> {
     hand * grasp_in_hand()
 }
 
-/// Where the wrist camera's optical frame (z forward, x right, y down) sits on the hand.
-///
-/// The default models a RealSense D415 clamped to the side of the Franka Hand: 6 cm along the
-/// hand's −x, 4 cm along +z from the palm, looking along the approach direction (optical
-/// z = hand z) with the image x along hand −y and the image y (down) along hand +x, tilted
-/// 10° towards the fingers so that the fingertips' workspace is centred in the image.
+/// Where the wrist camera's optical frame (z forward, x right, y down) sits on the hand: the
+/// cell's `[camera.mount]` (cells/sim.toml clamps a D415 to the side of the Franka Hand).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraMount {
     /// The camera's optical frame expressed in the hand frame (hand ← camera).
     pub hand_from_camera: Isometry3<f64>,
-}
-
-impl Default for CameraMount {
-    fn default() -> Self {
-        let look_along_approach =
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_2);
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -10f64.to_radians());
-        Self {
-            hand_from_camera: Isometry3::from_parts(
-                Translation3::new(-0.06, 0.0, 0.04),
-                look_along_approach * tilt,
-            ),
-        }
-    }
 }
 
 impl CameraMount {
@@ -86,7 +68,7 @@ mod tests {
 
     #[test]
     fn default_camera_looks_along_the_approach() {
-        let mount = CameraMount::default();
+        let mount = crate::cell::Cell::sim().mount();
         let cam = mount.camera_pose(&Isometry3::identity());
         let forward = cam.rotation * Vector3::z();
         // Optical z is within 10° of the hand's approach axis, tilted towards +x (fingers).

@@ -4,8 +4,10 @@
 
 pub mod camera;
 pub mod camera_images;
+pub mod cell;
 pub mod collision;
 pub mod error;
+pub mod files;
 pub mod fk;
 pub mod frames;
 pub mod franka_rules;

@@ -1,9 +1,10 @@
-//! The default observation pose: the wrist camera above the table, looking down at the
-//! workspace, reached by the arm with IK from the ready pose.
+//! The observation pose: the wrist camera above the table, looking down at the workspace,
+//! reached by the arm with IK from the ready pose, unless the cell gives the joints.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::camera::Intrinsics;
+use crate::cell::Cell;
 use crate::error::{KinematicsError, Result};
 use crate::workspace::Table;
 use crate::{CameraMount, IkSolver, JointVector, frames};
@@ -90,14 +91,31 @@ pub fn observation_configuration(
     })
 }
 
-/// The observation configuration and the camera pose there, for the D415-like intrinsics and
-/// the default mount.
-pub fn default_observation(
+impl Cell {
+    /// Where the arm looks from: the cell's `observation.joints`, or else the first camera
+    /// placement over its table that sees it whole ([`observation_configuration`]).
+    pub fn observation_joints(&self, ik: &IkSolver) -> Result<JointVector> {
+        match (self.observation.joints, self.table()) {
+            (Some(q), _) => Ok(q),
+            (None, Some(table)) => {
+                observation_configuration(ik, &self.mount(), &self.intrinsics(), &table)
+            }
+            (None, None) => Err(KinematicsError::InvalidParameter {
+                what: "cell observation.joints".into(),
+                reason: "the table is estimated, so the joints to look from must be given".into(),
+            }),
+        }
+    }
+}
+
+/// The observation configuration of `cell` over `table` (a scene's, which the cell is moved
+/// onto) and the camera pose there.
+pub fn cell_observation(
     model: &crate::PandaModel,
+    cell: &Cell,
     table: &Table,
 ) -> Result<(JointVector, Isometry3<f64>)> {
     let ik = IkSolver::new(model.clone(), model.limits, crate::IkConfig::default())?;
-    let mount = CameraMount::default();
-    let q = observation_configuration(&ik, &mount, &Intrinsics::d415(), table)?;
-    Ok((q, mount.camera_pose(&model.hand_pose(&q))))
+    let q = cell.on_table(table).observation_joints(&ik)?;
+    Ok((q, cell.mount().camera_pose(&model.hand_pose(&q))))
 }

@@ -15,12 +15,11 @@ pub struct Table {
 }
 
 impl Default for Table {
-    /// 0.6 × 0.8 m in front of the robot, top level with the robot's base.
+    /// The simulated cell's table (cells/sim.toml): 0.6 × 0.8 m in front of the robot, top
+    /// level with the robot's base.
     fn default() -> Self {
-        Self {
-            center: [0.55, 0.0],
-            size: [0.6, 0.8],
-            top_height: 0.0,
-        }
+        crate::cell::Cell::sim()
+            .table()
+            .expect("cells/sim.toml gives its table (checked by kinematics' tests)")
     }
 }

@@ -7,9 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use kinematics::PandaModel;
-use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::camera::LabelImage;
+use kinematics::cell::Cell;
 use kinematics::gripper::{Grasp, Gripper};
-use kinematics::observation::default_observation;
+use kinematics::observation::cell_observation;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetConfig, perceive_target};
@@ -52,6 +53,8 @@ pub struct DatasetConfig {
     pub labels: LabelConfig,
     /// Output folder.
     pub out: PathBuf,
+    /// The cell whose camera sees the scenes and whose table carries them.
+    pub cell: Cell,
 }
 
 /// One share of an export that several machines split: the scenes whose index is `index`
@@ -208,10 +211,11 @@ fn export_scene(
     }
     let scene = generate(&GenerateConfig {
         families: config.families.clone(),
+        table: config.cell.table().unwrap_or_default(),
         ..GenerateConfig::new(seed, config.objects)
     })?;
-    let intrinsics = Intrinsics::d415();
-    let (_, camera) = default_observation(model, &scene.table)?;
+    let intrinsics = config.cell.intrinsics();
+    let (_, camera) = cell_observation(model, &config.cell, &scene.table)?;
     let render = RenderScene::new(&scene)?;
     let mut frame = render.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, seed);

@@ -4,9 +4,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::camera::LabelImage;
+use kinematics::cell::Cell;
 use kinematics::observation::observation_configuration;
-use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
+use kinematics::{IkConfig, IkSolver, PandaModel};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetConfig, perceive_target};
 use sim::camera::noise::DepthNoise;
@@ -17,8 +18,8 @@ fn benches(c: &mut Criterion) {
     let scene = generate(&GenerateConfig::new(11, 10)).unwrap();
     let model = PandaModel::load_default().unwrap();
     let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default()).unwrap();
-    let k = Intrinsics::d415();
-    let mount = CameraMount::default();
+    let k = Cell::sim().intrinsics();
+    let mount = Cell::sim().mount();
     let q = observation_configuration(&ik, &mount, &k, &scene.table).unwrap();
     let camera = mount.camera_pose(&model.hand_pose(&q));
     let render = RenderScene::new(&scene).unwrap();

@@ -2,8 +2,9 @@
 //! target pipeline, X̂_j, and mask-free clustering over 100 seeded scenes.
 
 use kinematics::camera::{DepthImage, Intrinsics, LabelImage};
+use kinematics::cell::Cell;
 use kinematics::observation::observation_configuration;
-use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
+use kinematics::{IkConfig, IkSolver, PandaModel};
 use nalgebra::{Isometry3, Point3};
 use parry3d::query::PointQuery;
 use parry3d::shape::TriMesh;
@@ -26,8 +27,8 @@ struct Eye {
 fn eye(scene: &Scene) -> Eye {
     let model = PandaModel::load_default().unwrap();
     let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default()).unwrap();
-    let k = Intrinsics::d415();
-    let mount = CameraMount::default();
+    let k = Cell::sim().intrinsics();
+    let mount = Cell::sim().mount();
     let q = observation_configuration(&ik, &mount, &k, &scene.table).unwrap();
     Eye {
         k,

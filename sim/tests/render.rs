@@ -1,9 +1,10 @@
 //! Rendering: depth and masks of known boxes against the analytic answer, the noise model,
 //! corrupted masks, and the observation pose.
 
-use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::camera::LabelImage;
+use kinematics::cell::Cell;
 use kinematics::observation::{camera_pose, observation_configuration, sees_workspace};
-use kinematics::{CameraMount, IkConfig, IkSolver, PandaModel};
+use kinematics::{IkConfig, IkSolver, PandaModel};
 use nalgebra::{Isometry3, Point2, Point3, UnitQuaternion, Vector3};
 use sim::camera::masks::MaskCorruption;
 use sim::camera::noise::DepthNoise;
@@ -83,7 +84,7 @@ fn a_box_renders_at_its_analytic_depth_and_area() {
     let size = [0.06, 0.04, 0.1];
     let scene = box_scene(size, [0.55, 0.03, 0.0], 0.4);
     let table = scene.table.clone();
-    let k = Intrinsics::d415();
+    let k = Cell::sim().intrinsics();
     let cam = camera_pose(0.5, 0.0, 0.6, 0.0, &table);
     let r = RenderScene::new(&scene).unwrap();
     let frame = r.render(&k, &cam);
@@ -152,7 +153,7 @@ fn a_box_renders_at_its_analytic_depth_and_area() {
 #[test]
 fn noise_is_range_dependent_and_seeded() {
     let scene = box_scene([0.05, 0.05, 0.05], [0.55, 0.0, 0.0], 0.0);
-    let k = Intrinsics::d415();
+    let k = Cell::sim().intrinsics();
     let cam = camera_pose(0.55, 0.0, 0.8, 0.0, &scene.table);
     let frame = RenderScene::new(&scene).unwrap().render(&k, &cam);
     let noise = DepthNoise::default();
@@ -194,7 +195,7 @@ fn corrupted_masks_flip_boundaries_and_merge_occluded_objects() {
         mass: 0.1,
         friction: 0.8,
     });
-    let k = Intrinsics::d415();
+    let k = Cell::sim().intrinsics();
     let cam = camera_pose(0.3, 0.0, 0.25, 60f64.to_radians(), &scene.table);
     let r = RenderScene::new(&scene).unwrap();
     let frame = r.render(&k, &cam);
@@ -229,8 +230,8 @@ fn corrupted_masks_flip_boundaries_and_merge_occluded_objects() {
 fn the_observation_pose_sees_the_whole_workspace() {
     let model = PandaModel::load_default().unwrap();
     let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default()).unwrap();
-    let mount = CameraMount::default();
-    let k = Intrinsics::d415();
+    let mount = Cell::sim().mount();
+    let k = Cell::sim().intrinsics();
     let table = Table::default();
     let q = observation_configuration(&ik, &mount, &k, &table).unwrap();
     eprintln!("observation configuration {q:?}");

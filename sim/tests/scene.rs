@@ -154,3 +154,36 @@ fn malformed_files_name_the_field() {
         Err(SimError::Io { .. })
     ));
 }
+
+#[test]
+fn a_scene_moved_onto_another_table_keeps_its_layout_or_says_what_falls_off() {
+    let scene = generate(&GenerateConfig::new(7, 4)).unwrap();
+    let table = sim::scene::Table {
+        center: [0.5, 0.12],
+        size: [0.5, 0.7],
+        top_height: 0.05,
+    };
+    let moved = scene.placed_on(&table).unwrap();
+    assert_eq!(moved.table, table);
+    for i in 0..scene.objects.len() {
+        let (a, b) = (
+            scene.object_centre(i).unwrap(),
+            moved.object_centre(i).unwrap(),
+        );
+        assert!(
+            ((b - a) - nalgebra::Vector3::new(-0.05, 0.12, 0.05)).norm() < 1e-9,
+            "{i}"
+        );
+    }
+    let tiny = sim::scene::Table {
+        size: [0.06, 0.06],
+        ..table
+    };
+    match scene.placed_on(&tiny) {
+        Err(SimError::Scene { field, reason, .. }) => {
+            assert!(field.starts_with("objects["), "{field}");
+            assert!(reason.contains("off the table"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -4,6 +4,7 @@
 //! instance masks.
 
 use clutch_tests::{bin, clutch, one_box_file};
+use kinematics::cell::Cell;
 
 /// The scenarios share the contract's service names (one simulated robot at a time), so
 /// they run one after the other.
@@ -11,6 +12,7 @@ use clutch_tests::{bin, clutch, one_box_file};
 fn the_demo_over_real_processes() {
     the_demo_runs_every_stage_of_a_pick();
     the_quick_start_clears_the_demo_table();
+    a_moved_cell_clears_the_demo_table();
     a_killed_adapter_brings_the_executive_to_fault_without_hanging();
     a_reflex_brings_the_executive_to_fault_with_its_name();
     a_dropped_link_is_recovered_and_the_pick_goes_on();
@@ -233,6 +235,36 @@ fn the_quick_start_clears_the_demo_table() {
             && stdout.contains(", 0 still on the table, 0 knocked off"),
         "{stdout}\n{stderr}"
     );
+}
+
+/// `clutch --cell cells/moved.toml demo`: a smaller table 5 cm higher and shifted, the drop
+/// zone on the other side and the camera re-mounted. The simulator is built from the same
+/// cell (the demo table moved onto its table, frames through its camera mount), every object
+/// is picked and let go at the cell's drop zone, and the cell written next to the scene reads
+/// back as the one given.
+fn a_moved_cell_clears_the_demo_table() {
+    let cell_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../cells/moved.toml");
+    let out = clutch(&["--cell", cell_file.to_str().unwrap(), "demo"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("cleared 5 of 5 objects")
+            && stdout.contains(", 0 still on the table, 0 knocked off"),
+        "{stdout}\n{stderr}"
+    );
+    let dropped = stderr
+        .lines()
+        .filter(|l| l.contains("left the table") && l.contains("hand at (0.35, -0.40, 0.40) m"))
+        .count();
+    assert_eq!(dropped, 5, "{stderr}");
+    let written = stdout
+        .split("cell ")
+        .nth(1)
+        .and_then(|rest| rest.split(')').next())
+        .unwrap_or_else(|| panic!("no cell file named: {stdout}"));
+    let given = Cell::load(&cell_file).unwrap();
+    assert_eq!(Cell::load(written.as_ref()).unwrap(), given);
 }
 
 /// The adapter dies mid-pick: the executive stops with a fault that says why, and exits

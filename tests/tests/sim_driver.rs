@@ -6,6 +6,7 @@ use clutch_tests::{one_box_scene, quintic};
 use hw::driver::Driver;
 use hw::driver::sim::{SimConfig, SimDriver};
 use hw::messages::{GripperAction, GripperRequest, GripperResponse, RobotMode};
+use kinematics::cell::Cell;
 use kinematics::frames::grasp_from_hand;
 use kinematics::{FRANKA_LIMITS, IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -47,7 +48,7 @@ fn settled_driver(start: JointVector) -> SimDriver {
         physics_every: 4,
         camera_noise: false,
         camera_masks: true,
-        mount: Default::default(),
+        camera: (&Cell::sim()).into(),
         faults: Vec::new(),
     })
     .unwrap();

@@ -359,10 +359,10 @@ fn print_report(r: &HwBenchReport) {
 }
 
 /// Runs `clutch bench …`.
-pub fn run(urdf: Option<&std::path::Path>, command: &BenchCommand) -> Result<(), CliError> {
+pub fn run(setup: &super::Setup<'_>, command: &BenchCommand) -> Result<(), CliError> {
     match command {
         BenchCommand::Hw(args) => run_hw(args),
-        BenchCommand::Clear(args) => super::bench_clear::run_clear(urdf, args),
-        BenchCommand::Plan(args) => super::bench_plan::run(urdf, args),
+        BenchCommand::Clear(args) => super::bench_clear::run_clear(setup, args),
+        BenchCommand::Plan(args) => super::bench_plan::run(setup, args),
     }
 }

@@ -5,7 +5,6 @@
 //! Reports the picks that succeeded within one attempt and within two, the objects left,
 //! knocked off and removed as blockers, and the planning time per pick.
 
-use std::path::Path;
 use std::time::Duration;
 
 use clap::Args;
@@ -17,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::scene::generate::{GenerateConfig, Layout, generate};
 
-use super::CliError;
+use super::{CliError, Setup};
 use executive::adapter_process::AdapterProcess;
 use executive::clear::clear;
 use executive::pick::{Executive, PickResult, Stage};
@@ -84,14 +83,24 @@ struct ClearBench {
 }
 
 /// Runs `clutch bench clear`.
-pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliError> {
+pub fn run_clear(setup: &Setup<'_>, args: &ClearBenchArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
     let mut scenes = Vec::with_capacity(args.scenes);
+    let table = setup.cell.table().unwrap_or_default();
+    let cell_file = std::env::temp_dir().join(format!(
+        "clutch-bench-clear-{}.cell.toml",
+        std::process::id()
+    ));
+    setup
+        .cell
+        .save(&cell_file, "the cell of clutch bench clear")?;
+    let cell_str = cell_file.to_str().ok_or("cell path is not UTF-8")?;
     for i in 0..args.scenes {
         let seed = args.seed + i as u64;
         let config = if args.pile {
             GenerateConfig {
                 layout: Layout::Pile,
+                table: table.clone(),
                 ..GenerateConfig::new(seed, args.pile_objects)
             }
         } else {
@@ -101,6 +110,7 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
                 } else {
                     Layout::Loose
                 },
+                table: table.clone(),
                 ..GenerateConfig::new(seed, 2 + i % 2)
             }
         };
@@ -111,7 +121,7 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         ));
         scene.save(&path)?;
         let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
-        let mut args_hw = ["--driver", "sim", "--scene", path_str]
+        let mut args_hw = ["--driver", "sim", "--scene", path_str, "--cell", cell_str]
             .map(String::from)
             .to_vec();
         if args.no_masks {
@@ -119,8 +129,9 @@ pub fn run_clear(urdf: Option<&Path>, args: &ClearBenchArgs) -> Result<(), CliEr
         }
         let _adapter = AdapterProcess::start(&args_hw, true)?;
         let robot = Robot::connect(Duration::from_secs(60))?;
-        let model = super::kin::load(urdf)?;
-        let mut executive = Executive::new(robot, model, &scene.table, method)?;
+        let model = setup.model()?;
+        let mut executive =
+            Executive::new(robot, model, &setup.cell.on_table(&scene.table), method)?;
         // The scene's labels in a seeded order; without masks the executive's labels are its
         // own, so the most visible goes first.
         let mut order: Vec<u16> = if args.no_masks {

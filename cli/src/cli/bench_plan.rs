@@ -8,8 +8,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use clap::Args;
-use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::observation::default_observation;
+use kinematics::camera::LabelImage;
+use kinematics::observation::cell_observation;
 use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::learned::manifest::Manifest;
@@ -21,7 +21,7 @@ use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 
-use super::CliError;
+use super::{CliError, Setup};
 use executive::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// `clutch bench plan` arguments.
@@ -110,18 +110,18 @@ fn forms(
 }
 
 /// Runs `clutch bench plan`.
-pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
+pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
     if args.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
-    let model = super::kin::load(urdf)?;
-    let scene = generate(&GenerateConfig::new(
-        lab::eval::EVAL_SEED_BASE + args.seed,
-        6,
-    ))?;
-    let intrinsics = Intrinsics::d415();
-    let (observe_q, camera) = default_observation(&model, &scene.table)?;
+    let model = setup.model()?;
+    let scene = generate(&GenerateConfig {
+        table: setup.cell.table().unwrap_or_default(),
+        ..GenerateConfig::new(lab::eval::EVAL_SEED_BASE + args.seed, 6)
+    })?;
+    let intrinsics = setup.cell.intrinsics();
+    let (observe_q, camera) = cell_observation(&model, setup.cell, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, args.seed);
     let mut seen: Vec<(u16, usize)> = (0..scene.objects.len())
@@ -132,7 +132,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
         .filter(|(_, n)| *n > 0)
         .collect();
     seen.sort_by_key(|s| std::cmp::Reverse(s.1));
-    let arms = ArmModels::new(&model)?;
+    let arms = ArmModels::new(&model, setup.cell)?;
     let gripper = &arms.gripper;
     let dir = default_models_dir();
     let started = Instant::now();
@@ -146,7 +146,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanBenchArgs) -> Result<(), CliError> {
     };
     let mut config = GraspPlanConfig::default();
     let quality = config.quality;
-    let planning = arms.planning(observe_q, &quality, &scene.table);
+    let planning = arms.planning(observe_q, &quality);
     // The warm-up: the most visible object whose planning finds a pick motion.
     let pickable = |target: u16| -> Result<bool, CliError> {
         let plan = plan_grasps(&observation, target, method, gripper, &config, &models)?;

@@ -71,7 +71,7 @@ fn report(manifest: &Manifest, seconds: f64, out: &Path) {
 }
 
 /// Runs `clutch dataset`.
-pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
+pub fn run(setup: &super::Setup<'_>, args: &DatasetArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     if args.merge {
         let manifest = merge(&args.out)?;
@@ -90,7 +90,7 @@ pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
         Some(text) => Shard::parse(text).map_err(|e| format!("--shard {e}"))?,
         None => Shard::WHOLE,
     };
-    let model = super::kin::load(urdf)?;
+    let model = setup.model()?;
     let gripper = Gripper::load(&model)?;
     let config = DatasetConfig {
         scenes: args.scenes,
@@ -107,6 +107,7 @@ pub fn run(urdf: Option<&Path>, args: &DatasetArgs) -> Result<(), CliError> {
             ..LabelConfig::default()
         },
         out: args.out.clone(),
+        cell: setup.cell.clone(),
     };
     let mut bar = Progress::new("scenes");
     let manifest = export(&config, &model, &gripper, |d, t| bar.update(d, t))?;

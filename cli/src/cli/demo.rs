@@ -11,11 +11,12 @@ use planner::grasp::pipeline::Method;
 use sim::Scene;
 use sim::scene::generate::{GenerateConfig, generate};
 
-use super::CliError;
+use super::{CliError, Setup};
 use executive::adapter_process::AdapterProcess;
 use executive::clear::clear;
 use executive::pick::{Executive, PickReport, PickResult};
 use executive::robot::Robot;
+use kinematics::cell::Cell;
 
 /// The demo table (scenes/demo.json, built in): five boxes and cylinders, two of them close.
 const DEMO_SCENE: &str = include_str!("../../../scenes/demo.json");
@@ -41,30 +42,70 @@ pub struct SimArgs {
     no_masks: bool,
 }
 
+/// The simulated cell started: the scene on the cell's table, the files both were written
+/// to, the cell the executive plans in and the adapter process.
+pub struct SimCell {
+    /// The scene on the table.
+    pub scene: Scene,
+    /// Its file.
+    pub scene_file: PathBuf,
+    /// The cell, on the scene's table.
+    pub cell: Cell,
+    /// The cell's file, next to the scene's.
+    pub cell_file: PathBuf,
+    /// `clutch-hw --driver sim`, stopped when dropped.
+    _adapter: AdapterProcess,
+}
+
 impl SimArgs {
-    /// The scene (written to a temporary file when generated) and `clutch-hw --driver sim`
-    /// started on it as a child process.
-    pub fn start(&self) -> Result<(Scene, PathBuf, AdapterProcess), CliError> {
-        let temporary = |name: String, scene: Scene| -> Result<(Scene, PathBuf), CliError> {
-            let path = std::env::temp_dir().join(format!("clutch-{}-{name}", std::process::id()));
-            scene.save(&path)?;
-            Ok((scene, path))
-        };
-        let (scene, path) = match (&self.scene, self.seed) {
-            (Some(p), _) => (Scene::load(p)?, p.clone()),
-            (None, Some(seed)) => temporary(
-                format!("scene-seed{seed}.json"),
-                generate(&GenerateConfig::new(seed, self.objects))?,
-            )?,
-            (None, None) => temporary(
-                "demo.json".into(),
+    /// The scene moved onto `cell`'s table (written to a temporary file unless it is a
+    /// given file on that table already), the cell written next to it, and
+    /// `clutch-hw --driver sim` started on both as a child process.
+    pub fn start(&self, cell: &Cell) -> Result<SimCell, CliError> {
+        let temporary =
+            |name: &str| std::env::temp_dir().join(format!("clutch-{}-{name}", std::process::id()));
+        let (scene, given) = match (&self.scene, self.seed) {
+            (Some(p), _) => (Scene::load(p)?, Some(p.clone())),
+            (None, Some(seed)) => (
+                generate(&GenerateConfig {
+                    table: cell.table().unwrap_or_default(),
+                    ..GenerateConfig::new(seed, self.objects)
+                })?,
+                None,
+            ),
+            (None, None) => (
                 Scene::from_json(DEMO_SCENE, Path::new("."), "scenes/demo.json")?,
-            )?,
+                None,
+            ),
         };
-        let path_str = path.to_str().ok_or("scene path is not UTF-8")?;
-        let mut adapter_args = ["--driver", "sim", "--scene", path_str]
-            .map(String::from)
-            .to_vec();
+        let name = match (&given, self.seed) {
+            (Some(p), _) => p
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned()),
+            (None, Some(seed)) => format!("scene-seed{seed}"),
+            (None, None) => "demo".into(),
+        };
+        // An estimated table is the scene's own.
+        let table = cell.table().unwrap_or_else(|| scene.table.clone());
+        let scene_file = match given {
+            Some(p) if scene.table == table => p,
+            _ => {
+                let path = temporary(&format!("{name}.json"));
+                scene.placed_on(&table)?.save(&path)?;
+                path
+            }
+        };
+        let scene = Scene::load(&scene_file)?;
+        let cell_file =
+            scene_file.with_file_name(format!("clutch-{}-{name}.cell.toml", std::process::id()));
+        cell.save(
+            &cell_file,
+            &format!("the cell clutch ran {} in", scene_file.display()),
+        )?;
+        let mut adapter_args = vec!["--driver".to_string(), "sim".into(), "--scene".into()];
+        adapter_args.push(scene_file.to_str().ok_or("scene path is not UTF-8")?.into());
+        adapter_args.push("--cell".into());
+        adapter_args.push(cell_file.to_str().ok_or("cell path is not UTF-8")?.into());
         for f in &self.faults {
             adapter_args.extend(["--fault".to_string(), f.clone()]);
         }
@@ -72,7 +113,13 @@ impl SimArgs {
             adapter_args.push("--no-masks".into());
         }
         let adapter = AdapterProcess::start(&adapter_args, false)?;
-        Ok((scene, path, adapter))
+        Ok(SimCell {
+            cell: cell.on_table(&scene.table),
+            scene,
+            scene_file,
+            cell_file,
+            _adapter: adapter,
+        })
     }
 }
 
@@ -94,18 +141,20 @@ pub struct DemoArgs {
 }
 
 /// Runs `clutch demo`.
-pub fn run(urdf: Option<&Path>, args: &DemoArgs) -> Result<(), CliError> {
+pub fn run(setup: &Setup<'_>, args: &DemoArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
-    let (scene, path, _adapter) = args.sim.start()?;
+    let sim = args.sim.start(setup.cell)?;
+    let scene = &sim.scene;
     println!(
-        "clutch demo: {} objects on the table ({}), grasps by {}",
+        "clutch demo: {} objects on the table ({}, cell {}), grasps by {}",
         scene.objects.len(),
-        path.display(),
+        sim.scene_file.display(),
+        sim.cell_file.display(),
         method.name()
     );
     let robot = Robot::connect(Duration::from_secs(60))?;
-    let model = super::kin::load(urdf)?;
-    let mut executive = Executive::new(robot, model, &scene.table, method)?;
+    let model = setup.model()?;
+    let mut executive = Executive::new(robot, model, &sim.cell, method)?;
     executive.write_pictures_to(args.pictures.clone())?;
     if let Some(file) = &args.rerun {
         executive.record_to(file)?;

@@ -1,14 +1,14 @@
 //! `clutch eval`: compare grasp planners on held-out scenes; JSON, CSV and a chart.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use planner::grasp::pipeline::{LearnedConfig, Method};
 use serde::Serialize;
 use sim::scene::write_atomically;
 
-use super::CliError;
 use super::progress::Progress;
+use super::{CliError, Setup};
 use lab::eval::metrics::{
     Choice, ChoiceShares, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc,
     best_coverage_succeeding, best_success_covering, by_shape, by_split, choice_shares, curve,
@@ -175,7 +175,7 @@ struct EvalOut {
 }
 
 /// Runs `clutch eval`.
-pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
+pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
     let methods = args
         .methods
         .split(',')
@@ -210,7 +210,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         }
     }
     let families = Family::parse_list(&args.families).map_err(|e| format!("--families: {e}"))?;
-    let model = super::kin::load(urdf)?;
+    let model = setup.model()?;
     let config = EvalConfig {
         scenes: args.scenes,
         objects: args.objects,
@@ -220,6 +220,7 @@ pub fn run(urdf: Option<&Path>, args: &EvalArgs) -> Result<(), CliError> {
         seed: args.seed,
         truth_pairs: args.truth_pairs,
         learned,
+        cell: setup.cell.clone(),
     };
     let mut bar = Progress::new("scenes");
     let results = evaluate(&config, &model, |d, t| bar.update(d, t))?;

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use clap::Subcommand;
 use kinematics::pose::pose_from_xyz_quat;
-use kinematics::{CameraMount, IkConfig, IkMethod, IkSolver, Link, PandaModel, Q7Choice};
+use kinematics::{IkConfig, IkMethod, IkSolver, Link, PandaModel, Q7Choice};
 use serde::Serialize;
 
 use super::CliError;
@@ -109,8 +109,8 @@ struct SolutionOut {
 }
 
 /// Runs a `clutch kin` subcommand.
-pub fn run(urdf: Option<&Path>, command: &KinCommand) -> Result<(), CliError> {
-    let model = load(urdf)?;
+pub fn run(setup: &super::Setup<'_>, command: &KinCommand) -> Result<(), CliError> {
+    let model = setup.model()?;
     match command {
         KinCommand::Fk {
             q,
@@ -125,7 +125,7 @@ pub fn run(urdf: Option<&Path>, command: &KinCommand) -> Result<(), CliError> {
                 grasp: (&poses.grasp()).into(),
                 hand: poses.get(Link::Hand).into(),
                 tcp: poses.get(Link::GraspTarget).into(),
-                camera: (&CameraMount::default().camera_pose(poses.get(Link::Hand))).into(),
+                camera: (&setup.cell.mount().camera_pose(poses.get(Link::Hand))).into(),
                 links: links.then(|| {
                     Link::ALL
                         .iter()

@@ -16,9 +16,10 @@ mod plan;
 mod progress;
 mod scene;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
+use kinematics::cell::Cell;
 
 /// The grasp planner of `clutch demo`, `plan`, `serve` and `bench clear` unless `--method`
 /// names another.
@@ -43,6 +44,10 @@ pub struct Cli {
     /// The Panda URDF (default: assets/franka_panda/panda.urdf, or $CLUTCH_ASSETS).
     #[arg(long, global = true, value_name = "FILE")]
     urdf: Option<PathBuf>,
+    /// The work cell (TOML, docs/cell.md): camera and its mount, table, drop zone, speeds
+    /// (default: the simulated cell, cells/sim.toml).
+    #[arg(long, global = true, value_name = "FILE")]
+    cell: Option<PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -132,27 +137,53 @@ impl Cli {
     }
 }
 
-/// Runs the parsed command.
+/// Runs the parsed command in the cell of `--cell` (the arm of `--urdf`, else of the cell).
 pub fn run(cli: &Cli) -> Result<(), CliError> {
+    let cell = match &cli.cell {
+        Some(path) => Cell::load(path)?,
+        None => Cell::sim(),
+    };
+    let urdf = cli.urdf.clone().or_else(|| cell.robot.urdf.clone());
+    let setup = Setup {
+        urdf: urdf.as_deref(),
+        cell: &cell,
+    };
+    let urdf = setup.urdf;
     match &cli.command {
-        Command::Kin { command } => kin::run(cli.urdf.as_deref(), command),
-        Command::Motion { command } => motion::run(cli.urdf.as_deref(), command),
+        Command::Kin { command } => kin::run(&setup, command),
+        Command::Motion { command } => motion::run(urdf, command),
         Command::Scene { command } => scene::run_scene(command),
         Command::Objects { command } => scene::run_objects(command),
-        Command::Render(args) => scene::run_render(cli.urdf.as_deref(), args),
-        Command::Grasps { command } => grasps::run(cli.urdf.as_deref(), command),
-        Command::Plan(args) => plan::run(cli.urdf.as_deref(), args),
-        Command::Eval(args) => eval::run(cli.urdf.as_deref(), args),
-        Command::Dataset(args) => dataset::run(cli.urdf.as_deref(), args),
-        Command::Mine(args) => mine::run(cli.urdf.as_deref(), args),
-        Command::Bench { command } => bench::run(cli.urdf.as_deref(), command),
-        Command::Demo(args) => demo::run(cli.urdf.as_deref(), args),
-        Command::Serve(args) => operator::run_serve(cli.urdf.as_deref(), args),
+        Command::Render(args) => scene::run_render(&setup, args),
+        Command::Grasps { command } => grasps::run(urdf, command),
+        Command::Plan(args) => plan::run(&setup, args),
+        Command::Eval(args) => eval::run(&setup, args),
+        Command::Dataset(args) => dataset::run(&setup, args),
+        Command::Mine(args) => mine::run(urdf, args),
+        Command::Bench { command } => bench::run(&setup, command),
+        Command::Demo(args) => demo::run(&setup, args),
+        Command::Serve(args) => operator::run_serve(&setup, args),
         Command::Look => operator::run_operator(operator::OperatorCommand::Look),
         Command::Pick(args) => operator::run_operator(operator::OperatorCommand::Pick(args)),
         Command::Clear(args) => operator::run_operator(operator::OperatorCommand::Clear(args)),
         Command::Status => operator::run_operator(operator::OperatorCommand::Status),
         Command::Abort => operator::run_operator(operator::OperatorCommand::Abort),
+    }
+}
+
+/// What the commands that plan work with: the arm's URDF and the cell.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup<'a> {
+    /// The URDF (`--urdf`, else the cell's `robot.urdf`; `None`: the shipped Panda).
+    pub urdf: Option<&'a Path>,
+    /// The cell.
+    pub cell: &'a Cell,
+}
+
+impl Setup<'_> {
+    /// The Panda model of the URDF.
+    pub fn model(&self) -> Result<kinematics::PandaModel, CliError> {
+        kin::load(self.urdf)
     }
 }
 

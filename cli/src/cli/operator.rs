@@ -2,15 +2,14 @@
 //! `clutch look`, `clutch pick <id>`, `clutch clear [--order ids]`, `clutch status`,
 //! `clutch abort`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::Args;
 use planner::grasp::pipeline::Method;
-use sim::scene::Table;
 
-use super::CliError;
 use super::demo::SimArgs;
+use super::{CliError, Setup};
 use executive::operator::client::Operator;
 use executive::operator::messages::{OperatorAction, OperatorRequest, Progress, read_text};
 use executive::operator::server::serve;
@@ -22,7 +21,7 @@ pub struct ServeArgs {
     #[command(flatten)]
     sim: SimArgs,
     /// Use the `clutch-hw` already running (mock driver, real hardware) instead of starting
-    /// the simulated robot; the table is the default one.
+    /// the simulated robot; the cell is `--cell`'s.
     #[arg(long)]
     connect: bool,
     #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
@@ -36,26 +35,27 @@ pub struct ServeArgs {
 }
 
 /// Runs `clutch serve` until SIGINT/SIGTERM.
-pub fn run_serve(urdf: Option<&Path>, args: &ServeArgs) -> Result<(), CliError> {
+pub fn run_serve(setup: &Setup<'_>, args: &ServeArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
-    let (table, _adapter) = if args.connect {
-        (Table::default(), None)
+    let (cell, _sim) = if args.connect {
+        (setup.cell.clone(), None)
     } else {
-        let (scene, path, adapter) = args.sim.start()?;
+        let sim = args.sim.start(setup.cell)?;
         eprintln!(
-            "clutch serve: simulated robot on {} ({} objects)",
-            path.display(),
-            scene.objects.len()
+            "clutch serve: simulated robot on {} ({} objects, cell {})",
+            sim.scene_file.display(),
+            sim.scene.objects.len(),
+            sim.cell_file.display()
         );
-        (scene.table, Some(adapter))
+        (sim.cell.clone(), Some(sim))
     };
-    let model = super::kin::load(urdf)?;
+    let model = setup.model()?;
     let pictures = std::path::absolute(&args.pictures)?;
     let plan_pictures = pictures.clone();
     let make = move || {
         let robot = Robot::connect(Duration::from_secs(60)).map_err(|e| e.to_string())?;
         let mut executive =
-            Executive::new(robot, model, &table, method).map_err(|e| e.to_string())?;
+            Executive::new(robot, model, &cell, method).map_err(|e| e.to_string())?;
         executive
             .write_pictures_to(plan_pictures)
             .map_err(|e| format!("pictures folder: {e}"))?;

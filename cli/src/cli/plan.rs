@@ -3,13 +3,11 @@
 //! ([`first_pick`]: reachable with its pre-grasp, the pick motion swept through the
 //! observed scene).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
-use kinematics::CameraMount;
-use kinematics::camera::{Intrinsics, LabelImage};
+use kinematics::camera::LabelImage;
 use kinematics::gripper::Grasp;
-use kinematics::observation::observation_configuration;
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps};
 use serde::Serialize;
@@ -19,8 +17,8 @@ use sim::camera::render::RenderScene;
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
 use sim::grasps::scene_labels::trial_in_scene;
 
-use super::CliError;
 use super::output::PoseOut;
+use super::{CliError, Setup};
 use executive::pick_motion::{
     ArmModels, ArmPlanning, Candidate, Refusal, first_pick, path_blockers, refused_summary,
 };
@@ -132,7 +130,7 @@ fn grasp_out(rank: usize, g: &Grasp, quality: f64, collision: f64, score: f64) -
 }
 
 /// Runs `clutch plan`.
-pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
+pub fn run(setup: &Setup<'_>, args: &PlanArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
     let scene = Scene::load(&args.scene)?;
     let index = scene.index_of(args.target).ok_or_else(|| {
@@ -143,14 +141,14 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
             scene.objects.iter().map(|o| o.id).collect::<Vec<_>>()
         )
     })?;
-    let model = super::kin::load(urdf)?;
-    let arms = ArmModels::new(&model)?;
-    let ik = &arms.ik;
-    let intrinsics = Intrinsics::d415();
-    let mount = CameraMount::default();
+    let model = setup.model()?;
+    let cell = setup.cell.on_table(&scene.table);
+    let arms = ArmModels::new(&model, &cell)?;
+    let intrinsics = cell.intrinsics();
+    let mount = cell.mount();
     let q = match &args.q {
         Some(q) => model.limits.check_configuration(q)?,
-        None => observation_configuration(ik, &mount, &intrinsics, &scene.table)?,
+        None => cell.observation_joints(&arms.ik)?,
     };
     let camera = mount.camera_pose(&model.hand_pose(&q));
     let render = RenderScene::new(&scene)?;
@@ -175,7 +173,7 @@ pub fn run(urdf: Option<&Path>, args: &PlanArgs) -> Result<(), CliError> {
     )?;
     // The executive's choice: the best-scoring grasp whose pick motion is clear.
     let target = LabelImage::object_label(index);
-    let arm = arms.planning(q, &config.quality, &scene.table);
+    let arm = arms.planning(q, &config.quality);
     let (chosen, unchosen) = match first_pick(&plan, target, &arm) {
         Candidate::Found(_, _, _, grasp) => (
             plan.ranked

@@ -3,9 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::observation::observation_configuration;
-use kinematics::{CameraMount, IkConfig, IkSolver};
+use kinematics::camera::LabelImage;
+use kinematics::{IkConfig, IkSolver};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::Scene;
@@ -17,8 +16,8 @@ use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
-use super::CliError;
 use super::output::joints_line;
+use super::{CliError, Setup};
 
 #[derive(Debug, Subcommand)]
 pub enum SceneCommand {
@@ -181,16 +180,17 @@ pub fn run_scene(command: &SceneCommand) -> Result<(), CliError> {
 }
 
 /// Runs `clutch render`.
-pub fn run_render(urdf: Option<&Path>, args: &RenderArgs) -> Result<(), CliError> {
+pub fn run_render(setup: &Setup<'_>, args: &RenderArgs) -> Result<(), CliError> {
     let scene = Scene::load(&args.file)?;
-    let model = super::kin::load(urdf)?;
-    let intrinsics = Intrinsics::d415();
-    let mount = CameraMount::default();
+    let model = setup.model()?;
+    let cell = setup.cell.on_table(&scene.table);
+    let intrinsics = cell.intrinsics();
+    let mount = cell.mount();
     let q = match &args.q {
         Some(q) => model.limits.check_configuration(q)?,
         None => {
             let ik = IkSolver::new(model.clone(), model.limits, IkConfig::default())?;
-            observation_configuration(&ik, &mount, &intrinsics, &scene.table)?
+            cell.observation_joints(&ik)?
         }
     };
     let camera = mount.camera_pose(&model.hand_pose(&q));

@@ -14,28 +14,6 @@ pub(super) enum Planned {
     Blocked(Vec<Blocker>),
 }
 
-/// Share of Franka's jerk limits the executive's motions use. When setpoints come late the
-/// robot extrapolates at constant acceleration and checks the jerk the next one implies: at
-/// a quarter (the default scale) three late cycles in a row at full jerk already read as
-/// `joint_motion_generator_acceleration_discontinuity`; at a tenth it takes four.
-const MOTION_JERK_SCALE: f64 = 0.1;
-/// Share of Franka's velocity limits the executive's motions use: a transit at the full limit
-/// leaves the robot's constant-acceleration extrapolation of a late setpoint no room, and
-/// reads as `joint_motion_generator_velocity_limits_violation`.
-const MOTION_VELOCITY_SCALE: f64 = 0.8;
-
-/// The limits of the executive's motions: Franka's, scaled, and 10 cm/s on straight segments.
-pub(crate) fn motion_limits() -> planner::Result<MotionLimits> {
-    MotionLimits::new(
-        SafetyScale {
-            velocity: MOTION_VELOCITY_SCALE,
-            jerk: MOTION_JERK_SCALE,
-            ..Default::default()
-        },
-        0.1,
-    )
-}
-
 impl Executive {
     /// The best grasp of `target` the arm reaches with a planned pick motion from the
     /// observation pose; or the objects in the way when every grasp collides.
@@ -104,15 +82,7 @@ impl Executive {
     /// The best candidate of `plan` the arm reaches without running into the scene, or why
     /// there is none.
     pub(super) fn choose(&self, plan: &GraspPlan, target: u16) -> Planned {
-        let arm = ArmPlanning {
-            ik: &self.arms.ik,
-            arm: &self.arms.arm,
-            limits: &self.arms.limits,
-            sampling: &self.arms.sampling,
-            start: self.observe_q,
-            quality: &self.config.quality,
-            drop: self.drop,
-        };
+        let arm = self.arms.planning(self.observe_q, &self.config.quality);
         match first_pick(plan, target, &arm) {
             Candidate::Found(score, width, motion, grasp) => {
                 return Planned::Pick(score, width, motion, grasp);

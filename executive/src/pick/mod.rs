@@ -10,36 +10,32 @@ mod execution;
 mod report;
 
 use choice::Planned;
-pub(crate) use choice::motion_limits;
 use report::no_longer_seen;
 pub use report::{MotionCount, PickReport, PickResult, Stage, Transition};
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use kinematics::camera::Intrinsics;
 use kinematics::camera::LabelImage;
+use kinematics::cell::{Cell, HandCell};
 use kinematics::gripper::Grasp;
-use kinematics::observation::observation_configuration;
-use kinematics::workspace::Table;
-use kinematics::{JointVector, PandaModel, SafetyScale};
-use nalgebra::Isometry3;
+use kinematics::{JointVector, PandaModel};
 use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
 use planner::grasp::blockers::{Blocker, rank_blockers};
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
-use planner::motion::{JointTrajectory, Motion, MotionLimits, Segment, SegmentKind, SegmentPath};
+use planner::motion::{JointTrajectory, Motion, Segment, SegmentKind, SegmentPath};
 
 use crate::operator::messages::id_of_label;
 use crate::pick_motion::{
-    ArmModels, ArmPlanning, Candidate, MIN_SCORE, drop_zone, first_pick, path_blockers,
-    refused_summary,
+    ArmModels, Candidate, MIN_SCORE, first_pick, path_blockers, refused_summary,
 };
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
 use crate::robot::{CameraView, Robot, RobotError};
+use hw::messages::{FRAME_HEIGHT, FRAME_WIDTH};
 
-/// Force of the grasps (N).
-const GRASP_FORCE: f64 = 20.0;
 /// A grasp within this of one that failed earlier in the same pick is not tried again (m,
 /// the control points' mean distance; the paper's coverage radius).
 const RETRY_DISTANCE: f64 = 0.02;
@@ -63,8 +59,10 @@ pub struct Executive {
     /// plan with them.
     arms: ArmModels,
     observe_q: JointVector,
-    /// Where picked objects are let go of (grasp frame).
-    drop: Isometry3<f64>,
+    /// The wrist camera's intrinsics (the frames' own focal lengths and centre win).
+    camera: Intrinsics,
+    /// How the hand grasps.
+    hand: HandCell,
     method: Method,
     models: Models,
     config: GraspPlanConfig,
@@ -83,27 +81,35 @@ pub struct Executive {
 }
 
 impl Executive {
-    /// The executive for a cell with `table`, planning grasps with `method`.
+    /// The executive for `cell`, planning grasps with `method`.
     pub fn new(
         robot: Robot,
         model: PandaModel,
-        table: &Table,
+        cell: &Cell,
         method: Method,
     ) -> Result<Self, Box<dyn std::error::Error>> {
-        let arms = ArmModels::new(&model)?;
-        let ik = &arms.ik;
-        let intrinsics = kinematics::camera::Intrinsics::d415();
-        let observe_q =
-            observation_configuration(ik, &kinematics::CameraMount::default(), &intrinsics, table)?;
-        let drop = drop_zone(table);
+        let camera = cell.intrinsics();
+        let frame = (FRAME_WIDTH as u32, FRAME_HEIGHT as u32);
+        if (camera.width, camera.height) != frame {
+            return Err(format!(
+                "the cell's camera is {}×{}; the adapter's frames are {}×{} (camera.width, camera.height)",
+                camera.width, camera.height, frame.0, frame.1
+            )
+            .into());
+        }
+        let arms = ArmModels::new(&model, cell)?;
+        let observe_q = cell.observation_joints(&arms.ik)?;
         // The drop zone must be reachable from where the arm looks.
-        ik.solve_nearest(&drop, &observe_q)?;
+        arms.ik
+            .solve_nearest(&arms.drop, &observe_q)
+            .map_err(|e| format!("the cell's drop zone (drop.position, drop.yaw): {e}"))?;
         let models = Method::load_models(&[method], &default_models_dir())?;
         Ok(Self {
             robot,
             arms,
             observe_q,
-            drop,
+            camera,
+            hand: cell.hand,
             method,
             models,
             config: GraspPlanConfig::default(),
@@ -176,7 +182,7 @@ impl Executive {
     /// to frame.
     fn observe(&mut self) -> Result<CameraView, RobotError> {
         self.move_to(&self.observe_q.clone())?;
-        let mut view = self.robot.observe()?;
+        let mut view = self.robot.observe(&self.camera)?;
         if has_no_masks(&view.labels) {
             view.labels = self
                 .masks
@@ -353,7 +359,7 @@ impl Executive {
                 s.execute_segments(&segments[..2], pick.start())
             })?;
             self.go(Stage::Grasp, "at the grasp");
-            let closed = self.timed(Stage::Grasp, report, |s| s.robot.grasp(width, GRASP_FORCE))?;
+            let closed = self.timed(Stage::Grasp, report, |s| s.robot.grasp(width, &s.hand))?;
             self.go(
                 Stage::Lift,
                 format!("fingers stopped at {:.3} m", closed.width),

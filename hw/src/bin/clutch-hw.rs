@@ -14,7 +14,7 @@ use hw::driver::scene_camera::SceneCamera;
 use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
-const USAGE: &str = "usage: clutch-hw --driver sim|mock|franka [--config FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
+const USAGE: &str = "usage: clutch-hw --driver sim|mock|franka [--config FILE] [--cell FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
 [--fault CYCLE:estop|reflex|link|frozen]... [--robot HOST] [--robot-limits robot|panda] [--no-gripper] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
@@ -54,6 +54,7 @@ fn parse() -> Result<HwConfig, String> {
                 })
             }
             "--scene" => config.sim.scene = Some(PathBuf::from(value("--scene")?)),
+            "--cell" => config.cell = Some(PathBuf::from(value("--cell")?)),
             "--no-masks" => config.sim.camera_masks = false,
             "--camera" => {
                 let source = value("--camera")?;
@@ -148,7 +149,7 @@ fn start(config: &HwConfig) -> Result<AdapterReport, HwError> {
                 physics_every: config.sim.physics_every,
                 camera_noise: config.sim.camera_noise,
                 camera_masks: config.sim.camera_masks,
-                mount: Default::default(),
+                camera: config.camera()?,
                 faults: config.fault_schedule(),
             })?;
             run(driver, &config.adapter(), || {
@@ -164,7 +165,13 @@ fn scene_camera(config: &HwConfig) -> Result<Option<SceneCamera>, HwError> {
         return Ok(None);
     };
     let scene = Scene::load(path).map_err(|e| HwError::Config(e.to_string()))?;
-    SceneCamera::new(&scene, config.sim.camera_noise, config.sim.camera_masks).map(Some)
+    SceneCamera::new(
+        &scene,
+        config.camera()?,
+        config.sim.camera_noise,
+        config.sim.camera_masks,
+    )
+    .map(Some)
 }
 
 fn main() -> ExitCode {

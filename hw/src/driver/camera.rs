@@ -47,18 +47,23 @@ impl Drop for CameraWorker {
 }
 
 impl CameraWorker {
-    /// Starts the thread with its own iceoryx2 node; an error if the scene cannot be
-    /// rendered or the frame service cannot be opened. Without `masks` every frame's labels
-    /// are `NONE`, as a real depth camera's.
-    pub fn start(scene: &Scene, noise: bool, masks: bool) -> Result<Self, HwError> {
-        let mut render = RenderScene::new(scene).map_err(|e| HwError::Config(e.to_string()))?;
-        let intrinsics = Intrinsics::d415();
+    /// Starts the thread with its own iceoryx2 node, rendering through `intrinsics`; an error
+    /// if the scene cannot be rendered, the camera's size is not the frames' or the frame
+    /// service cannot be opened. Without `masks` every frame's labels are `NONE`, as a real
+    /// depth camera's.
+    pub fn start(
+        scene: &Scene,
+        intrinsics: Intrinsics,
+        noise: bool,
+        masks: bool,
+    ) -> Result<Self, HwError> {
         if intrinsics.width as usize != FRAME_WIDTH || intrinsics.height as usize != FRAME_HEIGHT {
             return Err(HwError::Config(format!(
-                "camera is {}×{}, frames are {FRAME_WIDTH}×{FRAME_HEIGHT}",
+                "the cell's camera is {}×{}; frames are {FRAME_WIDTH}×{FRAME_HEIGHT} (camera.width, camera.height)",
                 intrinsics.width, intrinsics.height
             )));
         }
+        let mut render = RenderScene::new(scene).map_err(|e| HwError::Config(e.to_string()))?;
         let (requests, inbox) = mpsc::channel::<FrameRequest>();
         let setup = || {
             let node = NodeBuilder::new()

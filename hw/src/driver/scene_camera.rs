@@ -14,6 +14,7 @@ use sim::Scene;
 use sim::scene::Table;
 
 use super::camera::CameraWorker;
+use super::wrist_camera::CameraSetup;
 use super::wrist_camera::WristCamera;
 use crate::error::HwError;
 
@@ -28,6 +29,7 @@ const GONE: Translation3<f64> = Translation3::new(0.0, 0.0, -10.0);
 /// The scene camera: its renderer and the objects it draws.
 pub struct SceneCamera {
     worker: CameraWorker,
+    mount: CameraMount,
     objects: SceneObjects,
 }
 
@@ -44,12 +46,18 @@ pub struct SceneObjects {
 }
 
 impl SceneCamera {
-    /// The camera on `scene` (its objects' meshes loaded, the renderer started); frames with
-    /// the depth camera's `noise`, and with instance masks when `masks`.
-    pub fn new(scene: &Scene, noise: bool, masks: bool) -> Result<Self, HwError> {
+    /// The `camera` on `scene` (its objects' meshes loaded, the renderer started); frames
+    /// with the depth camera's `noise`, and with instance masks when `masks`.
+    pub fn new(
+        scene: &Scene,
+        camera: CameraSetup,
+        noise: bool,
+        masks: bool,
+    ) -> Result<Self, HwError> {
         Ok(Self {
             objects: SceneObjects::new(scene)?,
-            worker: CameraWorker::start(scene, noise, masks)?,
+            worker: CameraWorker::start(scene, camera.intrinsics, noise, masks)?,
+            mount: camera.mount,
         })
     }
 
@@ -67,7 +75,7 @@ impl SceneCamera {
     pub fn capture(&mut self, q: &JointVector) -> Result<u64, String> {
         let o = &self.objects;
         let hand = o.model.hand_pose(q);
-        let camera = CameraMount::default().camera_pose(&hand);
+        let camera = self.mount.camera_pose(&hand);
         let objects = (0..o.poses.len()).map(|i| o.drawn_at(i, &hand)).collect();
         self.worker.request(camera, objects)
     }

@@ -18,6 +18,7 @@ use super::JointCommand;
 use super::arm::FollowingArm;
 use super::camera::CameraWorker;
 use super::faults::{Fault, FaultSchedule};
+use super::wrist_camera::CameraSetup;
 use crate::error::HwError;
 use crate::messages::{GripperAction, GripperRequest, GripperResponse, RobotState};
 
@@ -34,8 +35,8 @@ pub struct SimConfig {
     pub camera_noise: bool,
     /// Send the rendered instance masks with each frame (else every label is `NONE`).
     pub camera_masks: bool,
-    /// Where the camera sits on the hand.
-    pub mount: CameraMount,
+    /// The wrist camera: intrinsics and mount on the hand.
+    pub camera: CameraSetup,
     /// Faults to play, at their cycles.
     pub faults: Vec<(u64, Fault)>,
 }
@@ -103,7 +104,12 @@ impl SimDriver {
         let dt = CONTROL_PERIOD * f64::from(config.physics_every.max(1));
         let world = SimWorld::new(&config.scene, &arm, &gripper, &poses, width, dt)
             .map_err(|e| HwError::Config(e.to_string()))?;
-        let camera = CameraWorker::start(&config.scene, config.camera_noise, config.camera_masks)?;
+        let camera = CameraWorker::start(
+            &config.scene,
+            config.camera.intrinsics,
+            config.camera_noise,
+            config.camera_masks,
+        )?;
         Ok(Self {
             arm: FollowingArm::new(config.start),
             model,
@@ -113,7 +119,7 @@ impl SimDriver {
             finger: None,
             finished: None,
             camera,
-            mount: config.mount,
+            mount: config.camera.mount,
             faults: FaultSchedule::new(config.faults),
             floor: config.scene.table.top_height - BELOW_TABLE,
             on_table: config.scene.objects.iter().map(|o| Some(o.id)).collect(),

@@ -3,6 +3,27 @@
 //! holds. [`super::scene_camera::SceneCamera`] renders a scene file (with the `sim` feature).
 
 use kinematics::JointVector;
+use kinematics::camera::Intrinsics;
+use kinematics::cell::Cell;
+use kinematics::frames::CameraMount;
+
+/// The wrist camera as the cell describes it: its intrinsics and its mount on the hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraSetup {
+    /// The depth stream's intrinsics (its size must be the frames', 640×480).
+    pub intrinsics: Intrinsics,
+    /// The optical frame in the hand frame.
+    pub mount: CameraMount,
+}
+
+impl From<&Cell> for CameraSetup {
+    fn from(cell: &Cell) -> Self {
+        Self {
+            intrinsics: cell.intrinsics(),
+            mount: cell.mount(),
+        }
+    }
+}
 
 /// A wrist camera that knows the objects in front of it.
 pub trait WristCamera: Send {

@@ -11,8 +11,9 @@ pub mod chart;
 pub mod metrics;
 
 use kinematics::PandaModel;
-use kinematics::camera::{Intrinsics, LabelImage};
-use kinematics::observation::default_observation;
+use kinematics::camera::LabelImage;
+use kinematics::cell::Cell;
+use kinematics::observation::cell_observation;
 use metrics::{Choice, Evaluated, TargetResult};
 use nalgebra::Point3;
 use planner::PlannerError;
@@ -52,6 +53,8 @@ pub struct EvalConfig {
     pub truth_pairs: usize,
     /// The learned cascade's settings (its thresholds).
     pub learned: LearnedConfig,
+    /// The cell: its camera sees the scenes, its table carries them, its arm plans.
+    pub cell: Cell,
 }
 
 /// The ground-truth labelling used for coverage.
@@ -83,10 +86,11 @@ fn eval_scene(
     let scene = generate(&GenerateConfig {
         families: config.families.clone(),
         layout: config.layout,
+        table: config.cell.table().unwrap_or_default(),
         ..GenerateConfig::new(seed, config.objects)
     })?;
-    let intrinsics = Intrinsics::d415();
-    let (observe_q, camera) = default_observation(model, &scene.table)?;
+    let intrinsics = config.cell.intrinsics();
+    let (observe_q, camera) = cell_observation(model, &config.cell, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, seed);
     let observation = Observation {
@@ -145,18 +149,15 @@ fn eval_scene(
                 });
             }
             let scored = plan.ranked.iter().any(|s| s.score >= MIN_SCORE);
-            let choice = match first_pick(
-                &plan,
-                label,
-                &arms.planning(observe_q, &plan_cfg.quality, &scene.table),
-            ) {
-                Candidate::Found(_, _, _, grasp) => {
-                    Choice::Tried(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
-                }
-                Candidate::Colliding(_) => Choice::Colliding,
-                Candidate::Unreachable if scored => Choice::Unreachable,
-                Candidate::Unreachable | Candidate::NoScene(_) => Choice::NoGrasp,
-            };
+            let choice =
+                match first_pick(&plan, label, &arms.planning(observe_q, &plan_cfg.quality)) {
+                    Candidate::Found(_, _, _, grasp) => {
+                        Choice::Tried(trial_in_scene(&scene, i, &grasp, gripper, &trial)?)
+                    }
+                    Candidate::Colliding(_) => Choice::Colliding,
+                    Candidate::Unreachable if scored => Choice::Unreachable,
+                    Candidate::Unreachable | Candidate::NoScene(_) => Choice::NoGrasp,
+                };
             per_method[m].push(TargetResult {
                 proposals,
                 ground_truth: ground_truth.clone(),
@@ -176,7 +177,7 @@ pub fn evaluate(
     progress: impl FnMut(usize, usize) + Send,
 ) -> Result<EvalResults, LabError> {
     let models = Method::load_models(&config.methods, &default_models_dir())?;
-    let arms = ArmModels::new(model).map_err(|e| format!("the arm's models: {e}"))?;
+    let arms = ArmModels::new(model, &config.cell).map_err(|e| format!("the arm's models: {e}"))?;
     let scenes = crate::parallel::map_indexed(
         config.scenes,
         |i| eval_scene(i, config, model, &arms, &models),

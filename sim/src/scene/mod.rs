@@ -260,6 +260,41 @@ impl Scene {
         self.objects.iter().position(|o| o.id == id)
     }
 
+    /// The scene moved onto `table`: every object shifted by the offset between the tables'
+    /// centres and tops, so that each stands where it stood relative to its table. An error
+    /// when an object would then stand off the new table.
+    pub fn placed_on(&self, table: &Table) -> Result<Scene> {
+        let old = &self.table;
+        let shift = [
+            table.center[0] - old.center[0],
+            table.center[1] - old.center[1],
+            table.top_height - old.top_height,
+        ];
+        let mut moved = self.clone();
+        moved.table = table.clone();
+        for o in &mut moved.objects {
+            for (p, d) in o.pose.position.iter_mut().zip(shift) {
+                *p += d;
+            }
+        }
+        for (i, o) in moved.objects.iter().enumerate() {
+            let c = moved.object_centre(i)?;
+            let inside = (c.x - table.center[0]).abs() < 0.5 * table.size[0]
+                && (c.y - table.center[1]).abs() < 0.5 * table.size[1];
+            if !inside {
+                return Err(scene_error(
+                    "(moved onto the cell's table)",
+                    format!("objects[{i}] (id {})", o.id),
+                    format!(
+                        "stands at ({:.3}, {:.3}) m, off the table centred at ({}, {}) of {} × {} m",
+                        c.x, c.y, table.center[0], table.center[1], table.size[0], table.size[1]
+                    ),
+                ));
+            }
+        }
+        Ok(moved)
+    }
+
     /// Centroid of object `i`'s world mesh vertices.
     pub fn object_centre(&self, i: usize) -> Result<Point3<f64>> {
         let mesh = self.world_mesh(i)?;
@@ -274,22 +309,8 @@ impl Scene {
 /// Writes `bytes` to `path` through a temporary file in the same folder, so that a reader
 /// never sees a half-written file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e: std::io::Error| SimError::Io {
+    kinematics::files::write_atomically(path, bytes).map_err(|e| SimError::Io {
         file: path.to_path_buf(),
         reason: e.to_string(),
-    };
-    let name = path.file_name().ok_or_else(|| SimError::Io {
-        file: path.to_path_buf(),
-        reason: "not a file path".into(),
-    })?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
     })
 }
