@@ -15,7 +15,7 @@ use perception::cloud::LabeledCloud;
 use planner::grasp::ranking::ScoredGrasp;
 use rerun::{Color, LineStrips3D, Points3D, RecordingStream, RecordingStreamBuilder, TextLog};
 
-use crate::pick::Transition;
+use crate::pick::report::Transition;
 use crate::plan_pictures::{fingertips, score_colour};
 
 /// The timeline every entry is logged on.

@@ -13,13 +13,3 @@ pub struct Table {
     /// Height of the top face (m).
     pub top_height: f64,
 }
-
-impl Default for Table {
-    /// The simulated cell's table (cells/sim.toml): 0.6 × 0.8 m in front of the robot, top
-    /// level with the robot's base.
-    fn default() -> Self {
-        crate::cell::Cell::sim()
-            .table()
-            .expect("cells/sim.toml gives its table (checked by kinematics' tests)")
-    }
-}

@@ -232,7 +232,7 @@ impl PhysicalHand {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Pipeline;
+    use crate::pipeline::Pipeline;
     use kinematics::PandaModel;
 
     /// A hand at `hand_pose`, open to `width`, in a new rigid-body world.
@@ -299,7 +299,7 @@ mod tests {
                 block,
                 &mut bodies,
             );
-            let params = crate::world::integration(1.0 / 240.0);
+            let params = crate::pipeline::integration(1.0 / 240.0);
             let mut world = Pipeline::default();
             hand.drive(&mut joints, 0.0, force);
             for _ in 0..240 {
@@ -359,7 +359,7 @@ mod tests {
             0.3,
             0.5,
         );
-        let params = crate::world::integration(1.0 / 240.0);
+        let params = crate::pipeline::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
         let mut step =
             |hand: &PhysicalHand, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet| {
@@ -396,7 +396,7 @@ mod tests {
         let (mut bodies, mut colliders, mut joints, mut hand) = hand_at(&hand_pose, 0.06);
         let tcp = hand_pose * Point3::new(0.0, 0.0, 0.105);
         let block = free_box(&mut bodies, &mut colliders, tcp, [0.02; 3], 0.5, 1.0);
-        let params = crate::world::integration(1.0 / 240.0);
+        let params = crate::pipeline::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
         hand.drive(&mut joints, 0.0, 20.0);
         for _ in 0..480 {
@@ -418,7 +418,7 @@ mod tests {
         let hand_pose = Isometry3::translation(0.0, 0.0, 0.5)
             * nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         let (mut bodies, mut colliders, mut joints, hand) = hand_at(&hand_pose, 0.04);
-        let params = crate::world::integration(1.0 / 240.0);
+        let params = crate::pipeline::integration(1.0 / 240.0);
         let mut world = Pipeline::default();
         let mut pose = hand_pose;
         for k in 1..=120 {

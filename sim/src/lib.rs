@@ -7,6 +7,7 @@ pub mod grasps;
 pub mod hand;
 pub mod npy;
 pub mod objects;
+mod pipeline;
 pub mod scene;
 pub mod world;
 

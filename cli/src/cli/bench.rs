@@ -19,7 +19,7 @@ use kinematics::SafetyScale;
 use planner::motion::{JointTrajectory, MotionLimits};
 use serde::Serialize;
 
-use super::CliError;
+use super::common::CliError;
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
@@ -359,7 +359,7 @@ fn print_report(r: &HwBenchReport) {
 }
 
 /// Runs `clutch bench …`.
-pub fn run(setup: &super::Setup<'_>, command: &BenchCommand) -> Result<(), CliError> {
+pub fn run(setup: &super::common::Setup<'_>, command: &BenchCommand) -> Result<(), CliError> {
     match command {
         BenchCommand::Hw(args) => run_hw(args),
         BenchCommand::Clear(args) => super::bench_clear::run_clear(setup, args),

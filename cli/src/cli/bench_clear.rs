@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim::scene::generate::{GenerateConfig, Layout, generate};
 
-use super::{CliError, Setup};
+use super::common::{CliError, Setup};
 use executive::adapter_process::AdapterProcess;
 use executive::clear::clear;
 use executive::pick::{Executive, PickResult, Stage};
@@ -36,7 +36,7 @@ pub struct ClearBenchArgs {
     /// Seed of the scenes and of the order of the picks.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
+    #[arg(long, default_value = super::common::DEFAULT_METHOD, help = super::common::METHOD_HELP)]
     method: String,
     /// Frames without instance masks, as from a real depth camera: the executive segments
     /// each frame itself.

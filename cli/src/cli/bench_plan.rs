@@ -21,7 +21,7 @@ use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
 use sim::scene::generate::{GenerateConfig, generate};
 
-use super::{CliError, Setup};
+use super::common::{CliError, Setup};
 use executive::pick_motion::{ArmModels, Candidate, first_pick};
 
 /// `clutch bench plan` arguments.

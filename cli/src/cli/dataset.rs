@@ -7,7 +7,7 @@ use kinematics::gripper::Gripper;
 use sim::grasps::label::LabelConfig;
 use sim::grasps::sampler::SamplerConfig;
 
-use super::CliError;
+use super::common::CliError;
 use super::progress::Progress;
 use lab::dataset::{DatasetConfig, Manifest, Shard, export, merge};
 use sim::objects::Family;
@@ -71,7 +71,7 @@ fn report(manifest: &Manifest, seconds: f64, out: &Path) {
 }
 
 /// Runs `clutch dataset`.
-pub fn run(setup: &super::Setup<'_>, args: &DatasetArgs) -> Result<(), CliError> {
+pub fn run(setup: &super::common::Setup<'_>, args: &DatasetArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     if args.merge {
         let manifest = merge(&args.out)?;

@@ -11,7 +11,7 @@ use planner::grasp::pipeline::Method;
 use sim::Scene;
 use sim::scene::generate::{GenerateConfig, generate};
 
-use super::{CliError, Setup};
+use super::common::{CliError, Setup};
 use executive::adapter_process::AdapterProcess;
 use executive::clear::clear;
 use executive::pick::{Executive, PickReport, PickResult};
@@ -127,7 +127,7 @@ impl SimArgs {
 pub struct DemoArgs {
     #[command(flatten)]
     sim: SimArgs,
-    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
+    #[arg(long, default_value = super::common::DEFAULT_METHOD, help = super::common::METHOD_HELP)]
     method: String,
     /// Most picks before stopping (default: twice the objects).
     #[arg(long)]

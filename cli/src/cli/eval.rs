@@ -7,8 +7,8 @@ use planner::grasp::pipeline::{LearnedConfig, Method};
 use serde::Serialize;
 use sim::scene::write_atomically;
 
+use super::common::{CliError, Setup};
 use super::progress::Progress;
-use super::{CliError, Setup};
 use lab::eval::metrics::{
     Choice, ChoiceShares, CurvePoint, OutcomeCounts, TargetResult, Unchosen, auc,
     best_coverage_succeeding, best_success_covering, by_shape, by_split, choice_shares, curve,
@@ -31,7 +31,7 @@ pub struct EvalArgs {
     #[arg(long, default_value = "all")]
     families: String,
     #[command(flatten)]
-    layout: super::LayoutArgs,
+    layout: super::common::LayoutArgs,
     /// Comma-separated methods: cascaded, voxel, surface-normal, single-stage,
     /// instance-agnostic, geometric, geometric-target, geometric-free.
     #[arg(long, default_value = "cascaded,geometric")]

@@ -8,7 +8,7 @@ use sim::grasps::label::{LabelConfig, Outcome, label_object, label_object_cached
 use sim::grasps::sampler::SamplerConfig;
 use sim::objects::MeshSpec;
 
-use super::CliError;
+use super::common::CliError;
 use super::progress::Progress;
 
 #[derive(Debug, Subcommand)]
@@ -91,7 +91,7 @@ pub fn run(urdf: Option<&Path>, command: &GraspsCommand) -> Result<(), CliError>
         )
         .into());
     }
-    let model = super::kin::load(urdf)?;
+    let model = super::common::load_model(urdf)?;
     let gripper = Gripper::load(&model)?;
     let config = LabelConfig {
         sampler: SamplerConfig {

@@ -1,13 +1,11 @@
 //! `clutch kin fk` and `clutch kin ik`.
 
-use std::path::Path;
-
 use clap::Subcommand;
 use kinematics::pose::pose_from_xyz_quat;
-use kinematics::{IkConfig, IkMethod, IkSolver, Link, PandaModel, Q7Choice};
+use kinematics::{IkConfig, IkMethod, IkSolver, Link, Q7Choice};
 use serde::Serialize;
 
-use super::CliError;
+use super::common::CliError;
 use super::output::{PoseOut, joints_line};
 
 /// The ready pose, the default IK seed.
@@ -64,14 +62,6 @@ impl KinCommand {
     }
 }
 
-/// Loads the Panda model from `urdf`, or the shipped one.
-pub fn load(urdf: Option<&Path>) -> Result<PandaModel, CliError> {
-    Ok(match urdf {
-        Some(p) => PandaModel::load(p)?,
-        None => PandaModel::load_default()?,
-    })
-}
-
 #[derive(Serialize)]
 struct FkOut {
     q: Vec<f64>,
@@ -109,7 +99,7 @@ struct SolutionOut {
 }
 
 /// Runs a `clutch kin` subcommand.
-pub fn run(setup: &super::Setup<'_>, command: &KinCommand) -> Result<(), CliError> {
+pub fn run(setup: &super::common::Setup<'_>, command: &KinCommand) -> Result<(), CliError> {
     let model = setup.model()?;
     match command {
         KinCommand::Fk {

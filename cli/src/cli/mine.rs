@@ -6,7 +6,7 @@ use clap::Args;
 use kinematics::gripper::Gripper;
 use planner::grasp::learned::default_models_dir;
 
-use super::CliError;
+use super::common::CliError;
 use super::progress::Progress;
 use lab::mine::{MineConfig, Round, mine};
 
@@ -33,7 +33,7 @@ pub fn run(urdf: Option<&Path>, args: &MineArgs) -> Result<(), CliError> {
     if args.per_target == 0 || args.per_target > 4096 {
         return Err(format!("--per-target {} must be in 1–4096", args.per_target).into());
     }
-    let model = super::kin::load(urdf)?;
+    let model = super::common::load_model(urdf)?;
     let gripper = Gripper::load(&model)?;
     let config = MineConfig {
         data: args.data.clone(),

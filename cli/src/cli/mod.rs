@@ -3,6 +3,7 @@
 mod bench;
 mod bench_clear;
 mod bench_plan;
+mod common;
 mod dataset;
 mod demo;
 mod eval;
@@ -16,22 +17,12 @@ mod plan;
 mod progress;
 mod scene;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 use kinematics::cell::Cell;
 
-/// The grasp planner of `clutch demo`, `plan`, `serve` and `bench clear` unless `--method`
-/// names another.
-const DEFAULT_METHOD: &str = "cascaded";
-
-/// The help of their `--method`.
-const METHOD_HELP: &str = "Grasp planner: cascaded (the learned cascade, the default), its \
-ablations (voxel, surface-normal, single-stage, instance-agnostic), or the geometric \
-baselines (geometric, geometric-target, geometric-free)";
-
-/// The error type of a subcommand: anything printable.
-pub type CliError = Box<dyn std::error::Error>;
+use common::{CliError, Setup};
 
 /// clutch: target-driven 6-DOF grasping in clutter for the Franka Panda.
 #[derive(Debug, Parser)]
@@ -168,44 +159,5 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Clear(args) => operator::run_operator(operator::OperatorCommand::Clear(args)),
         Command::Status => operator::run_operator(operator::OperatorCommand::Status),
         Command::Abort => operator::run_operator(operator::OperatorCommand::Abort),
-    }
-}
-
-/// What the commands that plan work with: the arm's URDF and the cell.
-#[derive(Debug, Clone, Copy)]
-pub struct Setup<'a> {
-    /// The URDF (`--urdf`, else the cell's `robot.urdf`; `None`: the shipped Panda).
-    pub urdf: Option<&'a Path>,
-    /// The cell.
-    pub cell: &'a Cell,
-}
-
-impl Setup<'_> {
-    /// The Panda model of the URDF.
-    pub fn model(&self) -> Result<kinematics::PandaModel, CliError> {
-        kin::load(self.urdf)
-    }
-}
-
-/// How generated scenes arrange their objects (`--packed`, `--pile`; loose without either).
-#[derive(Debug, Clone, Copy, clap::Args)]
-pub struct LayoutArgs {
-    /// Objects side by side and touching, as on a shelf.
-    #[arg(long, conflicts_with = "pile")]
-    packed: bool,
-    /// Objects dropped one above the other around the table's centre: touching and stacked.
-    #[arg(long)]
-    pile: bool,
-}
-
-impl LayoutArgs {
-    /// The layout the flags ask for.
-    pub fn layout(&self) -> sim::scene::generate::Layout {
-        use sim::scene::generate::Layout;
-        match (self.packed, self.pile) {
-            (true, _) => Layout::Packed,
-            (_, true) => Layout::Pile,
-            _ => Layout::Loose,
-        }
     }
 }

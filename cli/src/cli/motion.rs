@@ -13,7 +13,7 @@ use planner::motion::{
 };
 use serde::Serialize;
 
-use super::CliError;
+use super::common::CliError;
 use super::output::joints_line;
 
 #[derive(Debug, Subcommand)]
@@ -152,7 +152,7 @@ pub fn run(urdf: Option<&Path>, command: &MotionCommand) -> Result<(), CliError>
         }
         (None, Some(pose)) => {
             let grasp = pose_from_xyz_quat(pose)?;
-            let model = super::kin::load(urdf)?;
+            let model = super::common::load_model(urdf)?;
             let ik = IkSolver::new(model, limits.joint, IkConfig::default())?;
             let mut request = PickRequest::new(from, grasp);
             request.approach_distance = args.approach;

@@ -8,8 +8,8 @@ use std::time::Duration;
 use clap::Args;
 use planner::grasp::pipeline::Method;
 
+use super::common::{CliError, Setup};
 use super::demo::SimArgs;
-use super::{CliError, Setup};
 use executive::operator::client::Operator;
 use executive::operator::messages::{OperatorAction, OperatorRequest, Progress, read_text};
 use executive::operator::server::serve;
@@ -24,7 +24,7 @@ pub struct ServeArgs {
     /// the simulated robot; the cell is `--cell`'s.
     #[arg(long)]
     connect: bool,
-    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
+    #[arg(long, default_value = super::common::DEFAULT_METHOD, help = super::common::METHOD_HELP)]
     method: String,
     /// Most picks of one clear order.
     #[arg(long, default_value_t = 20)]

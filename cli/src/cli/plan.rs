@@ -17,8 +17,8 @@ use sim::camera::render::RenderScene;
 use sim::grasps::physics::{TrialConfig, TrialOutcome};
 use sim::grasps::scene_labels::trial_in_scene;
 
+use super::common::{CliError, Setup};
 use super::output::PoseOut;
-use super::{CliError, Setup};
 use executive::pick_motion::{
     ArmModels, ArmPlanning, Candidate, Refusal, first_pick, path_blockers, refused_summary,
 };
@@ -33,7 +33,7 @@ pub struct PlanArgs {
     /// Id of the object to grasp.
     #[arg(long)]
     target: u32,
-    #[arg(long, default_value = super::DEFAULT_METHOD, help = super::METHOD_HELP)]
+    #[arg(long, default_value = super::common::DEFAULT_METHOD, help = super::common::METHOD_HELP)]
     method: String,
     /// Arm configuration to observe from (default: the observation pose).
     #[arg(long, num_args = 1.., value_name = "Q")]

@@ -16,8 +16,8 @@ use sim::objects::Family;
 use sim::scene::generate::{GenerateConfig, generate};
 use sim::scene::write_atomically;
 
+use super::common::{CliError, Setup};
 use super::output::joints_line;
-use super::{CliError, Setup};
 
 #[derive(Debug, Subcommand)]
 pub enum SceneCommand {
@@ -30,7 +30,7 @@ pub enum SceneCommand {
         #[arg(long, default_value_t = 8)]
         objects: usize,
         #[command(flatten)]
-        layout: super::LayoutArgs,
+        layout: super::common::LayoutArgs,
         /// Families to draw objects from, comma-separated: names, `training`, `held-out` or
         /// `all`.
         #[arg(long, default_value = "all")]

@@ -3,17 +3,6 @@
 
 use super::*;
 
-/// What planning found for the target.
-pub(super) enum Planned {
-    /// The best grasp the arm reaches: its score, the object's width between the fingers
-    /// (where they should stop), the pick motion and the grasp.
-    Pick(f64, f64, Motion, Grasp),
-    /// No grasp, and why.
-    NoGrasp(String),
-    /// Every grasp of positive quality collides with the clutter: the objects in the way.
-    Blocked(Vec<Blocker>),
-}
-
 impl Executive {
     /// The best grasp of `target` the arm reaches with a planned pick motion from the
     /// observation pose; or the objects in the way when every grasp collides.

@@ -7,10 +7,10 @@
 
 mod choice;
 mod execution;
-mod report;
+mod planned;
+pub(crate) mod report;
 
-use choice::Planned;
-use report::no_longer_seen;
+use planned::Planned;
 pub use report::{MotionCount, PickReport, PickResult, Stage, Transition};
 
 use std::path::{Path, PathBuf};
@@ -22,7 +22,7 @@ use kinematics::cell::{Cell, HandCell};
 use kinematics::gripper::Grasp;
 use kinematics::{JointVector, PandaModel};
 use perception::masks::{MaskConfig, MaskMaker, has_no_masks};
-use planner::grasp::blockers::{Blocker, rank_blockers};
+use planner::grasp::blockers::rank_blockers;
 use planner::grasp::learned::{Models, default_models_dir};
 use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
 use planner::motion::{JointTrajectory, Motion, Segment, SegmentKind, SegmentPath};
@@ -442,5 +442,21 @@ impl Executive {
         std::fs::create_dir_all(&dir)?;
         self.pictures = Some(dir);
         Ok(())
+    }
+}
+
+/// The objects other than `target` seen `before` a pick and not `after` it, as the end of a
+/// transition's reason ("" when there are none): knocked off the table, or hidden now.
+fn no_longer_seen(before: &CameraView, after: &CameraView, target: u16) -> String {
+    let now = Executive::visible(after);
+    let gone: Vec<String> = Executive::visible(before)
+        .iter()
+        .filter(|(l, _)| *l != target && !now.iter().any(|(n, _)| n == l))
+        .map(|(l, _)| id_of_label(*l).to_string())
+        .collect();
+    if gone.is_empty() {
+        String::new()
+    } else {
+        format!("; no longer seen: object {}", gone.join(", "))
     }
 }

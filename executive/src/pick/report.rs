@@ -1,8 +1,6 @@
 //! What the pick sequence reports: its stages, each transition, how a pick ended and the
 //! motions it ran.
 
-use super::*;
-
 /// Where the executive is (on the operator's wire as its index in [`Stage::ALL`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
@@ -121,20 +119,4 @@ pub struct MotionCount {
     pub finished: usize,
     /// Motions that went on after the link to the robot failed part-way.
     pub resumed: usize,
-}
-
-/// The objects other than `target` seen `before` a pick and not `after` it, as the end of a
-/// transition's reason ("" when there are none): knocked off the table, or hidden now.
-pub(super) fn no_longer_seen(before: &CameraView, after: &CameraView, target: u16) -> String {
-    let now = Executive::visible(after);
-    let gone: Vec<String> = Executive::visible(before)
-        .iter()
-        .filter(|(l, _)| *l != target && !now.iter().any(|(n, _)| n == l))
-        .map(|(l, _)| id_of_label(*l).to_string())
-        .collect();
-    if gone.is_empty() {
-        String::new()
-    } else {
-        format!("; no longer seen: object {}", gone.join(", "))
-    }
 }

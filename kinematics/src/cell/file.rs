@@ -1,43 +1,9 @@
 //! Reading and writing cell files: TOML whose every error names the file, the key and why.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::Cell;
-
-/// What can go wrong with a cell file.
-#[derive(Debug, thiserror::Error)]
-pub enum CellError {
-    /// The file could not be read or written.
-    #[error("cell file {file}: {reason}")]
-    Io {
-        /// The file.
-        file: PathBuf,
-        /// What the file system said.
-        reason: String,
-    },
-    /// The file is not TOML.
-    #[error("cell file {file}, line {line}: {reason}")]
-    Syntax {
-        /// The file.
-        file: PathBuf,
-        /// The line at fault (1-based).
-        line: usize,
-        /// What the TOML parser said.
-        reason: String,
-    },
-    /// A key is missing, unknown, of the wrong type or of a value that makes no sense.
-    #[error("cell file {file}: {key}: {reason}{}", line.map(|l| format!(" (line {l})")).unwrap_or_default())]
-    Key {
-        /// The file.
-        file: PathBuf,
-        /// The key at fault, dotted (`camera.mount.quaternion`).
-        key: String,
-        /// The line it is on, when known.
-        line: Option<usize>,
-        /// What is wrong.
-        reason: String,
-    },
-}
+use super::error::CellError;
 
 /// The 1-based line of byte `offset` in `text`.
 fn line_of(text: &str, offset: usize) -> usize {
@@ -97,6 +63,16 @@ fn line_of_key(text: &str, key: &str) -> Option<usize> {
 }
 
 impl Cell {
+    /// The simulated cell, `cells/sim.toml` as shipped (built in).
+    pub fn sim() -> Cell {
+        // The shipped file is parsed by this crate's tests; it cannot fail here.
+        parse(
+            include_str!("../../../cells/sim.toml"),
+            "cells/sim.toml".as_ref(),
+        )
+        .expect("cells/sim.toml is valid (checked by kinematics' tests)")
+    }
+
     /// Reads and checks the cell file at `path`; a relative `robot.urdf` is taken relative
     /// to the file's folder.
     pub fn load(path: &Path) -> Result<Cell, CellError> {

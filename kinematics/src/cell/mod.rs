@@ -4,6 +4,7 @@
 //! adapter and the simulator read the same file, so that a cell is described once.
 
 mod check;
+mod error;
 mod file;
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
@@ -15,7 +16,7 @@ use crate::frames::{CameraMount, grasp_from_hand};
 use crate::limits::{JointVector, SafetyScale};
 use crate::workspace::Table;
 
-pub use file::CellError;
+pub use error::CellError;
 
 /// A work cell, as its file describes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -156,16 +157,6 @@ pub struct MotionCell {
 }
 
 impl Cell {
-    /// The simulated cell, `cells/sim.toml` as shipped (built in).
-    pub fn sim() -> Cell {
-        // The shipped file is parsed by this crate's tests; it cannot fail here.
-        file::parse(
-            include_str!("../../../cells/sim.toml"),
-            "cells/sim.toml".as_ref(),
-        )
-        .expect("cells/sim.toml is valid (checked by kinematics' tests)")
-    }
-
     /// The camera's intrinsics.
     pub fn intrinsics(&self) -> Intrinsics {
         let c = &self.camera;
@@ -239,6 +230,16 @@ impl Cell {
             UnitQuaternion::from_rotation_matrix(&(turn * down)),
         );
         grasp_from_hand(&hand)
+    }
+}
+
+impl Default for Table {
+    /// The simulated cell's table (cells/sim.toml): 0.6 × 0.8 m in front of the robot, top
+    /// level with the robot's base.
+    fn default() -> Self {
+        Cell::sim()
+            .table()
+            .expect("cells/sim.toml gives its table (checked by kinematics' tests)")
     }
 }
 

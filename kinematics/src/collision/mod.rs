@@ -4,6 +4,7 @@
 
 pub mod mesh;
 pub mod obstacles;
+mod pieces;
 
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Isometry;
@@ -15,6 +16,7 @@ use crate::fk::LinkPoses;
 use crate::model::{Link, PandaModel};
 use mesh::{DecompositionParams, convex_decomposition, load_obj};
 pub use obstacles::{Obstacle, PointCloudObstacle, ShapeObstacles, VoxelGrid};
+pub use pieces::{ConvexPiece, PosedPiece};
 
 /// A set of links, e.g. the ones to check against an obstacle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -59,33 +61,11 @@ impl LinkSet {
     }
 }
 
-/// One convex piece of a link's collision geometry, in the link frame.
-#[derive(Debug, Clone)]
-pub struct ConvexPiece {
-    /// The link it belongs to.
-    pub link: Link,
-    /// The piece, vertices in the link frame.
-    pub shape: ConvexPolyhedron,
-}
-
 /// The arm's and hand's collision geometry.
 #[derive(Debug, Clone)]
 pub struct ArmCollision {
     pieces: Vec<ConvexPiece>,
     ignored: [[bool; Link::COUNT]; Link::COUNT],
-}
-
-/// A convex piece placed in the world.
-#[derive(Debug, Clone, Copy)]
-pub struct PosedPiece<'a> {
-    /// The link it belongs to.
-    pub link: Link,
-    /// The piece.
-    pub shape: &'a ConvexPolyhedron,
-    /// Its pose in the world.
-    pub pose: Isometry<f64>,
-    /// Its world-frame bounding box.
-    pub aabb: Aabb,
 }
 
 /// The link one level up the kinematic tree that has collision geometry.

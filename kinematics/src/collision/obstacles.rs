@@ -8,7 +8,7 @@ use parry3d::math::{Isometry, Point, Vector};
 use parry3d::query;
 use parry3d::shape::{Ball, Cuboid, SharedShape};
 
-use super::PosedPiece;
+use super::pieces::PosedPiece;
 use crate::error::{KinematicsError, Result};
 
 /// Something a posed convex piece of the arm may intersect.

@@ -8,8 +8,8 @@ use kinematics::{DOF, IkSolver, JointLimits, JointVector};
 use nalgebra::Isometry3;
 use rsruckig::prelude::*;
 
-use super::Setpoint;
 use super::limits::MotionLimits;
+use super::setpoint::Setpoint;
 use super::spline::JointSpline;
 use crate::error::{PlannerError, Result};
 

@@ -4,8 +4,8 @@
 use kinematics::{DOF, JointVector};
 use rsruckig::prelude::*;
 
-use super::Setpoint;
 use super::limits::MotionLimits;
+use super::setpoint::Setpoint;
 use crate::error::{PlannerError, Result};
 
 /// A jerk-limited joint trajectory from rest to rest.

@@ -8,36 +8,16 @@ pub mod limits;
 pub mod path_check;
 pub mod pick;
 mod resume;
+mod setpoint;
 pub mod spline;
 
+use kinematics::JointVector;
 use kinematics::franka_rules::CONTROL_PERIOD;
-use kinematics::{DOF, JointVector};
 
 pub use cartesian::{CartesianPath, LineSampling};
 pub use joint::JointTrajectory;
 pub use limits::MotionLimits;
-
-/// One commanded state: position, velocity and acceleration of the seven joints.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Setpoint {
-    /// Joint positions (rad).
-    pub q: JointVector,
-    /// Joint velocities (rad/s).
-    pub dq: JointVector,
-    /// Joint accelerations (rad/s²).
-    pub ddq: JointVector,
-}
-
-impl Setpoint {
-    /// At rest at `q`.
-    pub fn at_rest(q: JointVector) -> Self {
-        Self {
-            q,
-            dq: [0.0; DOF],
-            ddq: [0.0; DOF],
-        }
-    }
-}
+pub use setpoint::Setpoint;
 
 /// What a segment of a motion is for; path checks allow contacts by kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

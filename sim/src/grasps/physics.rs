@@ -10,7 +10,7 @@ use parry3d::shape::{ConvexPolyhedron, Shape};
 use rapier3d::prelude::*;
 
 use crate::hand::{FingerSetup, PhysicalHand};
-use crate::world::Pipeline;
+use crate::pipeline::Pipeline;
 
 /// How a trial is run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,7 +188,7 @@ pub fn run_trial(
     physical.drive(&mut joints, 0.0, config.force);
     let hand = physical.palm;
 
-    let params = crate::world::integration(config.dt);
+    let params = crate::pipeline::integration(config.dt);
     let mut world = Pipeline::default();
     let mut step = |bodies: &mut RigidBodySet,
                     colliders: &mut ColliderSet,

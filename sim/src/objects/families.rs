@@ -6,8 +6,8 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 
-use super::MeshSpec;
 use super::shapes::{Bump, Part, Primitive};
+use super::spec::MeshSpec;
 
 /// A family of procedural objects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -364,4 +364,29 @@ fn extrusion(rng: &mut impl Rng) -> MeshSpec {
         }
     };
     MeshSpec::Extrusion { parts, height }
+}
+
+impl MeshSpec {
+    /// The shape's kind as scene files name it: its family's name, or `obj`.
+    pub fn kind(&self) -> &'static str {
+        self.family().map_or("obj", Family::name)
+    }
+
+    /// The family of a procedural shape; None for an OBJ mesh.
+    pub fn family(&self) -> Option<Family> {
+        Some(match self {
+            MeshSpec::Box { .. } => Family::Box,
+            MeshSpec::Cylinder { .. } => Family::Cylinder,
+            MeshSpec::Bottle { .. } => Family::Bottle,
+            MeshSpec::Bowl { .. } => Family::Bowl,
+            MeshSpec::Mug { .. } => Family::Mug,
+            MeshSpec::Superquadric { .. } => Family::Superquadric,
+            MeshSpec::Blob { .. } => Family::Blob,
+            MeshSpec::Polytope { .. } => Family::Polytope,
+            MeshSpec::Union { .. } => Family::Union,
+            MeshSpec::Extrusion { .. } => Family::Extrusion,
+            MeshSpec::Torus { .. } => Family::Torus,
+            MeshSpec::Obj { .. } => return None,
+        })
+    }
 }

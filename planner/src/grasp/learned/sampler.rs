@@ -6,10 +6,10 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::clouds::{Cloud, Clouds};
 use super::encoder::encode;
 use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
-use super::{Cloud, Clouds};
 use crate::error::Result;
 
 /// The opening the sampler's grasps start with (the hand fully open).

@@ -5,10 +5,10 @@ use kinematics::gripper::Grasp;
 use nalgebra::Point3;
 
 use super::cloud_input::{CloudInput, centred_poses};
+use super::clouds::{Cloud, Clouds};
 use super::encoder::{Encoded, encode};
 use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
-use super::{Cloud, Clouds};
 use crate::error::Result;
 use crate::grasp::quality::BetweenFingers;
 
