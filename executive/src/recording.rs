@@ -13,7 +13,9 @@ use kinematics::gripper::Grasp;
 use kinematics::{Link, PandaModel};
 use perception::cloud::LabeledCloud;
 use planner::grasp::ranking::ScoredGrasp;
-use rerun::{Color, LineStrips3D, Points3D, RecordingStream, RecordingStreamBuilder, TextLog};
+use re_sdk::{AsComponents, RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::archetypes::{LineStrips3D, Points3D, TextLog};
+use re_sdk_types::components::Color;
 
 use crate::pick::report::Transition;
 use crate::plan_pictures::{fingertips, score_colour};
@@ -70,7 +72,7 @@ impl Recording {
     }
 
     /// Logs `what` at `at` seconds, keeping the first error.
-    fn log(&mut self, at: f64, entity: &str, what: &impl rerun::AsComponents) {
+    fn log(&mut self, at: f64, entity: &str, what: &impl AsComponents) {
         self.stream.set_duration_secs(TIMELINE, at);
         if let Err(e) = self.stream.log(entity, what)
             && self.failed.is_none()
