@@ -19,6 +19,40 @@ fn the_demo_over_real_processes() {
     a_stopped_executive_leaves_the_motion_to_finish_as_planned();
     bench_clear_accounts_for_every_object_of_a_pile();
     frames_without_masks_are_segmented_by_the_executive();
+    the_log_is_json_for_scripts();
+}
+
+/// `clutch --log json demo`: every transition a JSON object on its own line, with its time,
+/// stages and object inside the pick's span; `CLUTCH_LOG=warn` leaves the transitions out.
+fn the_log_is_json_for_scripts() {
+    let path = one_box_file("demo-json-log");
+    let mut args = vec!["--log", "json"];
+    args.extend(demo_args(&path, &["--max-picks", "1"]));
+    let out = clutch(&args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    let events: Vec<serde_json::Value> = stderr
+        .lines()
+        .filter(|l| l.starts_with('{'))
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect();
+    let done = events
+        .iter()
+        .find(|e| e["from"] == "Verify" && e["to"] == "Done")
+        .unwrap_or_else(|| panic!("no Verify → Done event: {stderr}"));
+    assert_eq!(done["object"], 1, "{done}");
+    assert_eq!(done["span"]["name"], "pick", "{done}");
+    assert!(done["at_s"].as_f64().unwrap() > 0.0, "{done}");
+    assert!(!stderr.lines().any(|l| l.starts_with("[")), "{stderr}");
+    let quiet = std::process::Command::new(bin("clutch", "clutch"))
+        .args(demo_args(&path, &["--max-picks", "1"]))
+        .env("CLUTCH_LOG", "warn")
+        .output()
+        .unwrap();
+    let quiet_err = String::from_utf8_lossy(&quiet.stderr);
+    assert!(quiet.status.success(), "{quiet_err}");
+    assert!(!quiet_err.contains("Verify → Done"), "{quiet_err}");
 }
 
 /// `clutch demo --no-masks`: the simulated camera sends depth only, as a real one; the

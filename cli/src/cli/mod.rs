@@ -9,6 +9,7 @@ mod demo;
 mod eval;
 mod grasps;
 mod kin;
+mod logging;
 mod mine;
 mod motion;
 mod operator;
@@ -39,6 +40,10 @@ pub struct Cli {
     /// (default: the simulated cell, cells/sim.toml).
     #[arg(long, global = true, value_name = "FILE")]
     cell: Option<PathBuf>,
+    /// How the transition log and warnings are written on standard error: text or json (one
+    /// object per line); `CLUTCH_LOG` sets the level (default info).
+    #[arg(long, global = true, value_enum, default_value_t)]
+    log: logging::LogFormat,
     #[command(subcommand)]
     command: Command,
 }
@@ -130,6 +135,7 @@ impl Cli {
 
 /// Runs the parsed command in the cell of `--cell` (the arm of `--urdf`, else of the cell).
 pub fn run(cli: &Cli) -> Result<(), CliError> {
+    logging::init(cli.log)?;
     let cell = match &cli.cell {
         Some(path) => Cell::load(path)?,
         None => Cell::sim(),

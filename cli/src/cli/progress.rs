@@ -1,53 +1,35 @@
-//! A one-line progress bar on standard error for long jobs.
+//! A progress bar on standard error for long jobs (indicatif; drawn on a terminal only).
 
-use std::io::Write;
-use std::time::{Duration, Instant};
+use indicatif::{ProgressBar, ProgressStyle};
 
-/// Redraws `label [#####.....] done/total` at most ten times a second.
+/// `label [#####.....] done/total (elapsed)`, created at the first update (when the total is
+/// known).
 pub struct Progress {
-    label: String,
-    last: Option<Instant>,
-    started: Instant,
+    label: &'static str,
+    bar: Option<ProgressBar>,
 }
 
 impl Progress {
     /// A bar titled `label`.
-    pub fn new(label: &str) -> Self {
-        Self {
-            label: label.to_string(),
-            last: None,
-            started: Instant::now(),
-        }
+    pub fn new(label: &'static str) -> Self {
+        Self { label, bar: None }
     }
 
-    /// Shows `done` of `total`.
+    /// Shows `done` of `total`; the bar stays on screen once done.
     pub fn update(&mut self, done: usize, total: usize) {
-        let now = Instant::now();
-        if done < total
-            && self
-                .last
-                .is_some_and(|t| now - t < Duration::from_millis(100))
-        {
-            return;
-        }
-        self.last = Some(now);
-        let width = 30;
-        let filled = (done * width)
-            .checked_div(total)
-            .unwrap_or(width)
-            .min(width);
-        let mut err = std::io::stderr().lock();
-        let _ = write!(
-            err,
-            "\r{} [{}{}] {done}/{total} ({:.0} s)",
-            self.label,
-            "#".repeat(filled),
-            ".".repeat(width - filled),
-            self.started.elapsed().as_secs_f64()
-        );
+        let label = self.label;
+        let bar = self.bar.get_or_insert_with(|| {
+            let style = ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
+                .map(|s| s.progress_chars("#>."))
+                .unwrap_or_else(|_| ProgressStyle::default_bar());
+            ProgressBar::new(total as u64)
+                .with_style(style)
+                .with_message(label)
+        });
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
         if done >= total {
-            let _ = writeln!(err);
+            bar.finish();
         }
-        let _ = err.flush();
     }
 }

@@ -91,7 +91,7 @@ pub fn serve(
         .create()
         .map_err(ipc("operator server"))?;
     lock(&status).text = "ready".into();
-    eprintln!("clutch serve: ready for orders on {OPERATOR_SERVICE}");
+    tracing::info!("clutch serve: ready for orders on {OPERATOR_SERVICE}");
     let mut pending_look = None;
     while node.wait(Duration::from_millis(2)).is_ok() {
         if let Some(active) = pending_look.take() {

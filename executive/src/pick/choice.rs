@@ -62,7 +62,7 @@ impl Executive {
                 ));
             }
             if let Err(e) = written {
-                eprintln!("warning: planning picture not written: {e}");
+                tracing::warn!("planning picture not written: {e}");
             }
         }
         planned

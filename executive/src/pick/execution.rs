@@ -41,10 +41,11 @@ impl Executive {
                     if retry == 1 {
                         self.motions.resumed += 1;
                     }
-                    eprintln!(
-                        "[{:8.3} s] {:?}: the link failed {at:.3} s into the motion ({faults}); \
+                    tracing::warn!(
+                        target: super::TRANSITIONS,
+                        at_s = self.started.elapsed().as_secs_f64(),
+                        "{:?}: the link failed {at:.3} s into the motion ({faults}); \
                          recovered, going on from where the arm stopped ({retry} of {LINK_RETRIES})",
-                        self.started.elapsed().as_secs_f64(),
                         self.stage
                     );
                     let q = self.robot.q()?;

@@ -49,6 +49,11 @@ const MAX_REMOVALS: usize = 2;
 /// level), so that two objects blocking each other cannot recurse.
 const MAX_DEPTH: usize = 1;
 
+/// The `tracing` target of the transition log: one `info` event per transition, with its
+/// time since the executive started (`at_s`), the stages (`from`, `to`) and the target's id
+/// (`object`), inside a `pick` span per pick.
+pub const TRANSITIONS: &str = "clutch::transition";
+
 /// What sees every transition.
 type Watcher = Box<dyn FnMut(&Transition)>;
 
@@ -150,7 +155,17 @@ impl Executive {
             at: self.started.elapsed().as_secs_f64(),
             target: self.target,
         };
-        eprintln!("[{:8.3} s] {:?} → {:?}: {}", t.at, t.from, t.to, t.reason);
+        tracing::info!(
+            target: TRANSITIONS,
+            at_s = t.at,
+            from = ?t.from,
+            to = ?t.to,
+            object = t.target.map(id_of_label),
+            "{:?} → {:?}: {}",
+            t.from,
+            t.to,
+            t.reason
+        );
         if let Some(w) = self.watcher.as_mut() {
             w(&t);
         }
@@ -209,6 +224,7 @@ impl Executive {
 
     /// Picks the object labelled `target` and drops it beside the table.
     pub fn pick(&mut self, target: u16) -> PickReport {
+        let _span = tracing::info_span!("pick", object = id_of_label(target)).entered();
         let mut report = PickReport {
             target,
             attempts: 0,
