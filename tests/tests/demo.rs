@@ -278,7 +278,14 @@ fn the_quick_start_clears_the_demo_table() {
 /// back as the one given.
 fn a_moved_cell_clears_the_demo_table() {
     let cell_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../cells/moved.toml");
-    let out = clutch(&["--cell", cell_file.to_str().unwrap(), "demo"]);
+    let pictures = std::env::temp_dir().join(format!("clutch-moved-cell-{}", std::process::id()));
+    let out = clutch(&[
+        "--cell",
+        cell_file.to_str().unwrap(),
+        "demo",
+        "--pictures",
+        pictures.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stdout}\n{stderr}");
