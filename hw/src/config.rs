@@ -188,7 +188,14 @@ impl HwConfig {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| HwError::Config(format!("config {name}: {e}")))?;
-        let de = &mut serde_json::Deserializer::from_str(&text);
+        Self::from_json(&text, path)
+    }
+
+    /// Parses and checks the config file `text` of `path` (which names it in errors and
+    /// whose folder relative paths resolve against).
+    pub fn from_json(text: &str, path: &Path) -> Result<Self, HwError> {
+        let name = path.display().to_string();
+        let de = &mut serde_json::Deserializer::from_str(text);
         let mut config: HwConfig = serde_path_to_error::deserialize(de)
             .map_err(|e| HwError::Config(format!("config {name}: {}: {}", e.path(), e.inner())))?;
         for file in [

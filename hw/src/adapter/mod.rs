@@ -7,7 +7,7 @@
 
 mod player;
 mod ports;
-mod validate;
+pub mod validate;
 
 use std::time::Duration;
 

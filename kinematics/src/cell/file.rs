@@ -11,7 +11,7 @@ fn line_of(text: &str, offset: usize) -> usize {
 }
 
 /// Parses and checks a cell; `file` names it in errors.
-pub(super) fn parse(text: &str, file: &Path) -> Result<Cell, CellError> {
+fn parse(text: &str, file: &Path) -> Result<Cell, CellError> {
     let de = toml::Deserializer::parse(text).map_err(|e| CellError::Syntax {
         file: file.to_path_buf(),
         line: e.span().map_or(1, |s| line_of(text, s.start)),
@@ -63,6 +63,11 @@ fn line_of_key(text: &str, key: &str) -> Option<usize> {
 }
 
 impl Cell {
+    /// Parses and checks the cell file `text`; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &Path) -> Result<Cell, CellError> {
+        parse(text, file)
+    }
+
     /// The simulated cell, `cells/sim.toml` as shipped (built in).
     pub fn sim() -> Cell {
         // The shipped file is parsed by this crate's tests; it cannot fail here.

@@ -1,7 +1,7 @@
 use super::*;
 
 fn parse(text: &str) -> Result<Cell, CellError> {
-    file::parse(text, "test.toml".as_ref())
+    Cell::from_toml(text, "test.toml".as_ref())
 }
 
 const SIM: &str = include_str!("../../../cells/sim.toml");

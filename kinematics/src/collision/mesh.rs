@@ -39,6 +39,15 @@ impl TriangleMesh {
 /// Materials are ignored; a missing file, a parse error, an empty mesh or a non-finite
 /// vertex is an error naming the file.
 pub fn load_obj(path: &Path, scale: [f64; 3]) -> Result<TriangleMesh> {
+    let bytes = std::fs::read(path).map_err(|e| KinematicsError::Mesh {
+        file: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    parse_obj(&bytes, path, scale)
+}
+
+/// An OBJ file's `bytes` as a mesh, scaled per axis ([`load_obj`]); `path` names it in errors.
+pub fn parse_obj(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<TriangleMesh> {
     let fail = |reason: String| KinematicsError::Mesh {
         file: path.to_path_buf(),
         reason,
@@ -48,7 +57,11 @@ pub fn load_obj(path: &Path, scale: [f64; 3]) -> Result<TriangleMesh> {
         single_index: true,
         ..Default::default()
     };
-    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| fail(e.to_string()))?;
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+        .map_err(|e| fail(e.to_string()))?;
     let mut mesh = TriangleMesh::default();
     for model in &models {
         let base = mesh.vertices.len() as u32;
