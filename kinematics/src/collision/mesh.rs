@@ -57,8 +57,11 @@ pub fn parse_obj(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<TriangleM
         single_index: true,
         ..Default::default()
     };
+    let text = std::str::from_utf8(bytes).map_err(|e| fail(format!("not text: {e}")))?;
+    let text = super::obj_text::positions_and_faces(text)
+        .map_err(|(line, why)| fail(format!("line {line}: {why}")))?;
     let (models, _materials) =
-        tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+        tobj::load_obj_buf(&mut std::io::Cursor::new(text.as_bytes()), &options, |_| {
             Err(tobj::LoadError::OpenFileFailed)
         })
         .map_err(|e| fail(e.to_string()))?;

@@ -3,6 +3,7 @@
 //! ignored) and against obstacles (shapes, a voxel grid, or a point cloud with a margin).
 
 pub mod mesh;
+mod obj_text;
 pub mod obstacles;
 mod pieces;
 
