@@ -260,15 +260,22 @@ fn the_demo_runs_every_stage_of_a_pick() {
 /// `clutch demo` as the README's quick start runs it: the demo table, every object gone.
 fn the_quick_start_clears_the_demo_table() {
     let dir = std::env::temp_dir().join(format!("clutch-quick-start-{}", std::process::id()));
-    let out = clutch(&["demo", "--pictures", dir.to_str().unwrap()]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    demo_clears_five(&["demo", "--pictures", dir.to_str().unwrap()]);
+}
+
+/// Runs `clutch` with `args`, checks that it cleared all five objects of the demo table with
+/// none left or knocked off; its standard output and error.
+fn demo_clears_five(args: &[&str]) -> (String, String) {
+    let out = clutch(args);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{stdout}\n{stderr}");
     assert!(
         stdout.contains("cleared 5 of 5 objects")
             && stdout.contains(", 0 still on the table, 0 knocked off"),
         "{stdout}\n{stderr}"
     );
+    (stdout, stderr)
 }
 
 /// `clutch --cell cells/moved.toml demo`: a smaller table 5 cm higher and shifted, the drop
@@ -279,21 +286,13 @@ fn the_quick_start_clears_the_demo_table() {
 fn a_moved_cell_clears_the_demo_table() {
     let cell_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../cells/moved.toml");
     let pictures = std::env::temp_dir().join(format!("clutch-moved-cell-{}", std::process::id()));
-    let out = clutch(&[
+    let (stdout, stderr) = demo_clears_five(&[
         "--cell",
         cell_file.to_str().unwrap(),
         "demo",
         "--pictures",
         pictures.to_str().unwrap(),
     ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stdout}\n{stderr}");
-    assert!(
-        stdout.contains("cleared 5 of 5 objects")
-            && stdout.contains(", 0 still on the table, 0 knocked off"),
-        "{stdout}\n{stderr}"
-    );
     let dropped = stderr
         .lines()
         .filter(|l| l.contains("left the table") && l.contains("hand at (0.35, -0.40, 0.40) m"))
