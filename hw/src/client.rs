@@ -39,10 +39,7 @@ impl Client {
     }
 
     fn node() -> Result<Node<ipc::Service>, HwError> {
-        service::quiet_iceoryx2();
-        NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(ipc("create node"))
+        service::node("create node")
     }
 
     /// Opens every service of the contract (creating those the adapter has not yet).

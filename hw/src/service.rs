@@ -1,6 +1,9 @@
 //! Opening the contract's services with the same settings on every side (iceoryx2 refuses
 //! to open a service whose settings or payload type differ from its creator's).
 
+use std::time::Duration;
+
+use iceoryx2::config::Config;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe, request_response};
 
@@ -19,6 +22,23 @@ const FRAME_BUFFER: usize = 2;
 /// is what clutch wants); `IOX2_LOG_LEVEL` still sets another level.
 pub fn quiet_iceoryx2() {
     set_log_level_from_env_or(LogLevel::Error);
+}
+
+/// How long opening a service waits for another process to finish creating it. iceoryx2's
+/// default of 1 s is too short when both sides start together on a loaded machine (the
+/// creator descheduled mid-creation makes the opener fail with `HangsInCreation`).
+pub const CREATION_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// A node of this process (`what` names it in errors), opening services with
+/// [`CREATION_TIMEOUT`]; iceoryx2 is quietened first.
+pub fn node(what: &str) -> Result<Node<ipc::Service>, HwError> {
+    quiet_iceoryx2();
+    let mut config = Config::global_config().clone();
+    config.global.creation_timeout = CREATION_TIMEOUT;
+    NodeBuilder::new()
+        .config(&config)
+        .create::<ipc::Service>()
+        .map_err(ipc(what))
 }
 
 /// The iceoryx2 name of the contract's service `name`.

@@ -31,9 +31,7 @@ impl Operator {
         let not_running = |what: &str, e: &dyn std::fmt::Debug| {
             format!("{what}: {e:?} — is the executive running? (start it with `clutch serve`)")
         };
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| format!("operator node: {e:?}"))?;
+        let node = hw::service::node("operator node").map_err(|e| e.to_string())?;
         let client = node
             .service_builder(&service_name(OPERATOR_SERVICE).map_err(|e| e.to_string())?)
             .request_response::<OperatorRequest, OperatorResponse>()

@@ -57,7 +57,7 @@ pub fn serve(
     let (looks_tx, looks) = mpsc::channel::<Result<(Vec<SeenObject>, String), String>>();
     let (ready_tx, ready) = mpsc::channel::<Result<Arc<AtomicBool>, String>>();
     let shared = Arc::clone(&status);
-    std::thread::Builder::new()
+    let worker = std::thread::Builder::new()
         .name("executive".into())
         .spawn(move || {
             let worker = Worker::start(make, shared, pictures, max_picks);
@@ -79,9 +79,7 @@ pub fn serve(
         .map_err(|_| HwError::Config("the executive thread ended at start".into()))?
         .map_err(HwError::Config)?;
 
-    let node = NodeBuilder::new()
-        .create::<ipc::Service>()
-        .map_err(ipc("operator node"))?;
+    let node = hw::service::node("operator node")?;
     let server = node
         .service_builder(&service_name(OPERATOR_SERVICE)?)
         .request_response::<OperatorRequest, OperatorResponse>()
@@ -140,6 +138,12 @@ pub fn serve(
             let _ = active.send_copy(response(&status, accepted, &why));
         }
     }
+    // Terminated: stop the running order, then let the worker drop the executive, so that
+    // its ports leave iceoryx2 cleanly (a killed process leaves dead nodes for the next
+    // start to clean up while it opens the same services).
+    abort.store(true, Ordering::SeqCst);
+    drop(orders);
+    let _ = worker.join();
     Ok(())
 }
 
@@ -241,9 +245,7 @@ impl Worker {
         pictures: PathBuf,
         max_picks: usize,
     ) -> Result<Self, String> {
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| format!("progress node: {e:?}"))?;
+        let node = hw::service::node("progress node").map_err(|e| e.to_string())?;
         let publisher = node
             .service_builder(&service_name(PROGRESS_SERVICE).map_err(|e| e.to_string())?)
             .publish_subscribe::<Progress>()

@@ -23,7 +23,6 @@ use crate::messages::{
     AdapterAction, AdapterRequest, AdapterResponse, GripperRequest, GripperResponse, Refusal,
     RobotMode, RobotState, TrajectoryAck, TrajectoryHeader, TrajectoryPoint, errors,
 };
-use crate::service::quiet_iceoryx2;
 use player::Player;
 use ports::AdapterPorts;
 use validate::Validation;
@@ -87,10 +86,7 @@ pub fn run<D: Driver>(
     config: &AdapterConfig,
     ready: impl FnOnce(),
 ) -> Result<AdapterReport, HwError> {
-    quiet_iceoryx2();
-    let node = NodeBuilder::new()
-        .create::<ipc::Service>()
-        .map_err(ipc("create node"))?;
+    let node = crate::service::node("create node")?;
     let cleaned = node.try_cleanup_dead_nodes();
     if crate::service::adapter_running(&node)? {
         return Err(HwError::AdapterRunning);

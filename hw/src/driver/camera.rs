@@ -7,7 +7,6 @@ use std::ptr::addr_of_mut;
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
-use iceoryx2::prelude::*;
 use kinematics::camera::{Intrinsics, LabelImage};
 use nalgebra::Isometry3;
 use sim::Scene;
@@ -66,9 +65,7 @@ impl CameraWorker {
         let mut render = RenderScene::new(scene).map_err(|e| HwError::Config(e.to_string()))?;
         let (requests, inbox) = mpsc::channel::<FrameRequest>();
         let setup = || {
-            let node = NodeBuilder::new()
-                .create::<ipc::Service>()
-                .map_err(ipc("camera node"))?;
+            let node = service::node("camera node")?;
             let publisher = service::camera(&node)?
                 .publisher_builder()
                 .create()
