@@ -35,7 +35,7 @@ pub enum DriverKind {
 pub struct FaultEntry {
     /// The cycle it happens at.
     pub cycle: u64,
-    /// `estop`, `reflex`, `link` or `frozen`.
+    /// `estop`, `reflex`, `link`, `frozen` or `frame`.
     pub fault: FaultName,
 }
 
@@ -51,18 +51,21 @@ pub enum FaultName {
     Link,
     /// The driver freezes.
     Frozen,
+    /// A camera frame never comes.
+    Frame,
 }
 
 impl FaultName {
-    /// Parses `estop`, `reflex`, `link` or `frozen`.
+    /// Parses `estop`, `reflex`, `link`, `frozen` or `frame`.
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "estop" => Ok(Self::Estop),
             "reflex" => Ok(Self::Reflex),
             "link" => Ok(Self::Link),
             "frozen" => Ok(Self::Frozen),
+            "frame" => Ok(Self::Frame),
             other => Err(format!(
-                "unknown fault {other}; estop, reflex, link or frozen"
+                "unknown fault {other}; estop, reflex, link, frozen or frame"
             )),
         }
     }
@@ -73,6 +76,7 @@ impl FaultName {
             Self::Reflex => Fault::Reflex,
             Self::Link => Fault::LinkLost,
             Self::Frozen => Fault::Frozen,
+            Self::Frame => Fault::FrameLost,
         }
     }
 }

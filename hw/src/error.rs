@@ -19,6 +19,9 @@ pub enum HwError {
         "another clutch-hw is already running (the robot state service has its publisher); stop it first"
     )]
     AdapterRunning,
+    /// This process may not use the services (they belong to another user).
+    #[error("{0}")]
+    Access(String),
     /// The other process did not answer in time.
     #[error("timeout: {0}")]
     Timeout(String),

@@ -1,6 +1,8 @@
 //! Opening the contract's services with the same settings on every side (iceoryx2 refuses
 //! to open a service whose settings or payload type differ from its creator's).
 
+use std::os::unix::fs::MetadataExt;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use iceoryx2::config::Config;
@@ -29,16 +31,75 @@ pub fn quiet_iceoryx2() {
 /// creator descheduled mid-creation makes the opener fail with `HangsInCreation`).
 pub const CREATION_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// The environment variable that gives clutch's iceoryx2 files a prefix of their own
+/// (default iceoryx2's `iox2_`): processes with the same prefix see each other, and no one
+/// else — two cells on one host, or a soak run beside the tests.
+pub const PREFIX_VARIABLE: &str = "CLUTCH_IPC_PREFIX";
+
+/// The prefix of this process's iceoryx2 files: `$CLUTCH_IPC_PREFIX`, else iceoryx2's own.
+pub fn file_prefix() -> String {
+    std::env::var_os(PREFIX_VARIABLE).map_or_else(
+        || Config::global_config().global.prefix.to_string(),
+        |p| p.to_string_lossy().into_owned(),
+    )
+}
+
+/// iceoryx2's folder of nodes, services and event sockets (its shared memory is in
+/// `/dev/shm`).
+pub fn root_folder() -> PathBuf {
+    PathBuf::from(Config::global_config().global.root_path().to_string())
+}
+
 /// A node of this process (`what` names it in errors), opening services with
-/// [`CREATION_TIMEOUT`]; iceoryx2 is quietened first.
+/// [`CREATION_TIMEOUT`]; iceoryx2 is quietened first. Refused unless iceoryx2's folder is
+/// this user's own and closed to other users' writes: every file iceoryx2 creates in it
+/// and in shared memory is readable and writable by its owner only, so clutch's services
+/// are open to the processes of the user who started them, and to no one else.
 pub fn node(what: &str) -> Result<Node<ipc::Service>, HwError> {
     quiet_iceoryx2();
+    check_folder_owner(&root_folder())?;
     let mut config = Config::global_config().clone();
     config.global.creation_timeout = CREATION_TIMEOUT;
+    let prefix = file_prefix();
+    config.global.prefix = iceoryx2::prelude::FileName::new(prefix.as_bytes()).map_err(|e| {
+        HwError::Config(format!(
+            "{PREFIX_VARIABLE}={prefix}: not a file name prefix ({e:?})"
+        ))
+    })?;
     NodeBuilder::new()
         .config(&config)
         .create::<ipc::Service>()
         .map_err(ipc(what))
+}
+
+/// Refuses `folder` (iceoryx2's) when another user owns it, or when others may write into
+/// it (they could plant a service of their own there); a folder not there yet is created by
+/// iceoryx2, owned by this user, open to no one else's writes.
+fn check_folder_owner(folder: &Path) -> Result<(), HwError> {
+    let meta = match std::fs::metadata(folder) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(HwError::Access(format!("{}: {e}", folder.display()))),
+    };
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let me = unsafe { libc::geteuid() };
+    if meta.uid() != me {
+        return Err(HwError::Access(format!(
+            "iceoryx2's folder {} belongs to uid {}, not to this process's uid {me}: clutch's \
+             services are open to the user who started them only (docs/operator.md)",
+            folder.display(),
+            meta.uid()
+        )));
+    }
+    if meta.mode() & 0o022 != 0 {
+        return Err(HwError::Access(format!(
+            "iceoryx2's folder {} can be written by other users (mode {:o}): with no clutch \
+             process running, remove it so that it is created anew, closed to them",
+            folder.display(),
+            meta.mode() & 0o7777
+        )));
+    }
+    Ok(())
 }
 
 /// The iceoryx2 name of the contract's service `name`.

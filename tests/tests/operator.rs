@@ -103,6 +103,7 @@ fn look_then_pick_runs_every_stage() {
     let scene = one_box_file("operator-pick");
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures, &[]);
+    another_users_orders_are_refused();
     let out = clutch(&["status"]);
     assert!(text(&out).contains("Idle (idle)"), "{}", text(&out));
     let out = clutch(&["look"]);
@@ -144,6 +145,49 @@ fn look_then_pick_runs_every_stage() {
         "1 objects visible"
     };
     assert!(text(&out).contains(visible), "{log}\n{}", text(&out));
+}
+
+/// Orders from a process of another user — the system's `nobody`, its uid and gid — are
+/// refused before they reach the executive (iceoryx2's files are their owner's only, and
+/// clutch refuses iceoryx2's folder of another user), saying why; the executive stays idle
+/// (the caller checks). Running a process as another user takes root: as any other user
+/// this says so and checks nothing.
+fn another_users_orders_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    use std::os::unix::process::CommandExt;
+
+    // SAFETY: geteuid has no preconditions.
+    let me = unsafe { libc::geteuid() };
+    if me != 0 {
+        eprintln!("not root: orders from another user are not tried");
+        return;
+    }
+    // A copy of clutch the other user may run, wherever the checkout lies.
+    let dir = std::env::temp_dir().join(format!("clutch-other-user-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let exe = dir.join("clutch");
+    std::fs::copy(bin("clutch", "clutch"), &exe).unwrap();
+    for p in [&dir, &exe] {
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    for order in [&["pick", "1"][..], &["clear"], &["abort"], &["status"]] {
+        let out = Command::new(&exe)
+            .args(order)
+            .uid(65534)
+            .gid(65534)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let said = text(&out);
+        assert!(!out.status.success(), "{order:?} as nobody: {said}");
+        assert!(
+            said.contains(&format!(
+                "belongs to uid {me}, not to this process's uid 65534"
+            )),
+            "{order:?} as nobody: {said}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The target stands between three boxes: one on its −x side, two on its ±y sides, 5 mm

@@ -29,6 +29,9 @@ pub enum BenchCommand {
     Clear(super::bench_clear::ClearBenchArgs),
     /// One target's whole planning, stage by stage (medians).
     Plan(super::bench_plan::PlanBenchArgs),
+    /// Clearing scene after scene through `clutch serve` for minutes, a fault in each round:
+    /// hangs, leaks and memory.
+    Soak(super::bench_soak::SoakBenchArgs),
 }
 
 /// Which driver the benchmarked adapter runs.
@@ -66,6 +69,7 @@ impl BenchCommand {
             BenchCommand::Hw(a) => a.json,
             BenchCommand::Clear(a) => a.json,
             BenchCommand::Plan(a) => a.json,
+            BenchCommand::Soak(a) => a.json,
         }
     }
 }
@@ -364,5 +368,6 @@ pub fn run(setup: &super::common::Setup<'_>, command: &BenchCommand) -> Result<(
         BenchCommand::Hw(args) => run_hw(args),
         BenchCommand::Clear(args) => super::bench_clear::run_clear(setup, args),
         BenchCommand::Plan(args) => super::bench_plan::run(setup, args),
+        BenchCommand::Soak(args) => super::bench_soak::run_soak(setup, args),
     }
 }

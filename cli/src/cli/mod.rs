@@ -3,6 +3,7 @@
 mod bench;
 mod bench_clear;
 mod bench_plan;
+mod bench_soak;
 mod common;
 mod dataset;
 mod demo;

@@ -142,6 +142,7 @@ pub fn run_operator(command: OperatorCommand<'_>) -> Result<(), CliError> {
         OperatorCommand::Pick(args) => {
             let end = operator.run(
                 &OperatorRequest::new(OperatorAction::Pick, &[args.id])?,
+                None,
                 show,
             )?;
             println!("{end}");
@@ -152,6 +153,7 @@ pub fn run_operator(command: OperatorCommand<'_>) -> Result<(), CliError> {
         OperatorCommand::Clear(args) => {
             let end = operator.run(
                 &OperatorRequest::new(OperatorAction::Clear, &args.order)?,
+                None,
                 show,
             )?;
             println!("{end}");

@@ -82,12 +82,15 @@ impl Operator {
     }
 
     /// Sends an order and, once taken, shows each of its progress events with `show` until
-    /// the one that ends it; its text.
+    /// the one that ends it; its text. With a `limit`, an order still running after it is
+    /// an error.
     pub fn run(
         &self,
         request: &OperatorRequest,
+        limit: Option<Duration>,
         mut show: impl FnMut(&Progress),
     ) -> Result<String, String> {
+        let started = Instant::now();
         let answer = self.ask(request)?;
         if answer.accepted == 0 {
             return Err(read_text(&answer.text));
@@ -115,6 +118,14 @@ impl Operator {
                     return Ok(read_text(&s.text));
                 }
                 asked = Instant::now();
+            }
+            if let Some(limit) = limit
+                && started.elapsed() >= limit
+            {
+                return Err(format!(
+                    "the order did not end within {:.0} s",
+                    limit.as_secs_f64()
+                ));
             }
             if self.node.wait(Duration::from_millis(5)).is_err() {
                 return Err("interrupted".into());

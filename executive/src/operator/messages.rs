@@ -81,6 +81,59 @@ impl OperatorRequest {
     pub fn objects(&self) -> &[u32] {
         &self.objects[..(self.count as usize).min(MAX_OBJECTS)]
     }
+
+    /// What the request asks for, as it arrived, or why it is none: an unknown action, or
+    /// for an order an id that names no instance, a pick of other than one object, more
+    /// objects counted than the message holds. Status and abort ignore the objects: they
+    /// are always answered.
+    pub fn decode(&self) -> Result<Request, String> {
+        let action = OperatorAction::from_wire(self.action)
+            .ok_or_else(|| format!("unknown action {}", self.action))?;
+        let labels = || -> Result<Vec<u16>, String> {
+            if self.count as usize > MAX_OBJECTS {
+                return Err(format!(
+                    "{} objects counted, a request holds {MAX_OBJECTS}",
+                    self.count
+                ));
+            }
+            self.objects()
+                .iter()
+                .map(|id| label_of_id(*id).ok_or_else(|| format!("no object has the id {id}")))
+                .collect()
+        };
+        match action {
+            OperatorAction::Status => Ok(Request::Status),
+            OperatorAction::Abort => Ok(Request::Abort),
+            OperatorAction::Look => Ok(Request::Order(Order::Look)),
+            OperatorAction::Pick => match labels()?[..] {
+                [label] => Ok(Request::Order(Order::Pick(label))),
+                ref other => Err(format!("pick names one object, not {}", other.len())),
+            },
+            OperatorAction::Clear => Ok(Request::Order(Order::Clear(labels()?))),
+        }
+    }
+}
+
+/// A request decoded: answered at once (status, abort) or an order for the executive.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Request {
+    /// Where the executive is.
+    Status,
+    /// Stop the motion and end the order.
+    Abort,
+    /// An order, taken when the executive is idle.
+    Order(Order),
+}
+
+/// An order, its objects as instance labels.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Order {
+    /// Observe the table.
+    Look,
+    /// Pick the object of this label.
+    Pick(u16),
+    /// Clear the table in this order of labels (none: most visible first).
+    Clear(Vec<u16>),
 }
 
 /// An object seen on the table. Layout: `id: u32`, `pixels: u32`, `centroid, size: [f64; 3]`
@@ -189,5 +242,34 @@ mod tests {
         assert_eq!(label_of_id(id_of_label(7)), Some(7));
         assert_eq!(label_of_id(0), None);
         assert!(OperatorRequest::new(OperatorAction::Clear, &[1; 33]).is_err());
+    }
+
+    #[test]
+    fn requests_decode_to_orders_or_say_why_not() {
+        let raw = |action: u32, count: u32, objects: &[u32]| {
+            let mut r = OperatorRequest::new(OperatorAction::Status, objects).unwrap();
+            (r.action, r.count) = (action, count);
+            r.decode()
+        };
+        let first = LabelImage::object_label(0);
+        assert_eq!(raw(2, 1, &[3]), Ok(Request::Order(Order::Pick(first + 2))));
+        assert_eq!(
+            raw(3, 2, &[2, 1]),
+            Ok(Request::Order(Order::Clear(vec![first + 1, first])))
+        );
+        assert_eq!(raw(3, 0, &[]), Ok(Request::Order(Order::Clear(vec![]))));
+        assert_eq!(raw(9, 0, &[]), Err("unknown action 9".into()));
+        assert_eq!(
+            raw(2, 2, &[1, 2]),
+            Err("pick names one object, not 2".into())
+        );
+        assert_eq!(raw(2, 1, &[0]), Err("no object has the id 0".into()));
+        assert_eq!(
+            raw(3, 40, &[1]),
+            Err("40 objects counted, a request holds 32".into())
+        );
+        // Status and abort are answered whatever the objects say.
+        assert_eq!(raw(5, u32::MAX, &[0, 0]), Ok(Request::Abort));
+        assert_eq!(raw(4, 7, &[0]), Ok(Request::Status));
     }
 }

@@ -16,19 +16,12 @@ use hw::service::service_name;
 use iceoryx2::prelude::*;
 
 use super::messages::{
-    OPERATOR_SERVICE, OperatorAction, OperatorRequest, OperatorResponse, PROGRESS_SERVICE,
-    Progress, SeenObject, id_of_label, label_of_id, text,
+    OPERATOR_SERVICE, OperatorRequest, OperatorResponse, Order, PROGRESS_SERVICE, Progress,
+    Request, SeenObject, id_of_label, text,
 };
 use super::view::{seen_objects, write_picture};
 use crate::clear::clear;
 use crate::pick::{Executive, PickResult, Stage, Transition};
-
-/// An order for the worker.
-enum Order {
-    Look,
-    Pick(u16),
-    Clear(Vec<u16>),
-}
 
 /// What the request thread knows of the worker.
 struct Status {
@@ -104,36 +97,33 @@ pub fn serve(
         while let Some(active) = server.receive().map_err(ipc("operator request"))? {
             let request = *active.payload();
             let busy = lock(&status).busy || pending_look.is_some();
-            let (accepted, why) = match OperatorAction::from_wire(request.action) {
-                None => (false, format!("unknown action {}", request.action)),
-                Some(OperatorAction::Status) => (true, lock(&status).text.clone()),
-                Some(OperatorAction::Abort) => {
+            let (accepted, why) = match request.decode() {
+                Err(e) => (false, e),
+                Ok(Request::Status) => (true, lock(&status).text.clone()),
+                Ok(Request::Abort) => {
                     abort.store(true, Ordering::SeqCst);
                     (true, "abort sent: the arm brakes to a stop".into())
                 }
-                Some(_) if busy => (false, format!("busy: {}", lock(&status).text)),
-                Some(action) => match order_of(action, &request) {
-                    Err(e) => (false, e),
-                    Ok(order) => {
-                        let look = matches!(order, Order::Look);
-                        {
-                            let mut s = lock(&status);
-                            s.busy = true;
-                            s.text = "order taken".into();
-                        }
-                        // Read before the worker can publish the order's first event.
-                        let response = response(&status, true, "order taken");
-                        if orders.send(order).is_err() {
-                            (false, "the executive stopped".into())
-                        } else if look {
-                            pending_look = Some(active);
-                            continue;
-                        } else {
-                            let _ = active.send_copy(response);
-                            continue;
-                        }
+                Ok(Request::Order(_)) if busy => (false, format!("busy: {}", lock(&status).text)),
+                Ok(Request::Order(order)) => {
+                    let look = matches!(order, Order::Look);
+                    {
+                        let mut s = lock(&status);
+                        s.busy = true;
+                        s.text = "order taken".into();
                     }
-                },
+                    // Read before the worker can publish the order's first event.
+                    let response = response(&status, true, "order taken");
+                    if orders.send(order).is_err() {
+                        (false, "the executive stopped".into())
+                    } else if look {
+                        pending_look = Some(active);
+                        continue;
+                    } else {
+                        let _ = active.send_copy(response);
+                        continue;
+                    }
+                }
             };
             let _ = active.send_copy(response(&status, accepted, &why));
         }
@@ -149,24 +139,6 @@ pub fn serve(
 
 fn lock(status: &Mutex<Status>) -> std::sync::MutexGuard<'_, Status> {
     status.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-/// The worker's order for a request, or why there is none.
-fn order_of(action: OperatorAction, request: &OperatorRequest) -> Result<Order, String> {
-    let labels = request
-        .objects()
-        .iter()
-        .map(|id| label_of_id(*id).ok_or_else(|| format!("no object has the id {id}")))
-        .collect::<Result<Vec<u16>, String>>()?;
-    match action {
-        OperatorAction::Look => Ok(Order::Look),
-        OperatorAction::Pick => match labels[..] {
-            [label] => Ok(Order::Pick(label)),
-            _ => Err(format!("pick names one object, not {}", labels.len())),
-        },
-        OperatorAction::Clear => Ok(Order::Clear(labels)),
-        OperatorAction::Status | OperatorAction::Abort => Err("not an order".into()),
-    }
 }
 
 fn response(status: &Mutex<Status>, accepted: bool, why: &str) -> OperatorResponse {

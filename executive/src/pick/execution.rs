@@ -41,12 +41,14 @@ impl Executive {
                     if retry == 1 {
                         self.motions.resumed += 1;
                     }
-                    tracing::warn!(
-                        target: super::TRANSITIONS,
-                        at_s = self.started.elapsed().as_secs_f64(),
-                        "{:?}: the link failed {at:.3} s into the motion ({faults}); \
-                         recovered, going on from where the arm stopped ({retry} of {LINK_RETRIES})",
-                        self.stage
+                    // A transition of the stage to itself: the log, the operator's progress
+                    // events and the recording all say so.
+                    self.go(
+                        self.stage,
+                        format!(
+                            "the link failed {at:.3} s into the motion ({faults}); recovered, \
+                             going on from where the arm stopped ({retry} of {LINK_RETRIES})"
+                        ),
                     );
                     let q = self.robot.q()?;
                     motion = motion

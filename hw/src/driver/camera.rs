@@ -131,6 +131,13 @@ impl CameraWorker {
     }
 
     /// Queues a frame from `camera` with the objects at `objects`; its sequence number.
+    /// A frame that is never rendered nor published (a lost frame, for the fault drills):
+    /// the sequence number it would have had.
+    pub fn lose(&mut self) -> u64 {
+        self.next += 1;
+        self.next
+    }
+
     pub fn request(
         &mut self,
         camera: Isometry3<f64>,

@@ -1,5 +1,6 @@
 //! The fault schedule both drivers play for the executive's fault tests: an emergency stop,
-//! a reflex, a lost link or a frozen driver at a given cycle.
+//! a reflex, a lost link, a frozen driver or a camera frame that never comes, at a given
+//! cycle.
 
 use super::arm::FollowingArm;
 use crate::messages::{RobotMode, errors};
@@ -16,6 +17,8 @@ pub enum Fault {
     LinkLost,
     /// The driver stops producing new states.
     Frozen,
+    /// The first camera frame asked for from its cycle on is never published.
+    FrameLost,
 }
 
 /// Faults and the cycles they happen at.
@@ -43,6 +46,7 @@ impl FaultSchedule {
             let (at, fault, played) = self.faults[k];
             let due = match fault {
                 Fault::LinkLost => at <= cycle && arm.mode() == RobotMode::Moving,
+                Fault::FrameLost => false, // Due at a capture: `loses_frame`.
                 _ => at == cycle,
             };
             if played || !due {
@@ -54,7 +58,24 @@ impl FaultSchedule {
                 Fault::Reflex => arm.reflex(errors::JOINT_REFLEX),
                 Fault::LinkLost => arm.reflex(errors::COMMUNICATION_CONSTRAINTS),
                 Fault::Frozen => self.frozen = true,
+                Fault::FrameLost => {}
             }
+        }
+    }
+
+    /// True when the frame asked for at `cycle` is to be lost: a `FrameLost` due (from its
+    /// cycle on) and not yet played, which this plays.
+    pub fn loses_frame(&mut self, cycle: u64) -> bool {
+        let due = self
+            .faults
+            .iter_mut()
+            .find(|(at, f, played)| *f == Fault::FrameLost && !*played && *at <= cycle);
+        match due {
+            Some(f) => {
+                f.2 = true;
+                true
+            }
+            None => false,
         }
     }
 
@@ -81,5 +102,23 @@ impl FaultSchedule {
         } else {
             0
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lost_frame_is_the_first_asked_for_from_its_cycle_on_and_only_one() {
+        let mut s = FaultSchedule::new(vec![(100, Fault::FrameLost), (300, Fault::FrameLost)]);
+        assert!(!s.loses_frame(99));
+        assert!(s.loses_frame(250));
+        assert!(!s.loses_frame(251));
+        assert!(!s.loses_frame(299));
+        assert!(s.loses_frame(1000));
+        assert!(!s.loses_frame(1001));
+        // It plays nothing on the arm and freezes nothing.
+        assert!(!s.frozen() && s.errors() == 0);
     }
 }

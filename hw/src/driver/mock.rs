@@ -234,6 +234,7 @@ impl Driver for MockDriver {
     fn capture_frame(&mut self) -> Result<u64, String> {
         let q = *self.arm.q();
         match self.camera.as_mut() {
+            Some(camera) if self.faults.loses_frame(self.cycle) => Ok(camera.lose_frame()),
             Some(camera) => camera.capture(&q),
             None => {
                 Err("the mock driver has no camera; give it one with --camera sim:SCENE".into())

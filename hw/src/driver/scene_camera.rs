@@ -190,6 +190,10 @@ impl WristCamera for SceneCamera {
         SceneCamera::capture(self, q)
     }
 
+    fn lose_frame(&mut self) -> u64 {
+        self.worker.lose()
+    }
+
     fn between_fingers(&self, q: &JointVector, width: f64) -> Option<(usize, f64)> {
         self.objects.between_fingers(q, width)
     }

@@ -258,6 +258,9 @@ impl Driver for SimDriver {
     }
 
     fn capture_frame(&mut self) -> Result<u64, String> {
+        if self.faults.loses_frame(self.cycle) {
+            return Ok(self.camera.lose());
+        }
         let hand = *self.link_poses().get(Link::Hand);
         let camera = self.mount.camera_pose(&hand);
         let objects = (0..self.world.object_count())

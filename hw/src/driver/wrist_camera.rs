@@ -31,6 +31,10 @@ pub trait WristCamera: Send {
     /// with on the camera service, or why there is none.
     fn capture(&mut self, q: &JointVector) -> Result<u64, String>;
 
+    /// A frame that is never published (the fault drills' lost frame): the sequence number
+    /// it would have had.
+    fn lose_frame(&mut self) -> u64;
+
     /// The object between the fingers of the hand at `q` opened to `width` (m), and how
     /// wide it is there (where the fingers stop).
     fn between_fingers(&self, q: &JointVector, width: f64) -> Option<(usize, f64)>;
