@@ -35,7 +35,7 @@ pub enum DriverKind {
 pub struct FaultEntry {
     /// The cycle it happens at.
     pub cycle: u64,
-    /// `estop`, `reflex`, `link`, `frozen` or `frame`.
+    /// `estop`, `reflex`, `collision`, `link`, `frozen` or `frame`.
     pub fault: FaultName,
 }
 
@@ -47,6 +47,8 @@ pub enum FaultName {
     Estop,
     /// A reflex.
     Reflex,
+    /// A reflex in the first motion from the cycle on.
+    Collision,
     /// The link to the controller drops.
     Link,
     /// The driver freezes.
@@ -56,16 +58,17 @@ pub enum FaultName {
 }
 
 impl FaultName {
-    /// Parses `estop`, `reflex`, `link`, `frozen` or `frame`.
+    /// Parses `estop`, `reflex`, `collision`, `link`, `frozen` or `frame`.
     pub fn parse(s: &str) -> Result<Self, String> {
         match s {
             "estop" => Ok(Self::Estop),
             "reflex" => Ok(Self::Reflex),
+            "collision" => Ok(Self::Collision),
             "link" => Ok(Self::Link),
             "frozen" => Ok(Self::Frozen),
             "frame" => Ok(Self::Frame),
             other => Err(format!(
-                "unknown fault {other}; estop, reflex, link, frozen or frame"
+                "unknown fault {other}; estop, reflex, collision, link, frozen or frame"
             )),
         }
     }
@@ -74,6 +77,7 @@ impl FaultName {
         match self {
             Self::Estop => Fault::EmergencyStop,
             Self::Reflex => Fault::Reflex,
+            Self::Collision => Fault::Collision,
             Self::Link => Fault::LinkLost,
             Self::Frozen => Fault::Frozen,
             Self::Frame => Fault::FrameLost,

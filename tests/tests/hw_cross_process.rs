@@ -457,9 +457,14 @@ fn a_new_adapter_starts_after_the_old_one_is_killed() {
     unsafe { libc::kill(old.0.id() as i32, libc::SIGKILL) };
     std::thread::sleep(Duration::from_millis(100));
     drop(old);
+    let started = hw::clock::now_ns();
     let mut new = start_adapter(&["--driver", "mock"]);
-    // Fresh states flow again from the new process, and it plays a motion.
-    c.wait_state(START_TIMEOUT).unwrap();
+    // Fresh states flow again from the new process (a state the old one left in the
+    // subscriber's buffer is older than its start), and it plays a motion.
+    let deadline = Instant::now() + START_TIMEOUT;
+    while c.wait_state(START_TIMEOUT).unwrap().timestamp_ns < started {
+        assert!(Instant::now() < deadline, "no state of the new adapter");
+    }
     assert_eq!(
         refusal(&send(&c, 9, &there_and_back(3.0))),
         Some(Refusal::Accepted)

@@ -228,7 +228,16 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
 }
 
 fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
-    let scene = one_box_file("operator-abort");
+    // Three boxes well apart: the clear has two more picks to go when the first reaches
+    // Approach, however fast the machine, so the abort finds it running.
+    let mut s = clutch_tests::one_box_scene([0.05, 0.05, 0.08], 0.5, 0.0);
+    for (id, y) in [(2, 0.2), (3, -0.2)] {
+        let mut o = s.objects[0].clone();
+        o.id = id;
+        o.pose.position = [0.45, y, 0.0];
+        s.objects.push(o);
+    }
+    let scene = clutch_tests::scene_file("operator-abort", &s);
     let pictures = scene.parent().unwrap().join("pictures");
     let _serve = serve(&scene, &pictures, &[]);
     let mut clear = Command::new(bin("clutch", "clutch"))
@@ -266,11 +275,11 @@ fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {
 }
 
 fn a_mock_driver_reflex_brings_the_executive_to_fault_with_its_name() {
-    // The mock robot plays a reflex 1.5 s after it starts: the executive's first move (to
-    // the observation pose) runs into it, or starts after it.
+    // The mock robot collides in its first motion (a reflex at the first moving cycle):
+    // the executive's move to the observation pose, however long the start took.
     let _robot = Running::start(
         &bin("hw", "clutch-hw"),
-        &["--driver", "mock", "--fault", "1500:reflex"],
+        &["--driver", "mock", "--fault", "1:collision"],
     );
     _robot.wait_for("mock robot ready");
     let serve = Running::start(&bin("clutch", "clutch"), &["serve", "--connect"]);

@@ -114,8 +114,23 @@ impl Operator {
             if asked.elapsed() >= ALIVE_EVERY {
                 let s = self.ask(&status)?;
                 if s.busy == 0 {
-                    // Ended between two looks at the events: the status says how.
-                    return Ok(read_text(&s.text));
+                    // Ended between two looks at the events: its last events were published
+                    // before the status turned idle, so they are there to show; else the
+                    // status says how it ended.
+                    let mut end = None;
+                    while let Some(p) = self
+                        .progress
+                        .receive()
+                        .map_err(|e| format!("progress: {e:?}"))?
+                    {
+                        if p.sequence > answer.events {
+                            show(&p);
+                            if p.finished == 1 {
+                                end = Some(read_text(&p.text));
+                            }
+                        }
+                    }
+                    return Ok(end.unwrap_or_else(|| read_text(&s.text)));
                 }
                 asked = Instant::now();
             }

@@ -15,7 +15,7 @@ use hw::driver::sim::{SimConfig, SimDriver};
 use sim::Scene;
 
 const USAGE: &str = "usage: clutch-hw --driver sim|mock|franka [--config FILE] [--cell FILE] [--scene FILE] [--camera sim:SCENE] [--no-masks] \
-[--fault CYCLE:estop|reflex|link|frozen|frame]... [--robot HOST] [--robot-limits robot|panda] [--no-gripper] [--realtime PRIORITY] [--cycles N]";
+[--fault CYCLE:estop|reflex|collision|link|frozen|frame]... [--robot HOST] [--robot-limits robot|panda] [--no-gripper] [--realtime PRIORITY] [--cycles N]";
 
 fn parse() -> Result<HwConfig, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();

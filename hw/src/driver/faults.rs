@@ -1,5 +1,5 @@
 //! The fault schedule both drivers play for the executive's fault tests: an emergency stop,
-//! a reflex, a lost link, a frozen driver or a camera frame that never comes, at a given
+//! a reflex, a collision, a lost link, a frozen driver or a camera frame that never comes, at a given
 //! cycle.
 
 use super::arm::FollowingArm;
@@ -10,8 +10,10 @@ use crate::messages::{RobotMode, errors};
 pub enum Fault {
     /// The emergency stop is pressed.
     EmergencyStop,
-    /// A reflex (as on an external collision).
+    /// A reflex (as on an external collision), at its cycle whatever the arm does.
     Reflex,
+    /// A collision: a reflex at the first moving cycle from its cycle on.
+    Collision,
     /// The link to the robot drops (`communication_constraints_violation`, as after 20 lost
     /// packets in a row), at the first moving cycle from its cycle on.
     LinkLost,
@@ -45,7 +47,9 @@ impl FaultSchedule {
         for k in 0..self.faults.len() {
             let (at, fault, played) = self.faults[k];
             let due = match fault {
-                Fault::LinkLost => at <= cycle && arm.mode() == RobotMode::Moving,
+                Fault::LinkLost | Fault::Collision => {
+                    at <= cycle && arm.mode() == RobotMode::Moving
+                }
                 Fault::FrameLost => false, // Due at a capture: `loses_frame`.
                 _ => at == cycle,
             };
@@ -55,7 +59,7 @@ impl FaultSchedule {
             self.faults[k].2 = true;
             match fault {
                 Fault::EmergencyStop => arm.stop(errors::EMERGENCY_STOP),
-                Fault::Reflex => arm.reflex(errors::JOINT_REFLEX),
+                Fault::Reflex | Fault::Collision => arm.reflex(errors::JOINT_REFLEX),
                 Fault::LinkLost => arm.reflex(errors::COMMUNICATION_CONSTRAINTS),
                 Fault::Frozen => self.frozen = true,
                 Fault::FrameLost => {}
