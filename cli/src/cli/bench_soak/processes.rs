@@ -106,7 +106,8 @@ impl Soak<'_> {
     }
 
     /// A new `clutch-hw --driver sim` on `scene` (the old one stopped first), with the
-    /// fault `(at s, name)` if any; then `clutch serve --connect` if it is not running.
+    /// fault `(at s, name)` if any, once it publishes states; then `clutch serve --connect`
+    /// if it is not running.
     fn start_adapter(&mut self, scene: &Path, fault: Option<(f64, &str)>) -> Result<(), CliError> {
         self.adapter = None;
         let mut args: Vec<String> = vec!["--driver".into(), "sim".into()];
@@ -117,6 +118,14 @@ impl Soak<'_> {
             args.extend(["--fault".into(), format!("{}:{name}", (at * 1000.0) as u64)]);
         }
         self.adapter = Some(AdapterProcess::start(&args, true)?);
+        // As an operator would: orders once the adapter publishes the robot's states.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while !hw::client::Client::adapter_running()? {
+            if Instant::now() > deadline {
+                return Err("the new clutch-hw publishes no states after 60 s".into());
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
         if self.serve.is_none() {
             self.serve = Some(self.start_serve()?);
         }
