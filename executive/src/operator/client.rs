@@ -98,18 +98,8 @@ impl Operator {
         let status = OperatorRequest::new(OperatorAction::Status, &[])?;
         let mut asked = Instant::now();
         loop {
-            while let Some(p) = self
-                .progress
-                .receive()
-                .map_err(|e| format!("progress: {e:?}"))?
-            {
-                if p.sequence <= answer.events {
-                    continue; // An earlier order's.
-                }
-                show(&p);
-                if p.finished == 1 {
-                    return Ok(read_text(&p.text));
-                }
+            if let Some(end) = self.show_events(answer.events, &mut show)? {
+                return Ok(end);
             }
             if asked.elapsed() >= ALIVE_EVERY {
                 let s = self.ask(&status)?;
@@ -117,19 +107,7 @@ impl Operator {
                     // Ended between two looks at the events: its last events were published
                     // before the status turned idle, so they are there to show; else the
                     // status says how it ended.
-                    let mut end = None;
-                    while let Some(p) = self
-                        .progress
-                        .receive()
-                        .map_err(|e| format!("progress: {e:?}"))?
-                    {
-                        if p.sequence > answer.events {
-                            show(&p);
-                            if p.finished == 1 {
-                                end = Some(read_text(&p.text));
-                            }
-                        }
-                    }
+                    let end = self.show_events(answer.events, &mut show)?;
                     return Ok(end.unwrap_or_else(|| read_text(&s.text)));
                 }
                 asked = Instant::now();
@@ -146,5 +124,29 @@ impl Operator {
                 return Err("interrupted".into());
             }
         }
+    }
+
+    /// Shows with `show` the progress events received so far that came after event
+    /// `after` (earlier orders' are skipped); the text of the one that ends the order, if
+    /// it came.
+    fn show_events(
+        &self,
+        after: u64,
+        show: &mut impl FnMut(&Progress),
+    ) -> Result<Option<String>, String> {
+        while let Some(p) = self
+            .progress
+            .receive()
+            .map_err(|e| format!("progress: {e:?}"))?
+        {
+            if p.sequence <= after {
+                continue; // An earlier order's.
+            }
+            show(&p);
+            if p.finished == 1 {
+                return Ok(Some(read_text(&p.text)));
+            }
+        }
+        Ok(None)
     }
 }
