@@ -194,6 +194,56 @@ fn a_motion_stopped_part_way_goes_on_from_where_the_arm_came_to_rest() {
 }
 
 #[test]
+fn a_motion_from_another_configuration_of_its_start_pose_replans_every_segment_that_no_longer_joins()
+ {
+    let ik = solver();
+    let limits = MotionLimits::default();
+    let sampling = LineSampling::default();
+    let grasp = Isometry3::from_parts(
+        Translation3::new(0.5, 0.0, 0.2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let request = PickRequest::new(READY, grasp);
+    let pick = plan_pick(&ik, &limits, &sampling, &request).unwrap().motion;
+    // The approach and the lift, from the pre-grasp, as the executive sends them after the
+    // transit; and the arm holding the pre-grasp pose in another configuration (its last
+    // joint turned 0.1 rad, the others following), as a resumed straight line may leave it.
+    let mut m = Motion::new(pick.segments()[1].sample(0.0).q);
+    for s in &pick.segments()[1..] {
+        m.push(s.clone()).unwrap();
+    }
+    let pregrasp = ik.model().grasp_pose(m.start());
+    let q = *ik
+        .solve_q7(&pregrasp, m.start()[6] + 0.1, m.start()[0])
+        .as_slice()
+        .iter()
+        .min_by(|a, b| {
+            let d = |x: &JointVector| kinematics::ik::distance(x, m.start());
+            d(a).total_cmp(&d(b))
+        })
+        .expect("another configuration of the pre-grasp");
+    assert!(pose_error(&ik.model().grasp_pose(&q), &pregrasp).0 < 1e-6);
+    let rest = m.resumed(0.0, &q, &ik, &limits, &sampling).unwrap();
+    let kinds: Vec<SegmentKind> = rest.segments().iter().map(|s| s.kind).collect();
+    assert_eq!(kinds, vec![SegmentKind::Approach, SegmentKind::Lift]);
+    assert_eq!(rest.start(), &q);
+    // The approach reaches the grasp in another configuration than planned, so the lift
+    // could not have been kept as it was: it is planned again from where the approach ends.
+    let approach_end = rest.segments()[0].goal();
+    assert!(kinematics::ik::distance(approach_end, m.segments()[0].goal()) > 1e-3);
+    assert!(pose_error(&ik.model().grasp_pose(approach_end), &grasp).0 < 1e-5);
+    let (dp, dr) = pose_error(
+        &ik.model().grasp_pose(rest.goal()),
+        &ik.model().grasp_pose(m.goal()),
+    );
+    assert!(
+        dp < 1e-5 && dr < 1e-4,
+        "the lift ends {dp} m, {dr} rad from the planned pose"
+    );
+    assert_passes_checker(&rest, &limits);
+}
+
+#[test]
 fn a_hovering_transit_comes_down_onto_the_pregrasp_from_above() {
     let ik = solver();
     let limits = MotionLimits::default();

@@ -1,6 +1,7 @@
 //! Going on with a motion that stopped part-way (the arm braked when its setpoints stopped
 //! arriving): the segment it stopped in is planned again from where the arm is, of the same
-//! kind and to the same goal, and the segments after it are kept.
+//! kind and to the same goal, and the segments after it are kept where they still join it
+//! (planned again the same way where they do not).
 
 use kinematics::{IkSolver, JointVector};
 
@@ -21,7 +22,10 @@ impl Motion {
     /// The rest of this motion from `q`, where the arm came to rest after stopping `t`
     /// seconds into it: the segment playing at `t` again from `q` (a joint trajectory for a
     /// joint segment, a straight line to the same pose for a Cartesian one), then the
-    /// segments after it unchanged. Empty when `q` is the goal already.
+    /// segments after it — unchanged where they still start where the rest ends, planned
+    /// again the same way where they do not (a straight line planned again may reach its pose
+    /// in another configuration of the redundant arm). Empty when `q` is the goal already.
+    /// `resumed(0.0, q, …)` is the whole motion from `q`.
     pub fn resumed(
         &self,
         t: f64,
@@ -34,38 +38,51 @@ impl Motion {
         let Some(first) = self.segment_at(t) else {
             return Ok(rest);
         };
-        let stopped = &self.segments[first];
-        if kinematics::ik::distance(q, stopped.goal()) > AT_GOAL {
-            let joint = || JointTrajectory::plan(q, stopped.goal(), limits).map(SegmentPath::Joint);
-            let path = match &stopped.path {
-                SegmentPath::Cartesian(line) => {
-                    let now = ik.model().grasp_pose(q);
-                    let end = line.end_pose();
-                    let length = (end.translation.vector - now.translation.vector).norm();
-                    if length < SHORT_LINE.0 && now.rotation.angle_to(&end.rotation) < SHORT_LINE.1
-                    {
-                        joint()?
-                    } else {
-                        SegmentPath::Cartesian(CartesianPath::plan(
-                            ik,
-                            q,
-                            end,
-                            limits,
-                            sampling,
-                            stopped.kind.name(),
-                        )?)
-                    }
-                }
-                SegmentPath::Joint(_) => joint()?,
-            };
-            rest.push(Segment {
-                path,
-                ..stopped.clone()
-            })?;
-        }
-        for segment in &self.segments[first + 1..] {
-            rest.push(segment.clone())?;
+        for segment in &self.segments[first..] {
+            let from = *rest.goal();
+            if kinematics::ik::distance(&from, &segment.sample(0.0).q) <= AT_GOAL {
+                rest.push(segment.clone())?;
+            } else if kinematics::ik::distance(&from, segment.goal()) > AT_GOAL {
+                let path = planned_from(segment, &from, ik, limits, sampling)?;
+                rest.push(Segment {
+                    path,
+                    ..segment.clone()
+                })?;
+            }
         }
         Ok(rest)
+    }
+}
+
+/// `segment` planned again from `q`, of the same kind and to the same goal: a joint
+/// trajectory for a joint segment, a straight line to the same pose for a Cartesian one (in
+/// joint space when the line left is too short to plan).
+fn planned_from(
+    segment: &Segment,
+    q: &JointVector,
+    ik: &IkSolver,
+    limits: &MotionLimits,
+    sampling: &LineSampling,
+) -> Result<SegmentPath> {
+    let joint = || JointTrajectory::plan(q, segment.goal(), limits).map(SegmentPath::Joint);
+    match &segment.path {
+        SegmentPath::Cartesian(line) => {
+            let now = ik.model().grasp_pose(q);
+            let end = line.end_pose();
+            let length = (end.translation.vector - now.translation.vector).norm();
+            if length < SHORT_LINE.0 && now.rotation.angle_to(&end.rotation) < SHORT_LINE.1 {
+                joint()
+            } else {
+                Ok(SegmentPath::Cartesian(CartesianPath::plan(
+                    ik,
+                    q,
+                    end,
+                    limits,
+                    sampling,
+                    segment.kind.name(),
+                )?))
+            }
+        }
+        SegmentPath::Joint(_) => joint(),
     }
 }
