@@ -6,6 +6,12 @@ use super::*;
 /// How many times one motion goes on after the link to the robot failed.
 const LINK_RETRIES: u32 = 3;
 
+/// A motion whose start lies further than this from the measured configuration (rad) is
+/// planned again from the measured one before it is sent: after a motion that went on from
+/// where the arm stopped, the arm may hold the pose the plan expected in another
+/// configuration, or short of it.
+const MEASURED_GAP: f64 = 1e-6;
+
 impl Executive {
     /// A joint move from where the arm is to `q`.
     pub(super) fn move_to(&mut self, q: &JointVector) -> Result<(), RobotError> {
@@ -23,10 +29,17 @@ impl Executive {
         self.run(motion)
     }
 
-    /// Executes `motion`; when the link between the adapter and the robot fails part-way (the
-    /// arm stops and is recovered), goes on from where the arm came to rest, [`LINK_RETRIES`]
-    /// times at most.
+    /// Executes `motion`, from the measured configuration (planned again from it when the
+    /// motion starts elsewhere); when the link between the adapter and the robot fails
+    /// part-way (the arm stops and is recovered), goes on from where the arm came to rest,
+    /// [`LINK_RETRIES`] times at most.
     pub(super) fn run(&mut self, mut motion: Motion) -> Result<(), RobotError> {
+        let q = self.robot.q()?;
+        if kinematics::ik::distance(&q, motion.start()) > MEASURED_GAP {
+            motion = self.continued(&motion, 0.0, &q).map_err(|e| {
+                RobotError::Unfinished(format!("from the measured configuration: {e}"))
+            })?;
+        }
         let mut retry = 0;
         loop {
             let at = self.started.elapsed().as_secs_f64();
@@ -51,14 +64,8 @@ impl Executive {
                         ),
                     );
                     let q = self.robot.q()?;
-                    motion = motion
-                        .resumed(
-                            at,
-                            &q,
-                            &self.arms.ik,
-                            &self.arms.limits,
-                            &self.arms.sampling,
-                        )
+                    motion = self
+                        .continued(&motion, at, &q)
                         .map_err(|e| RobotError::Unfinished(format!("going on: {e}")))?;
                 }
                 Ok(_) => {
@@ -68,6 +75,11 @@ impl Executive {
                 Err(e) => return Err(e),
             }
         }
+    }
+
+    /// The rest of `motion` from `q` after `at` seconds of it (`Motion::resumed`).
+    fn continued(&self, motion: &Motion, at: f64, q: &JointVector) -> planner::Result<Motion> {
+        motion.resumed(at, q, &self.arms.ik, &self.arms.limits, &self.arms.sampling)
     }
 
     /// Where an error leaves the executive: Idle after an operator's abort, else Fault with
