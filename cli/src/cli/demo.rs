@@ -182,7 +182,7 @@ pub fn run(setup: &Setup<'_>, args: &DemoArgs) -> Result<(), CliError> {
         report.left.unwrap_or(0),
         report.knocked_off(scene.objects.len()).unwrap_or(0),
         started.elapsed().as_secs_f64(),
-        executive.log().len(),
+        executive.transitions(),
         executive.motions().finished,
         executive.motions().resumed,
         args.pictures.display()

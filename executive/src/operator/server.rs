@@ -317,7 +317,7 @@ impl Worker {
             from: stage,
             to: stage,
             reason: outcome,
-            at: self.executive.log().last().map_or(0.0, |t| t.at),
+            at: self.executive.last_transition_at(),
             target: None,
         };
         self.progress.borrow_mut().publish(&end, true);

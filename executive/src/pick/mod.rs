@@ -72,7 +72,10 @@ pub struct Executive {
     models: Models,
     config: GraspPlanConfig,
     stage: Stage,
-    log: Vec<Transition>,
+    /// Transitions so far, and when the last one was (s since the executive started): a
+    /// count, not a list, so that an executive serving orders for days does not grow.
+    transitions: usize,
+    last_transition_at: f64,
     watcher: Option<Watcher>,
     target: Option<u16>,
     pictures: Option<PathBuf>,
@@ -119,7 +122,8 @@ impl Executive {
             models,
             config: GraspPlanConfig::default(),
             stage: Stage::Idle,
-            log: Vec::new(),
+            transitions: 0,
+            last_transition_at: 0.0,
             watcher: None,
             target: None,
             pictures: None,
@@ -131,9 +135,14 @@ impl Executive {
         })
     }
 
-    /// Every transition so far.
-    pub fn log(&self) -> &[Transition] {
-        &self.log
+    /// How many transitions there have been (each is logged as it happens).
+    pub fn transitions(&self) -> usize {
+        self.transitions
+    }
+
+    /// When the last transition was (s since the executive started; 0 before the first).
+    pub fn last_transition_at(&self) -> f64 {
+        self.last_transition_at
     }
 
     /// The motions executed so far.
@@ -173,7 +182,8 @@ impl Executive {
             r.transition(&t);
         }
         self.stage = to;
-        self.log.push(t);
+        self.transitions += 1;
+        self.last_transition_at = t.at;
     }
 
     /// Goes to the observation pose and takes one frame; a robot error on the way brings the
