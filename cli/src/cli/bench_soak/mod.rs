@@ -123,10 +123,14 @@ fn print_report(r: &SoakReport) {
         r.recovered_s_max
     );
     println!(
-        "memory (KiB): clutch serve {} after the first round → {} after the last ({} at most); adapter of the first round {} → {}, of the last {} → {}",
-        m.serve_kib[0],
-        m.serve_kib[1],
+        "memory (KiB): clutch serve {} after the first round → {} after the last ({} at most; heap {} → {}, shared memory {} → {}); adapter of the first round {} → {}, of the last {} → {}",
+        m.serve[0].total_kib,
+        m.serve[1].total_kib,
         m.serve_max_kib,
+        m.serve[0].anon_kib,
+        m.serve[1].anon_kib,
+        m.serve[0].shmem_kib,
+        m.serve[1].shmem_kib,
         m.adapter_first_round_kib[0],
         m.adapter_first_round_kib[1],
         m.adapter_last_round_kib[0],

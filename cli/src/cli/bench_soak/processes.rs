@@ -14,7 +14,7 @@ use sim::scene::generate::{GenerateConfig, generate};
 
 use super::super::common::CliError;
 use super::rounds::{FAULTS, Memory, Round, SoakBenchArgs, SoakFault, round_line};
-use super::watch::{Counts, Injector, Resources, resources, rss_kib};
+use super::watch::{Counts, Injector, Resident, Resources, resident, resources};
 
 /// The soak's processes and settings.
 pub(super) struct Soak<'a> {
@@ -46,7 +46,7 @@ impl Soak<'_> {
         let mut rounds = Vec::new();
         let mut adapter_first = [0; 2];
         let mut adapter_last = [0; 2];
-        let mut serve_kib = [0; 2];
+        let mut serve = [Resident::default(); 2];
         let mut serve_max_kib = 0;
         let mut during: Option<[Resources; 2]> = None;
         let mut round = 0;
@@ -62,18 +62,19 @@ impl Soak<'_> {
                 None => [now; 2],
                 Some([lo, hi]) => [lo.min(now), hi.max(now)],
             });
-            let adapter_kib = rss_kib(self.adapter_pid());
+            let adapter_kib = resident(self.adapter_pid()).total_kib;
             if round == 0 {
                 adapter_first[0] = adapter_kib;
             }
             adapter_last[0] = adapter_kib;
-            let r = self.round(&operator, &scene, scene_seed, fault, fault_at)?;
-            adapter_last[1] = rss_kib(self.adapter_pid());
-            serve_kib[1] = rss_kib(self.serve_pid());
-            serve_max_kib = serve_max_kib.max(serve_kib[1]);
+            let mut r = self.round(&operator, &scene, scene_seed, fault, fault_at)?;
+            adapter_last[1] = resident(self.adapter_pid()).total_kib;
+            serve[1] = resident(self.serve_pid());
+            r.serve_memory = serve[1];
+            serve_max_kib = serve_max_kib.max(serve[1].total_kib);
             if round == 0 {
                 adapter_first[1] = adapter_last[1];
-                serve_kib[0] = serve_kib[1];
+                serve[0] = serve[1];
             }
             if !self.args.json {
                 eprintln!("{}", round_line(round, &r));
@@ -86,7 +87,7 @@ impl Soak<'_> {
             }
         }
         let memory = Memory {
-            serve_kib,
+            serve,
             serve_max_kib,
             adapter_first_round_kib: adapter_first,
             adapter_last_round_kib: adapter_last,
@@ -242,6 +243,7 @@ impl Soak<'_> {
             recovered_s: recovered,
             look,
             seconds: started.elapsed().as_secs_f64(),
+            serve_memory: Resident::default(),
         })
     }
 }

@@ -3,6 +3,8 @@
 use clap::Args;
 use serde::Serialize;
 
+use super::watch::Resident;
+
 #[derive(Debug, Args)]
 pub struct SoakBenchArgs {
     /// How long to keep clearing (minutes); the round running then is finished.
@@ -102,13 +104,15 @@ pub(super) struct Round {
     /// The look after the order: its answer.
     pub(super) look: String,
     pub(super) seconds: f64,
+    /// `clutch serve`'s resident memory after the round.
+    pub(super) serve_memory: Resident,
 }
 
 /// Resident memory of the processes (KiB).
 #[derive(Debug, Serialize)]
 pub(super) struct Memory {
     /// `clutch serve` after the first round (its models loaded and run) and after the last.
-    pub(super) serve_kib: [u64; 2],
+    pub(super) serve: [Resident; 2],
     /// The most of `clutch serve` after any round.
     pub(super) serve_max_kib: u64,
     /// The adapters of the first and the last round at their round's start and end.

@@ -100,16 +100,33 @@ impl Injector {
     }
 }
 
-/// Resident memory of process `pid` (KiB; 0 when it is gone).
-pub(super) fn rss_kib(pid: u32) -> u64 {
-    std::fs::read_to_string(format!("/proc/{pid}/status"))
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find_map(|l| l.strip_prefix("VmRSS:"))
-                .and_then(|v| v.split_whitespace().next()?.parse().ok())
-        })
-        .unwrap_or(0)
+/// Resident memory of a process (KiB; 0 when it is gone), as `/proc/PID/status` splits it:
+/// its heap and stacks (anonymous), the files it maps (its binary, libraries), and the shared
+/// memory it maps (iceoryx2's segments).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub(super) struct Resident {
+    pub(super) total_kib: u64,
+    pub(super) anon_kib: u64,
+    pub(super) file_kib: u64,
+    pub(super) shmem_kib: u64,
+}
+
+/// Resident memory of process `pid` now.
+pub(super) fn resident(pid: u32) -> Resident {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    let field = |name: &str| {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .and_then(|v| v.split_whitespace().next()?.parse().ok())
+            .unwrap_or(0)
+    };
+    Resident {
+        total_kib: field("VmRSS:"),
+        anon_kib: field("RssAnon:"),
+        file_kib: field("RssFile:"),
+        shmem_kib: field("RssShmem:"),
+    }
 }
 
 /// clutch's iceoryx2 files now (those of its prefix): node records and services in
