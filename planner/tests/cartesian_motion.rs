@@ -16,6 +16,14 @@ fn solver() -> IkSolver {
     IkSolver::new(model, limits, IkConfig::default()).unwrap()
 }
 
+/// A grasp from above, 0.5 m in front of the robot's base and 0.2 m over it.
+fn top_down_grasp() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(0.5, 0.0, 0.2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    )
+}
+
 fn assert_passes_checker(motion: &Motion, limits: &MotionLimits) {
     let samples: Vec<JointVector> = motion.stream().map(|s| s.q).collect();
     if let Err(v) = StreamChecker::check_stream(limits.joint, *motion.start(), &samples) {
@@ -56,10 +64,7 @@ fn pick_segments_stay_on_their_lines_and_pass_the_checker() {
     let sampling = LineSampling::default();
     // A top-down grasp in front of the robot, and a tilted one to the side.
     let grasps = [
-        Isometry3::from_parts(
-            Translation3::new(0.5, 0.0, 0.2),
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
-        ),
+        top_down_grasp(),
         Isometry3::from_parts(
             Translation3::new(0.45, -0.25, 0.25),
             UnitQuaternion::from_euler_angles(2.6, 0.3, -0.8),
@@ -148,10 +153,7 @@ fn a_motion_stopped_part_way_goes_on_from_where_the_arm_came_to_rest() {
     let ik = solver();
     let limits = MotionLimits::default();
     let sampling = LineSampling::default();
-    let grasp = Isometry3::from_parts(
-        Translation3::new(0.5, 0.0, 0.2),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
-    );
+    let grasp = top_down_grasp();
     let request = PickRequest::new(READY, grasp);
     let m = plan_pick(&ik, &limits, &sampling, &request).unwrap().motion;
     let starts = m.segment_starts().to_vec();
@@ -199,10 +201,7 @@ fn a_motion_from_another_configuration_of_its_start_pose_replans_every_segment_t
     let ik = solver();
     let limits = MotionLimits::default();
     let sampling = LineSampling::default();
-    let grasp = Isometry3::from_parts(
-        Translation3::new(0.5, 0.0, 0.2),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
-    );
+    let grasp = top_down_grasp();
     let request = PickRequest::new(READY, grasp);
     let pick = plan_pick(&ik, &limits, &sampling, &request).unwrap().motion;
     // The approach and the lift, from the pre-grasp, as the executive sends them after the
