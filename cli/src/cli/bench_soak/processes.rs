@@ -67,10 +67,9 @@ impl Soak<'_> {
                 adapter_first[0] = adapter_kib;
             }
             adapter_last[0] = adapter_kib;
-            let mut r = self.round(&operator, &scene, scene_seed, fault, fault_at)?;
+            let r = self.round(&operator, &scene, scene_seed, fault, fault_at)?;
             adapter_last[1] = resident(self.adapter_pid()).total_kib;
-            serve[1] = resident(self.serve_pid());
-            r.serve_memory = serve[1];
+            serve[1] = r.serve_memory;
             serve_max_kib = serve_max_kib.max(serve[1].total_kib);
             if round == 0 {
                 adapter_first[1] = adapter_last[1];
@@ -243,7 +242,7 @@ impl Soak<'_> {
             recovered_s: recovered,
             look,
             seconds: started.elapsed().as_secs_f64(),
-            serve_memory: Resident::default(),
+            serve_memory: resident(self.serve_pid()),
         })
     }
 }
