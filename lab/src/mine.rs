@@ -191,14 +191,14 @@ fn mine_scene(
                 let score = |gs: &[Grasp]| -> planner::Result<Vec<f64>> {
                     Ok(gs.iter().map(|g| quality.score(g, &object)).collect())
                 };
-                let (refined, _, _) = refinement.run(&proposals, &score(&proposals)?, score)?;
+                let (refined, _, _) = refinement.run(&proposals, &score(&proposals)?, 1, score)?;
                 proposals.into_iter().chain(refined).collect()
             }
             // As the planner refines them: up the gated evaluator.
             Some(evaluator) => {
                 let context = evaluator.context(&clouds)?;
                 let score = |gs: &[Grasp]| context.gated(&quality, &object, gs);
-                refinement.run(&proposals, &score(&proposals)?, score)?.0
+                refinement.run(&proposals, &score(&proposals)?, 1, score)?.0
             }
         };
         let others = scene_obstacles(&scene, Some(k))?;

@@ -380,7 +380,12 @@ fn plan_learned(
         seed,
         ..lc.refinement
     };
-    let (refined, mut quality, _) = refinement.run(&proposals, &initial, gated)?;
+    // The chains split over the cores, each group scoring its own proposals on its thread.
+    let serial = context.on_one_thread();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (refined, mut quality, _) = refinement.run(&proposals, &initial, threads, |gs| {
+        serial.gated(&config.quality, &clouds.object, gs)
+    })?;
     let mut grasps: Vec<Grasp> = refined
         .iter()
         .map(|g| config.quality.preshape(g, &clouds.object))

@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::threads::each_on_a_thread;
 use crate::error::Result;
 
 /// Refinement settings.
@@ -52,46 +53,103 @@ fn moved(g: &Grasp, dt: Vector3<f64>, dr: UnitQuaternion<f64>, pivot: f64) -> Gr
     }
 }
 
+/// One iteration's random draws for one chain: the proposal's step (translation per axis,
+/// then the rotation's three angles) and the uniform its acceptance is decided by.
+#[derive(Debug, Clone, Copy)]
+struct Draw {
+    step: [f64; 6],
+    accept: f64,
+}
+
+/// What a group of chains ended with.
+type Chains = (Vec<Grasp>, Vec<f64>, usize);
+
 impl Refinement {
-    /// Refines `grasps` under `score` (a batch of grasps → probabilities); returns the chains'
-    /// final grasps and their probabilities, and how many proposals were accepted.
-    pub fn run(
+    /// Every iteration's draws for `chains` chains, in the order one generator gives them:
+    /// per iteration the proposals' steps, chain after chain, then the acceptances. The draws
+    /// do not depend on the scores, so the chains can run apart and end as they would together.
+    fn draws(&self, chains: usize) -> Vec<Vec<Draw>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        (0..self.iterations)
+            .map(|_| {
+                let mut it: Vec<Draw> = (0..chains)
+                    .map(|_| {
+                        let mut u = |s: f64| rng.random_range(-s..=s);
+                        let (t, r) = (self.translation, self.rotation);
+                        Draw {
+                            step: [u(t), u(t), u(t), u(r), u(r), u(r)],
+                            accept: 0.0,
+                        }
+                    })
+                    .collect();
+                for d in &mut it {
+                    d.accept = rng.random::<f64>();
+                }
+                it
+            })
+            .collect()
+    }
+
+    /// The chains `first..first + grasps.len()` of `draws`, run to the end.
+    fn run_chains(
         &self,
         grasps: &[Grasp],
         initial: &[f64],
-        mut score: impl FnMut(&[Grasp]) -> Result<Vec<f64>>,
-    ) -> Result<(Vec<Grasp>, Vec<f64>, usize)> {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        draws: &[Vec<Draw>],
+        first: usize,
+        score: &(impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync),
+    ) -> Result<Chains> {
         let mut current = grasps.to_vec();
         let mut p = initial.to_vec();
         let mut accepted = 0;
-        for _ in 0..self.iterations {
+        for it in draws {
+            let it = &it[first..first + grasps.len()];
             let proposals: Vec<Grasp> = current
                 .iter()
-                .map(|g| {
-                    let mut u = |s: f64| rng.random_range(-s..=s);
-                    let dt = Vector3::new(
-                        u(self.translation),
-                        u(self.translation),
-                        u(self.translation),
-                    );
-                    let dr = UnitQuaternion::from_euler_angles(
-                        u(self.rotation),
-                        u(self.rotation),
-                        u(self.rotation),
-                    );
-                    moved(g, dt, dr, self.pivot)
+                .zip(it)
+                .map(|(g, d)| {
+                    let [x, y, z, roll, pitch, yaw] = d.step;
+                    let dr = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+                    moved(g, Vector3::new(x, y, z), dr, self.pivot)
                 })
                 .collect();
             let q = score(&proposals)?;
-            for i in 0..current.len() {
-                let ratio = q[i] / p[i].max(self.floor);
-                if rng.random::<f64>() <= ratio {
+            for (i, d) in it.iter().enumerate() {
+                if d.accept <= q[i] / p[i].max(self.floor) {
                     current[i] = proposals[i];
                     p[i] = q[i];
                     accepted += 1;
                 }
             }
+        }
+        Ok((current, p, accepted))
+    }
+
+    /// Refines `grasps` under `score` (a batch of grasps → probabilities); returns the chains'
+    /// final grasps and their probabilities, and how many proposals were accepted. The chains
+    /// are split into `threads` groups run side by side, each scoring its own batches; the
+    /// result is the same for any number of threads.
+    pub fn run(
+        &self,
+        grasps: &[Grasp],
+        initial: &[f64],
+        threads: usize,
+        score: impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync,
+    ) -> Result<(Vec<Grasp>, Vec<f64>, usize)> {
+        let draws = self.draws(grasps.len());
+        let share = grasps.len().div_ceil(threads.max(1)).max(1);
+        if grasps.len() <= share {
+            return self.run_chains(grasps, initial, &draws, 0, &score);
+        }
+        let parts: Vec<_> = grasps.chunks(share).zip(initial.chunks(share)).collect();
+        let groups = each_on_a_thread(parts, "refinement", |k, (g, p)| {
+            self.run_chains(g, p, &draws, k * share, &score)
+        })?;
+        let (mut current, mut p, mut accepted) = (Vec::new(), Vec::new(), 0);
+        for (g, q, a) in groups {
+            current.extend(g);
+            p.extend(q);
+            accepted += a;
         }
         Ok((current, p, accepted))
     }
@@ -123,7 +181,7 @@ mod tests {
             seed: 3,
             ..Refinement::default()
         };
-        let (after, p, accepted) = mh.run(&start, &before, score).unwrap();
+        let (after, p, accepted) = mh.run(&start, &before, 1, score).unwrap();
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         assert!(accepted > 0);
         assert!(
@@ -133,6 +191,9 @@ mod tests {
             mean(&before)
         );
         assert_eq!(score(&after).unwrap(), p);
+        // Chains run apart on three threads end exactly where they end together.
+        let split = mh.run(&start, &before, 3, score).unwrap();
+        assert_eq!((split.0.as_slice(), split.1.as_slice(), split.2), (after.as_slice(), p.as_slice(), accepted));
         // Rotations turn about the pivot: a pure turn leaves the fingertip point in place.
         let g = moved(
             &start[0],

@@ -9,6 +9,7 @@ use super::clouds::{Cloud, Clouds};
 use super::encoder::{Encoded, encode};
 use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
+use super::threads::each_on_a_thread;
 use crate::error::Result;
 use crate::grasp::quality::BetweenFingers;
 
@@ -29,6 +30,7 @@ pub struct ScoringContext<'a> {
     scorer: &'a Scorer,
     encoded: Encoded,
     centre: Point3<f32>,
+    threads: usize,
 }
 
 impl Scorer {
@@ -57,63 +59,65 @@ impl Scorer {
             scorer: self,
             encoded: encode(&self.encoder, &input)?,
             centre: clouds.centre,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         })
     }
 }
 
 impl ScoringContext<'_> {
+    /// The same context scoring on the calling thread only (for callers that split their own
+    /// work over the cores).
+    pub fn on_one_thread(&self) -> Self {
+        Self {
+            threads: 1,
+            ..self.clone()
+        }
+    }
+
     /// As [`ScoringContext::score`], but 0 for the grasps the observed `object` points rule
     /// out (`quality`'s geometric score is 0: the target's points inside a finger or the palm,
     /// none between the pads, an object as wide as the opening less 1 cm); only the others
     /// are scored. The networks cannot tell such grasps from good ones to the last
-    /// millimetre, and the refinement's chains would climb into them.
+    /// millimetre, and the refinement's chains would climb into them. The gate and the head
+    /// run on the context's threads, a share of the batch each.
     pub fn gated(
         &self,
         quality: &BetweenFingers,
         object: &[Point3<f32>],
         grasps: &[Grasp],
     ) -> Result<Vec<f64>> {
-        let open: Vec<usize> = (0..grasps.len())
-            .filter(|&i| quality.score(&grasps[i], object) > 0.0)
-            .collect();
-        let kept: Vec<Grasp> = open.iter().map(|&i| grasps[i]).collect();
-        let mut p = vec![0.0; grasps.len()];
-        for (&i, q) in open.iter().zip(self.score(&kept)?) {
-            p[i] = q;
-        }
-        Ok(p)
+        self.split(grasps, |part| {
+            let open: Vec<usize> = (0..part.len())
+                .filter(|&i| quality.score(&part[i], object) > 0.0)
+                .collect();
+            let kept: Vec<Grasp> = open.iter().map(|&i| part[i]).collect();
+            let mut p = vec![0.0; part.len()];
+            for (&i, q) in open.iter().zip(self.score_batch(&kept)?) {
+                p[i] = q;
+            }
+            Ok(p)
+        })
     }
 
-    /// The probability of each of `grasps` (world frame): the batch split over the cores,
-    /// one head run per share.
+    /// The probability of each of `grasps` (world frame): the batch split over the context's
+    /// threads, one head run per share.
     pub fn score(&self, grasps: &[Grasp]) -> Result<Vec<f64>> {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let share = grasps.len().div_ceil(cores.max(1)).max(MIN_SHARE);
+        self.split(grasps, |part| self.score_batch(part))
+    }
+
+    /// `work` on shares of `grasps`, one per thread (none smaller than `MIN_SHARE`).
+    fn split(
+        &self,
+        grasps: &[Grasp],
+        work: impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync,
+    ) -> Result<Vec<f64>> {
+        let share = grasps.len().div_ceil(self.threads.max(1)).max(MIN_SHARE);
         if grasps.len() <= share {
-            return self.score_batch(grasps);
+            return work(grasps);
         }
-        let parts: Vec<Result<Vec<f64>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = grasps
-                .chunks(share)
-                .map(|chunk| scope.spawn(move || self.score_batch(chunk)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(crate::error::PlannerError::Model {
-                            path: self.scorer.head.name().into(),
-                            reason: "a scoring thread panicked".into(),
-                        })
-                    })
-                })
-                .collect()
-        });
-        let mut out = Vec::with_capacity(grasps.len());
-        for part in parts {
-            out.extend(part?);
-        }
-        Ok(out)
+        let parts = grasps.chunks(share).collect();
+        let scores = each_on_a_thread(parts, self.scorer.head.name(), |_, part| work(part))?;
+        Ok(scores.concat())
     }
 
     /// One head run over `grasps`.
