@@ -76,19 +76,19 @@ class Encoder(nn.Module):
         return c1.reshape(b, self.s1, 3), f1.reshape(b, self.s1, -1), glob
 
 
-def squared_distances(p, c):
-    """|p − c|² for (B,M,P,3) points and (B,S,3) centres → (B,M,P,S), as one matrix product
-    of [p, |p|², 1] and [−2c, 1, |c|²]: no tensor of differences, and no broadcast
-    arithmetic on the (B,M,P,S) result, which tract runs element by element far slower
-    than a product."""
+def scaled_squared_distances(p, c, scale: float):
+    """scale·|p − c|² for (B,M,P,3) points and (B,S,3) centres → (B,M,P,S), as one matrix
+    product of [p, |p|², 1] and scale·[−2c, 1, |c|²]: no tensor of differences, and no
+    arithmetic on the (B,M,P,S) result (tract runs broadcast and element-wise operations on
+    it element by element, far slower than a product)."""
     b, m, n, _ = p.shape
     pf = p.reshape(b, m * n, 3)
     pn = (pf * pf).sum(-1, keepdim=True)
     cn = (c * c).sum(-1, keepdim=True)
     # The columns of ones computed, not constant: tract's optimiser fails to split a product
     # over a concatenation that holds a constant of the graph's shape.
-    left = torch.cat([pf, pn, pn * 0.0 + 1.0], dim=-1)  # (B,MP,5)
-    right = torch.cat([-2.0 * c, cn * 0.0 + 1.0, cn], dim=-1)  # (B,S,5)
+    left = torch.cat([pf, pn, pn * 0.0 + 1.0], dim=-1) * 2.0  # (B,MP,5)
+    right = torch.cat([-2.0 * c, cn * 0.0 + 1.0, cn], dim=-1) * (0.5 * scale)  # (B,S,5)
     return (left @ right.transpose(1, 2)).reshape(b, m, n, -1)
 
 
@@ -114,18 +114,22 @@ class GraspHead(nn.Module):
         rot = grasps[..., :3, :3]
         t = grasps[..., :3, 3]
         p = torch.einsum("bmij,pj->bmpi", rot, self.points) + t.unsqueeze(2)  # (B,M,P,3)
-        d2 = squared_distances(p, c1)  # (B,M,P,S)
-        w = torch.exp(-d2 * self.inv)
-        density = w.sum(-1, keepdim=True)
-        feat = torch.einsum("bmps,bsc->bmpc", w, self.project(f1)) / (density + 1e-2)
+        w = torch.exp(scaled_squared_distances(p, c1, -self.inv))  # (B,M,P,S)
+        # The weights' sum rides in the same product as a column of ones beside the features
+        # (a reduction of its own over the (B,M,P,S) weights is slow in tract).
+        f = self.project(f1)
+        gathered = torch.einsum("bmps,bsc->bmpc", w, torch.cat([f, f[..., :1] * 0.0 + 1.0], dim=-1))
+        feat, density = gathered[..., :-1], gathered[..., -1:]
+        feat = feat / (density + 1e-2)
         b, m, n, _ = p.shape
-        # The first layer reads the hand point's own coordinates too; being constant per
-        # point, that part is a per-point bias (so no constant enters the concatenation,
-        # which tract's optimiser cannot split).
-        first = self.per_point[0]
-        k = first.in_features - 3
-        x = torch.cat([feat, torch.log(density + 1e-3), p], dim=-1)
-        x = x @ first.weight[:, :k].T + (self.points @ first.weight[:, k:].T + first.bias)
+        # The first layer reads each hand point's own coordinates too, as a column block of
+        # its input (computed from p: a constant in the concatenation stops tract's
+        # optimiser), so that its bias and ReLU fuse into the product. The input is doubled
+        # and the weights halved (exact in floating point): a concatenation feeding a
+        # product directly is split by tract into a product per piece and sums of the
+        # products, each a pass over the whole output.
+        x = torch.cat([feat, torch.log(density + 1e-3), p, p * 0.0 + self.points], dim=-1) * 2.0
+        x = x @ (0.5 * self.per_point[0].weight.T) + self.per_point[0].bias
         x = self.per_point[1:](x).reshape(b, m, -1)
         g = self.glob(glob).unsqueeze(1).expand(b, m, -1)
         return self.out(torch.cat([x, g], dim=-1)).squeeze(-1)
