@@ -87,6 +87,9 @@ def export_graph(module, inputs: dict, outputs: list[str], dynamic: dict, out_di
         torch.onnx.export(
             module, args, tmp, input_names=list(inputs), output_names=outputs,
             dynamic_axes=axes, opset_version=OPSET, dynamo=False,
+            # The weights keep their names (tract folds the transposes when it loads the
+            # graph), so that `clutch_train.reexport` reads them back by name.
+            do_constant_folding=False,
         )
         results = module(*args)
     if isinstance(results, torch.Tensor):

@@ -1,12 +1,12 @@
 """python -m clutch_train.reexport --models DIR
 
-Writes the grasp heads of a model folder again in the graph form that nets.GraspHead exports
-now, with the same trained weights: for when the graph code changes (a faster form of the same
-arithmetic) and the weights do not. Each head's weights are read out of its ONNX file, loaded
-into a GraspHead of the manifest's configuration, checked against the old graph (onnx's
-reference evaluator, on the golden inputs and on grasps scattered around them) and exported
-with export.export_graph; the manifest's graph entries are updated and nothing else in it.
-Nothing is written unless every head agrees with its old graph."""
+Writes the encoders and grasp heads of a model folder again in the graph forms that nets.py
+exports now, with the same trained weights: for when the graph code changes (a faster form of
+the same arithmetic) and the weights do not. Each graph's weights are read out of its ONNX
+file, loaded into a module of the manifest's configuration, checked against the old graph
+(onnx's reference evaluator, on the golden inputs and on inputs scattered around them) and
+exported with export.export_graph; the manifest's graph entries are updated and nothing else
+in it. Nothing is written unless every graph agrees with its old one."""
 
 import argparse
 import json
@@ -21,21 +21,27 @@ from onnx.reference import ReferenceEvaluator
 
 from . import export, nets
 
-# The largest difference allowed between the old graph's probabilities and the new one's.
+# The largest difference allowed between an old graph's outputs and the new one's.
 TOLERANCE = 1e-4
+HEAD_INPUTS = ("centres", "features", "global", "grasps")
+ENCODER_INPUTS = ("points", "ctr1", "idx1", "ctr2", "idx2")
+ENCODER_OUTPUTS = ["centres", "features", "global"]
 
 
 class ReexportError(Exception):
-    """A head whose weights cannot be read back or whose new graph disagrees with the old."""
+    """A graph whose weights cannot be read back or whose new form disagrees with the old."""
 
 
-def head_weights(graph: onnx.GraphProto, head: nets.GraspHead) -> dict:
-    """The head's state dict from an exported graph: parameters exported under their names
-    are taken as they are; the linear layers' weights, which the exporter folds into
-    transposed MatMul constants, are matched by shape in graph order (each used once)."""
+def module_weights(graph: onnx.GraphProto, module: torch.nn.Module, prefix: str, folded_forms: dict) -> dict:
+    """`module`'s state dict from an exported graph: tensors exported under their names
+    (`prefix` + name; exports since the reexport tool keep them) are taken as they are. Older
+    exports folded the linear layers' weights into transposed MatMul constants: those are
+    matched by shape in graph order (each used once); `folded_forms` gives, for a weight the
+    exporter folded otherwise, its possible forms as (column-block widths, scale) — the
+    weight is the blocks side by side, divided by the scale."""
     inits = [(i.name, numpy_helper.to_array(i)) for i in graph.initializer]
     named = dict(inits)
-    folded = [(n, a) for n, a in inits if not n.startswith("head.")]
+    folded = [(n, a) for n, a in inits if not n.startswith(prefix)]
     used = set()
 
     def take(shape):
@@ -43,33 +49,33 @@ def head_weights(graph: onnx.GraphProto, head: nets.GraspHead) -> dict:
             if n not in used and tuple(a.shape) == tuple(shape):
                 used.add(n)
                 return torch.from_numpy(a.T.copy())
-        raise ReexportError(f"no unused folded weight of shape {tuple(shape)}")
+        return None
 
     state = {}
-    first = head.per_point[0]
-    k = first.in_features - 3
-    for name, value in head.state_dict().items():
-        key = f"head.{name}"
+    for name, value in module.state_dict().items():
+        key = prefix + name
         if key in named:
             state[name] = torch.from_numpy(named[key].copy())
-        elif name == "per_point.0.weight":
-            # Split by the exporter: the gathered part and the hand point's own coordinates.
-            a = take((k, first.out_features))
-            b = take((3, first.out_features))
-            state[name] = torch.cat([a, b], dim=1)
-        elif name.endswith(".weight"):
-            state[name] = take(tuple(reversed(value.shape)))
-        else:
-            raise ReexportError(f"{key} is not in the graph")
+            continue
+        forms = folded_forms.get(name, [((value.shape[1],), 1.0)]) if name.endswith(".weight") else []
+        for widths, scale in forms:
+            before = set(used)
+            blocks = [take((w, value.shape[0])) for w in widths]
+            if all(b is not None for b in blocks):
+                state[name] = torch.cat(blocks, dim=1) / scale
+                break
+            used.clear()
+            used.update(before)
+        if name not in state:
+            raise ReexportError(f"{key} is neither in the graph by name nor folded in a known form")
     left = [n for n, _ in folded if n not in used]
     if left:
         raise ReexportError(f"weights of the graph not read: {left}")
     return state
 
 
-def scattered(grasps: np.ndarray, n: int, seed: int) -> np.ndarray:
+def scattered_grasps(grasps: np.ndarray, n: int, rng) -> np.ndarray:
     """`n` grasps moved up to 3 cm and turned up to 0.3 rad from the golden ones."""
-    rng = np.random.default_rng(seed)
     out = np.repeat(grasps, -(-n // len(grasps)), axis=0)[:n].copy()
     for g in out:
         axis = rng.normal(size=3)
@@ -82,28 +88,55 @@ def scattered(grasps: np.ndarray, n: int, seed: int) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def checked_head(models: str, name: str, entry: dict, config: dict):
-    """`name`'s head in the new form with its golden inputs, checked against the old graph."""
-    stem = entry["file"].removesuffix(".onnx")
-    old = onnx.load(os.path.join(models, entry["file"]))
-    gold = os.path.join(models, "golden", stem)
-    inputs = {k: np.load(os.path.join(gold, f"{k}.npy")) for k in ("centres", "features", "global", "grasps")}
-    c1, glob = inputs["features"].shape[1], inputs["global"].shape[0]
-    head = nets.GraspHead(config["head"], c1, glob, config["head"]["sigma"])
-    head.load_state_dict(head_weights(old.graph, head))
-    graph = export.HeadGraph(head).eval()
+def golden(models: str, stem: str, names) -> dict:
+    """The golden inputs of graph `stem` (indices as the graphs read them, int64)."""
+    out = {}
+    for k in names:
+        a = np.load(os.path.join(models, "golden", stem, f"{k}.npy"))
+        out[k] = a.astype(np.int64) if a.dtype == np.int32 else a
+    return out
+
+
+def agree(name: str, old: onnx.ModelProto, graph: torch.nn.Module, feeds: list, names) -> None:
+    """Raises unless `graph` gives `old`'s outputs on every feed within TOLERANCE."""
     reference = ReferenceEvaluator(old)
-    many = scattered(inputs["grasps"], 256, config["seed"])
-    for grasps in (inputs["grasps"], many):
-        feed = dict(inputs, grasps=grasps)
-        want = reference.run(None, feed)[0]
+    for feed in feeds:
+        want = reference.run(None, feed)
         with torch.no_grad():
-            got = graph(*(torch.from_numpy(feed[k]) for k in ("centres", "features", "global", "grasps"))).numpy()
-        worst = float(np.abs(want - got).max())
+            got = graph(*(torch.from_numpy(feed[k]) for k in names))
+        got = (got,) if isinstance(got, torch.Tensor) else got
+        worst = max(float(np.abs(w - g.numpy()).max()) for w, g in zip(want, got))
         if not worst <= TOLERANCE:
             raise ReexportError(f"{name}: the new graph differs from the old by {worst:.2e} (> {TOLERANCE:.0e})")
-    print(f"{name}: {len(many)} grasps agree with the old graph within {TOLERANCE:.0e}", flush=True)
-    return graph, {k: torch.from_numpy(v) for k, v in inputs.items()}, stem
+
+
+def checked(models: str, name: str, role: str, entry: dict, model: dict, config: dict):
+    """Graph `role` of network `name` in the new form, with what export_graph needs."""
+    stem = entry["file"].removesuffix(".onnx")
+    old = onnx.load(os.path.join(models, entry["file"]))
+    rng = np.random.default_rng(config["seed"])
+    if role == "head":
+        inputs = golden(models, stem, HEAD_INPUTS)
+        c1, glob = inputs["features"].shape[1], inputs["global"].shape[0]
+        head = nets.GraspHead(config["head"], c1, glob, config["head"]["sigma"])
+        first = head.per_point[0]
+        # The first layer's weight as the first exports folded it (the gathered part and the
+        # hand point's own coordinates apart), then halved whole.
+        forms = {"per_point.0.weight": [((first.in_features - 3, 3), 1.0), ((first.in_features,), 0.5)]}
+        head.load_state_dict(module_weights(old.graph, head, "head.", forms))
+        graph = export.HeadGraph(head).eval()
+        feeds = [inputs, dict(inputs, grasps=scattered_grasps(inputs["grasps"], 256, rng))]
+        agree(name, old, graph, feeds, HEAD_INPUTS)
+        return graph, inputs, ["probability"], {"grasps": [0], "probability": [0]}, stem
+    inputs = golden(models, stem, ENCODER_INPUTS)
+    spec = dict(config["encoder"]) | dict(config["groups"][model["cloud"]])
+    encoder = nets.Encoder(spec, inputs["points"].shape[1])
+    encoder.load_state_dict(module_weights(old.graph, encoder, "encoder.", {}))
+    graph = export.EncoderGraph(encoder).eval()
+    noisy = inputs["points"].copy()
+    noisy[:, :3] += rng.normal(scale=0.005, size=noisy[:, :3].shape).astype(np.float32)
+    agree(name, old, graph, [inputs, dict(inputs, points=noisy)], ENCODER_INPUTS)
+    return graph, inputs, ENCODER_OUTPUTS, {}, stem
 
 
 def main(argv=None) -> int:
@@ -117,18 +150,25 @@ def main(argv=None) -> int:
     except (OSError, ValueError) as e:
         print(f"error: cannot read {path}: {e}", file=sys.stderr)
         return 2
-    heads = [(n, m["files"]["head"]) for n, m in manifest["models"].items() if "head" in m["files"]]
+    graphs = [
+        (name, role, entry, model)
+        for name, model in manifest["models"].items()
+        for role, entry in model["files"].items()
+        if role in ("head", "encoder")
+    ]
     try:
-        # Every head is checked before any file is replaced.
-        checked = {name: checked_head(args.models, name, entry, manifest["config"]) for name, entry in heads}
+        # Every graph is checked before any file is replaced.
+        new = [(name, role, checked(args.models, name, role, entry, model, manifest["config"]))
+               for name, role, entry, model in graphs]
     except ReexportError as e:
         print(f"error: {e}; nothing replaced", file=sys.stderr)
         return 1
-    for name, (graph, feed, stem) in checked.items():
-        manifest["models"][name]["files"]["head"] = export.export_graph(
-            graph, feed, ["probability"], {"grasps": [0], "probability": [0]}, args.models, stem)
+    for name, role, (graph, inputs, outputs, dynamic, stem) in new:
+        feed = {k: torch.from_numpy(v) for k, v in inputs.items()}
+        manifest["models"][name]["files"][role] = export.export_graph(graph, feed, outputs, dynamic, args.models, stem)
+        print(f"{name} {role}: agrees with its old graph within {TOLERANCE:.0e}; written", flush=True)
     export.write_manifest(args.models, manifest)
-    print(f"wrote {path}: {len(checked)} heads in the current graph form", flush=True)
+    print(f"wrote {path}: {len(new)} graphs in the current forms", flush=True)
     return 0
 
 
