@@ -12,6 +12,7 @@ use perception::observation::{TargetClouds, TargetConfig, perceive_target};
 
 use super::collision::voxel::{VoxelChecker, VoxelConfig};
 use super::learned::refine::Refinement;
+use super::learned::threads::each_on_a_thread;
 use super::learned::sampler::OPEN;
 use super::learned::{Clouds, Models, Need};
 use super::quality::BetweenFingers;
@@ -188,11 +189,13 @@ impl GraspPlanConfig {
 pub struct PlanTiming {
     /// Depth image → cloud → table plane, target cloud and scene crop.
     pub perception: f64,
-    /// Proposals (the sampler's encoder and decoder, or the surface-normal sampler).
+    /// Proposals (the sampler's encoder and decoder, or the surface-normal sampler); the
+    /// learned scorers' encoders run beside them, on a second thread.
     pub sampling: f64,
-    /// The evaluator: encoding, first scores and the refinement's iterations.
+    /// The evaluator: first scores, the refinement's iterations, the openings and the
+    /// table standoff.
     pub evaluation: f64,
-    /// The collision scorer on the surviving grasps, and the final ranking.
+    /// The collision scorer's head on the surviving grasps, and the final ranking.
     pub collision: f64,
 }
 
@@ -348,20 +351,21 @@ fn plan_learned(
         .map(|g| Grasp { width: OPEN, ..g })
         .collect()
     };
-    let proposals = match method {
-        Method::SurfaceNormalCollisionNet => surface_normal(config.sampler.samples),
-        Method::InstanceAgnostic => {
-            loaded(&models.sampler_agnostic, Need::SamplerAgnostic, method)?
-                .sample(&view, lc.samples, seed)?
-        }
-        _ => {
-            let mut vae =
-                loaded(&models.sampler, Need::Sampler, method)?.sample(&view, lc.samples, seed)?;
-            vae.extend(surface_normal(lc.surface_normal_proposals));
-            vae
-        }
+    let sample = || -> Result<Vec<Grasp>> {
+        Ok(match method {
+            Method::SurfaceNormalCollisionNet => surface_normal(config.sampler.samples),
+            Method::InstanceAgnostic => {
+                loaded(&models.sampler_agnostic, Need::SamplerAgnostic, method)?
+                    .sample(&view, lc.samples, seed)?
+            }
+            _ => {
+                let mut vae = loaded(&models.sampler, Need::Sampler, method)?
+                    .sample(&view, lc.samples, seed)?;
+                vae.extend(surface_normal(lc.surface_normal_proposals));
+                vae
+            }
+        })
     };
-    timing.sampling = lap(&mut clock);
     let evaluator = match method {
         Method::SingleStage => loaded(&models.single_stage, Need::SingleStage, method)?,
         Method::InstanceAgnostic => loaded(
@@ -371,7 +375,35 @@ fn plan_learned(
         )?,
         _ => loaded(&models.evaluator, Need::Evaluator, method)?,
     };
-    let context = evaluator.context(&view)?;
+    let collision_net = match method {
+        Method::Cascaded | Method::SurfaceNormalCollisionNet => Some(loaded(
+            &models.collision_net,
+            Need::CollisionNet,
+            method,
+        )?),
+        _ => None,
+    };
+    // The scorers' encoders read the clouds only: the collision scorer's (or, without one,
+    // the evaluator's) runs on a second thread beside the sampler.
+    let (proposals, context, collision_context) = std::thread::scope(|scope| -> Result<_> {
+        let beside = scope.spawn(|| match collision_net {
+            Some(c) => c.context(&view).map(|c| (None, Some(c))),
+            None => evaluator.context(&view).map(|e| (Some(e), None)),
+        });
+        let proposals = sample();
+        let (early, collision_context) = beside.join().unwrap_or_else(|_| {
+            Err(PlannerError::Model {
+                path: "encoders".into(),
+                reason: "the encoders' thread panicked".into(),
+            })
+        })?;
+        let context = match early {
+            Some(context) => context,
+            None => evaluator.context(&view)?,
+        };
+        Ok((proposals?, context, collision_context))
+    })?;
+    timing.sampling = lap(&mut clock);
     // The evaluator is not trusted where the observed cloud rules a grasp out (the gate is
     // cheap and most proposals fail it, so the network scores only the rest).
     let gated = |gs: &[Grasp]| context.gated(&config.quality, &clouds.object, gs);
@@ -386,19 +418,22 @@ fn plan_learned(
     let (refined, mut quality, _) = refinement.run(&proposals, &initial, threads, |gs| {
         serial.gated(&config.quality, &clouds.object, gs)
     })?;
-    let mut grasps: Vec<Grasp> = refined
-        .iter()
-        .map(|g| config.quality.preshape(g, &clouds.object))
-        .collect();
-    // Grasps moved clear of the table are scored again where they are now.
-    let mut moved = Vec::new();
-    for (i, g) in grasps.iter_mut().enumerate() {
-        let kept = config.standoff.apply(gripper, g, &clouds.plane);
-        if kept != *g {
-            *g = kept;
-            moved.push(i);
-        }
-    }
+    // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
+    // again where it is now.
+    let share = refined.len().div_ceil(threads).max(1);
+    let finished = each_on_a_thread(refined.chunks(share).collect(), "preshaping", |_, part| {
+        Ok(part
+            .iter()
+            .map(|g| {
+                let shaped = config.quality.preshape(g, &clouds.object);
+                let kept = config.standoff.apply(gripper, &shaped, &clouds.plane);
+                (kept, kept != shaped)
+            })
+            .collect::<Vec<_>>())
+    })?
+    .concat();
+    let grasps: Vec<Grasp> = finished.iter().map(|(g, _)| *g).collect();
+    let moved: Vec<usize> = (0..finished.len()).filter(|&i| finished[i].1).collect();
     let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
     for (&i, q) in moved.iter().zip(rescored) {
         quality[i] = q;
@@ -409,13 +444,9 @@ fn plan_learned(
         .collect();
     let mut collision = vec![1.0; grasps.len()];
     let kept: Vec<Grasp> = survivors.iter().map(|&i| grasps[i]).collect();
-    let scores: Vec<f64> = match method {
-        Method::Cascaded | Method::SurfaceNormalCollisionNet => {
-            loaded(&models.collision_net, Need::CollisionNet, method)?
-                .context(&view)?
-                .score(&kept)?
-        }
-        Method::CascadedVoxel => {
+    let scores: Vec<f64> = match (method, &collision_context) {
+        (_, Some(context)) => context.score(&kept)?,
+        (Method::CascadedVoxel, None) => {
             let checker = VoxelChecker::new(&clouds.cloud, target, &clouds.plane, &config.voxel);
             kept.iter()
                 .map(|g| checker.collision(gripper, g, false))

@@ -5,6 +5,9 @@
 use kinematics::gripper::Grasp;
 use nalgebra::Point3;
 
+/// Points whose y in the grasp frame is computed in one vectorised loop.
+const CHUNK: usize = 16;
+
 /// Half the palm's thickness along the grasp's y (m).
 const PALM_HALF_THICKNESS: f64 = 0.03;
 
@@ -137,33 +140,45 @@ impl BetweenFingers {
             edges: PadEdges::new(self.pad_half_width),
         };
         // Nothing beside the hand (|y| past the palm's and the pads' half-width) counts:
-        // its y decides before the rest of the point is turned.
+        // its y decides before the rest of the point is turned. The y of a chunk of points
+        // is computed in one loop the compiler vectorises, the rest point by point.
         let side = PALM_HALF_THICKNESS.max(self.pad_half_width);
-        let turned =
-            |row: usize, p: &nalgebra::Vector3<f64>| r.row(row).transpose().dot(p) + t[row];
-        for p in object {
-            let p = p.coords.cast::<f64>();
-            let y = turned(1, &p);
-            if y.abs() > side {
-                continue;
+        let row = |i: usize| [r[(i, 0)], r[(i, 1)], r[(i, 2)], t[i]];
+        let (rx, ry, rz) = (row(0), row(1), row(2));
+        let turned = |w: &[f64; 4], p: &Point3<f32>| {
+            w[0] * f64::from(p.x) + w[1] * f64::from(p.y) + w[2] * f64::from(p.z) + w[3]
+        };
+        let mut ys = [0.0; CHUNK];
+        for chunk in object.chunks(CHUNK) {
+            for (y, p) in ys.iter_mut().zip(chunk) {
+                *y = turned(&ry, p);
             }
-            let q = nalgebra::Vector3::new(turned(0, &p), y, turned(2, &p));
-            let (ax, ay) = (q.x.abs(), q.y.abs());
-            let in_pads =
-                q.z >= self.pad_depth[0] && q.z <= self.pad_depth[1] && ay <= self.pad_half_width;
-            if in_pads && ax < half - 0.002 {
-                m.between += 1;
-                m.first = m.first.min(q.z);
-                m.x_lo = m.x_lo.min(q.x);
-                m.x_hi = m.x_hi.max(q.x);
-                m.off_centre_line = m.off_centre_line.min(ay);
-                m.edges.add(q.x, q.y);
-            } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
-                m.beyond_tips = m.beyond_tips.max(q.z - self.pad_depth[1]);
-            } else if (in_pads && ax <= half + self.finger_thickness)
-                || (q.z > 0.0 && q.z < self.palm_depth && ax <= 0.105 && ay <= PALM_HALF_THICKNESS)
-            {
-                return None;
+            for (&y, p) in ys.iter().zip(chunk) {
+                if y.abs() > side {
+                    continue;
+                }
+                let q = nalgebra::Vector3::new(turned(&rx, p), y, turned(&rz, p));
+                let (ax, ay) = (q.x.abs(), q.y.abs());
+                let in_pads = q.z >= self.pad_depth[0]
+                    && q.z <= self.pad_depth[1]
+                    && ay <= self.pad_half_width;
+                if in_pads && ax < half - 0.002 {
+                    m.between += 1;
+                    m.first = m.first.min(q.z);
+                    m.x_lo = m.x_lo.min(q.x);
+                    m.x_hi = m.x_hi.max(q.x);
+                    m.off_centre_line = m.off_centre_line.min(ay);
+                    m.edges.add(q.x, q.y);
+                } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
+                    m.beyond_tips = m.beyond_tips.max(q.z - self.pad_depth[1]);
+                } else if (in_pads && ax <= half + self.finger_thickness)
+                    || (q.z > 0.0
+                        && q.z < self.palm_depth
+                        && ax <= 0.105
+                        && ay <= PALM_HALF_THICKNESS)
+                {
+                    return None;
+                }
             }
         }
         Some(m)

@@ -12,7 +12,7 @@ pub mod network;
 pub mod refine;
 pub mod sampler;
 pub mod scorer;
-mod threads;
+pub(crate) mod threads;
 
 use std::path::{Path, PathBuf};
 

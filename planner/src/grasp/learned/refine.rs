@@ -193,7 +193,10 @@ mod tests {
         assert_eq!(score(&after).unwrap(), p);
         // Chains run apart on three threads end exactly where they end together.
         let split = mh.run(&start, &before, 3, score).unwrap();
-        assert_eq!((split.0.as_slice(), split.1.as_slice(), split.2), (after.as_slice(), p.as_slice(), accepted));
+        assert_eq!(
+            (split.0.as_slice(), split.1.as_slice(), split.2),
+            (after.as_slice(), p.as_slice(), accepted)
+        );
         // Rotations turn about the pivot: a pure turn leaves the fingertip point in place.
         let g = moved(
             &start[0],
