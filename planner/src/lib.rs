@@ -7,5 +7,6 @@
 pub mod error;
 pub mod grasp;
 pub mod motion;
+mod threads;
 
 pub use error::{PlannerError, Result};

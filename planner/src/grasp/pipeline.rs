@@ -12,7 +12,6 @@ use perception::observation::{TargetClouds, TargetConfig, perceive_target};
 
 use super::collision::voxel::{VoxelChecker, VoxelConfig};
 use super::learned::refine::Refinement;
-use super::learned::threads::each_on_a_thread;
 use super::learned::sampler::OPEN;
 use super::learned::{Clouds, Models, Need};
 use super::quality::BetweenFingers;
@@ -20,6 +19,7 @@ use super::ranking::{ScoredGrasp, rank};
 use super::sampler::SurfaceNormalSampler;
 use super::standoff::TableStandoff;
 use crate::error::{PlannerError, Result};
+use crate::threads::each_on_a_thread;
 
 /// A grasp-planning method: sampler + scorers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -376,11 +376,9 @@ fn plan_learned(
         _ => loaded(&models.evaluator, Need::Evaluator, method)?,
     };
     let collision_net = match method {
-        Method::Cascaded | Method::SurfaceNormalCollisionNet => Some(loaded(
-            &models.collision_net,
-            Need::CollisionNet,
-            method,
-        )?),
+        Method::Cascaded | Method::SurfaceNormalCollisionNet => {
+            Some(loaded(&models.collision_net, Need::CollisionNet, method)?)
+        }
         _ => None,
     };
     // The scorers' encoders read the clouds only: the collision scorer's (or, without one,

@@ -4,8 +4,8 @@
 
 use kinematics::camera::LabelImage;
 use kinematics::collision::{Obstacle, PosedPiece, ShapeObstacles, VoxelGrid};
-use kinematics::{ArmCollision, Link, LinkSet, PandaModel};
-use nalgebra::Point3;
+use kinematics::{ArmCollision, JointVector, Link, LinkSet, PandaModel};
+use nalgebra::{Isometry3, Point3};
 use parry3d::shape::{ConvexPolyhedron, Shape};
 use perception::cloud::LabeledCloud;
 use perception::plane::Plane;
@@ -13,6 +13,8 @@ use perception::plane::Plane;
 use super::{Motion, SegmentKind};
 use crate::error::{PlannerError, Result};
 use crate::grasp::collision::voxel::push_table;
+use crate::threads::each_on_a_thread;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What the arm may not touch.
 #[derive(Debug, Clone)]
@@ -131,83 +133,131 @@ impl<'a> PathChecker<'a> {
     /// As [`PathChecker::check`], from `t` (s) into `motion` on: the rest of a motion whose
     /// beginning passed already.
     pub fn check_from(&self, motion: &Motion, scene: &SceneObstacles, from: f64) -> Result<()> {
-        // The base stands on the table; everything else must clear it.
-        let above_base = LinkSet::ALL.without(LinkSet::of(Link::Link0));
+        let samples = samples(motion, from, self.max_joint_step);
         // The hand at the grasp: the held object keeps its pose relative to it.
         let grasp_hand = motion
             .segments()
             .iter()
             .rfind(|s| s.kind == SegmentKind::Approach)
             .map(|s| self.model.hand_pose(s.goal()));
-        let mut t = from.clamp(0.0, motion.duration());
-        loop {
-            let sp = motion.sample(t);
-            let index = motion.segment_at(t).unwrap_or(0);
-            let segment = motion.segments().get(index);
-            let kind = segment.map_or(SegmentKind::Transit, |s| s.kind);
-            let opening = segment.map_or(0.08, |s| s.opening);
-            let poses = self.model.link_poses(&sp.q, opening);
-            let placed = self.arm.place(&poses);
-            let collide = |what: String| PlannerError::Collision {
-                segment: kind.name().into(),
-                time: t,
-                what,
-            };
-            if let Some((a, b)) = placed.self_collision() {
-                return Err(collide(format!(
-                    "{} touches {}",
-                    a.urdf_name(),
-                    b.urdf_name()
-                )));
-            }
-            let checks: [(&dyn Obstacle, LinkSet, &str); 2] = [
-                (&scene.table, above_base, "the table"),
-                (&scene.clutter, LinkSet::ALL, "the clutter"),
-            ];
-            for (obstacle, links, name) in checks {
-                if let Some(l) = placed.obstacle_collision(links, obstacle) {
-                    return Err(collide(format!("{} touches {name}", l.urdf_name())));
+        // The samples checked on the cores, a stretch of the motion each; the earliest
+        // collision is the one reported, as a check from start to end finds it, and a stretch
+        // stops as soon as an earlier one has found a collision.
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let share = samples.len().div_ceil(threads).max(MIN_SHARE);
+        let earliest = AtomicUsize::new(usize::MAX);
+        let found = each_on_a_thread(
+            samples.chunks(share).collect(),
+            "the path check",
+            |k, part| {
+                for (t, q) in part {
+                    if earliest.load(Ordering::Relaxed) < k {
+                        return Ok(None);
+                    }
+                    if let Err(e) = self.collision_at(motion, scene, *t, q, grasp_hand.as_ref()) {
+                        earliest.fetch_min(k, Ordering::Relaxed);
+                        return Ok(Some(e));
+                    }
                 }
-            }
-            let target_links = match kind {
-                SegmentKind::Approach | SegmentKind::Lift => {
-                    Some(LinkSet::ALL.without(LinkSet::fingers()))
-                }
-                SegmentKind::Transit | SegmentKind::Retreat => Some(LinkSet::ALL),
-                // The target is in the hand, or gone: not where it was seen.
-                SegmentKind::Carry | SegmentKind::Return => None,
-            };
-            if let (Some(target), Some(links)) = (&scene.target, target_links)
-                && let Some(l) = placed.obstacle_collision(links, target)
-            {
-                return Err(collide(format!("{} touches the target", l.urdf_name())));
-            }
-            if let (SegmentKind::Carry, Some(held), Some(at_grasp)) =
-                (kind, &scene.held, &grasp_hand)
-            {
-                let pose = *poses.get(Link::Hand) * at_grasp.inverse();
-                let piece = PosedPiece {
-                    link: Link::Hand,
-                    shape: held,
-                    pose,
-                    aabb: held.compute_aabb(&pose),
-                };
-                let checks: [(&dyn Obstacle, &str); 2] =
-                    [(&scene.table, "the table"), (&scene.clutter, "the clutter")];
-                if let Some((_, name)) = checks.iter().find(|(o, _)| o.intersects(&piece)) {
-                    return Err(collide(format!("the held object touches {name}")));
-                }
-            }
-            if t >= motion.duration() {
-                return Ok(());
-            }
-            let speed = sp.dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let dt = if speed > 1e-9 {
-                (self.max_joint_step / speed).min(0.02)
-            } else {
-                0.002
-            };
-            t = (t + dt.max(1e-4)).min(motion.duration());
+                Ok(None)
+            },
+        )?;
+        match found.into_iter().flatten().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
+    }
+
+    /// The arm at `q`, time `t` of `motion`, against `scene` (the hand at the grasp
+    /// `grasp_hand`, if the motion has one): the first collision found.
+    fn collision_at(
+        &self,
+        motion: &Motion,
+        scene: &SceneObstacles,
+        t: f64,
+        q: &JointVector,
+        grasp_hand: Option<&Isometry3<f64>>,
+    ) -> Result<()> {
+        // The base stands on the table; everything else must clear it.
+        let above_base = LinkSet::ALL.without(LinkSet::of(Link::Link0));
+        let index = motion.segment_at(t).unwrap_or(0);
+        let segment = motion.segments().get(index);
+        let kind = segment.map_or(SegmentKind::Transit, |s| s.kind);
+        let opening = segment.map_or(0.08, |s| s.opening);
+        let poses = self.model.link_poses(q, opening);
+        let placed = self.arm.place(&poses);
+        let collide = |what: String| PlannerError::Collision {
+            segment: kind.name().into(),
+            time: t,
+            what,
+        };
+        if let Some((a, b)) = placed.self_collision() {
+            return Err(collide(format!(
+                "{} touches {}",
+                a.urdf_name(),
+                b.urdf_name()
+            )));
+        }
+        let checks: [(&dyn Obstacle, LinkSet, &str); 2] = [
+            (&scene.table, above_base, "the table"),
+            (&scene.clutter, LinkSet::ALL, "the clutter"),
+        ];
+        for (obstacle, links, name) in checks {
+            if let Some(l) = placed.obstacle_collision(links, obstacle) {
+                return Err(collide(format!("{} touches {name}", l.urdf_name())));
+            }
+        }
+        let target_links = match kind {
+            SegmentKind::Approach | SegmentKind::Lift => {
+                Some(LinkSet::ALL.without(LinkSet::fingers()))
+            }
+            SegmentKind::Transit | SegmentKind::Retreat => Some(LinkSet::ALL),
+            // The target is in the hand, or gone: not where it was seen.
+            SegmentKind::Carry | SegmentKind::Return => None,
+        };
+        if let (Some(target), Some(links)) = (&scene.target, target_links)
+            && let Some(l) = placed.obstacle_collision(links, target)
+        {
+            return Err(collide(format!("{} touches the target", l.urdf_name())));
+        }
+        if let (SegmentKind::Carry, Some(held), Some(at_grasp)) = (kind, &scene.held, grasp_hand) {
+            let pose = *poses.get(Link::Hand) * at_grasp.inverse();
+            let piece = PosedPiece {
+                link: Link::Hand,
+                shape: held,
+                pose,
+                aabb: held.compute_aabb(&pose),
+            };
+            let checks: [(&dyn Obstacle, &str); 2] =
+                [(&scene.table, "the table"), (&scene.clutter, "the clutter")];
+            if let Some((_, name)) = checks.iter().find(|(o, _)| o.intersects(&piece)) {
+                return Err(collide(format!("the held object touches {name}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Fewest samples worth a thread of their own.
+const MIN_SHARE: usize = 64;
+
+/// The times and configurations `motion` is checked at from `from` (s) on, densely enough
+/// that no joint moves more than `max_joint_step` (rad) between two, and at its end.
+fn samples(motion: &Motion, from: f64, max_joint_step: f64) -> Vec<(f64, JointVector)> {
+    let mut out = Vec::new();
+    let mut t = from.clamp(0.0, motion.duration());
+    loop {
+        let sp = motion.sample(t);
+        out.push((t, sp.q));
+        if t >= motion.duration() {
+            return out;
+        }
+        let speed = sp.dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dt = if speed > 1e-9 {
+            (max_joint_step / speed).min(0.02)
+        } else {
+            0.002
+        };
+        t = (t + dt.max(1e-4)).min(motion.duration());
     }
 }

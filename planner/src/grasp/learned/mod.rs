@@ -12,7 +12,6 @@ pub mod network;
 pub mod refine;
 pub mod sampler;
 pub mod scorer;
-pub(crate) mod threads;
 
 use std::path::{Path, PathBuf};
 

@@ -8,8 +8,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::threads::each_on_a_thread;
 use crate::error::Result;
+use crate::threads::each_on_a_thread;
 
 /// Refinement settings.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,9 +9,9 @@ use super::clouds::{Cloud, Clouds};
 use super::encoder::{Encoded, encode};
 use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
-use super::threads::each_on_a_thread;
 use crate::error::Result;
 use crate::grasp::quality::BetweenFingers;
+use crate::threads::each_on_a_thread;
 
 /// Fewest grasps worth a thread of their own.
 const MIN_SHARE: usize = 32;

@@ -6,7 +6,7 @@ use crate::error::{PlannerError, Result};
 /// Runs `work(k, part)` for each of `parts` on its own thread (the last on the calling one);
 /// the results in order, or the first error. `what` names the work in the error of a thread
 /// that panicked.
-pub fn each_on_a_thread<P: Send, T: Send>(
+pub(crate) fn each_on_a_thread<P: Send, T: Send>(
     parts: Vec<P>,
     what: &str,
     work: impl Fn(usize, P) -> Result<T> + Sync,
