@@ -2,7 +2,8 @@
 //! clouds → proposals → evaluator and refinement → collision scorer → IK and the pick
 //! motion for the best candidates — over repeated runs on one held-out scene; medians.
 //! With the learned models it also times the paper's merged-cloud evaluator form (one pass
-//! over the same number of grasps) beside the fast head.
+//! over the same number of grasps) beside the fast head. Then the blocker ranking of one
+//! target on packed scenes of 2 to 11 objects: how it grows with the blockers ranked.
 
 use std::path::Path;
 use std::time::Instant;
@@ -10,6 +11,7 @@ use std::time::Instant;
 use clap::Args;
 use kinematics::camera::LabelImage;
 use kinematics::observation::cell_observation;
+use planner::grasp::blockers::rank_blockers;
 use planner::grasp::learned::cloud_input::{centre_of, centred_poses};
 use planner::grasp::learned::default_models_dir;
 use planner::grasp::learned::manifest::Manifest;
@@ -19,7 +21,7 @@ use planner::grasp::pipeline::{GraspPlanConfig, Method, Observation, plan_grasps
 use serde::Serialize;
 use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
-use sim::scene::generate::{GenerateConfig, generate};
+use sim::scene::generate::{GenerateConfig, Layout, generate};
 
 use super::common::{CliError, Setup};
 use executive::pick_motion::{ArmModels, Candidate, first_pick};
@@ -37,9 +39,25 @@ pub struct PlanBenchArgs {
     /// arm can pick (its warm-up planning found a pick motion), else the most visible.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Timed runs of the blocker ranking per scene size (0: no blocker table).
+    #[arg(long, default_value_t = 10)]
+    blocker_runs: usize,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The blocker ranking timed on packed scenes of 2 to 11 objects (ms).
+#[derive(Debug, Serialize)]
+struct BlockerTiming {
+    /// Objects in the scene.
+    objects: usize,
+    /// Other objects in the target's scene crop: the blockers ranked (J).
+    blockers: usize,
+    median_ms: f64,
+    p90_ms: f64,
+    /// The median over the whole planning's median of the main scene.
+    vs_planning: f64,
 }
 
 /// Medians of one stage (ms).
@@ -61,6 +79,9 @@ struct PlanBench {
     load_ms: f64,
     stages: Vec<Stage>,
     picks_found: usize,
+    /// Share of the runs that found a collision-free pick motion.
+    motion_share: f64,
+    blocker_ranking: Vec<BlockerTiming>,
     merged_form_ms: Option<f64>,
     fast_head_ms: Option<f64>,
 }
@@ -109,6 +130,75 @@ fn forms(
     Ok((merged_ms, started.elapsed().as_secs_f64() * 1e3))
 }
 
+/// The blocker ranking of the most visible object of packed scenes of 2 to 11 objects
+/// (seeds `seed` on), `runs` timed runs each after the planning of that target.
+fn blocker_table(
+    setup: &Setup<'_>,
+    seed: u64,
+    runs: usize,
+    method: Method,
+    models: &Models,
+    arms: &ArmModels,
+    planning_ms: f64,
+) -> Result<Vec<BlockerTiming>, CliError> {
+    let model = setup.model()?;
+    let intrinsics = setup.cell.intrinsics();
+    let config = GraspPlanConfig::default();
+    let mut out = Vec::new();
+    for objects in 2..=11 {
+        let scene = generate(&GenerateConfig {
+            table: setup.cell.table().unwrap_or_default(),
+            layout: Layout::Packed,
+            ..GenerateConfig::new(lab::eval::EVAL_SEED_BASE + seed + objects as u64, objects)
+        })?;
+        let (_, camera) = cell_observation(&model, setup.cell, &scene.table)?;
+        let frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
+        let Some(target) = most_visible(&frame.labels, scene.objects.len())
+            .first()
+            .map(|s| s.0)
+        else {
+            continue;
+        };
+        let observation = Observation {
+            depth: &frame.depth,
+            labels: &frame.labels,
+            intrinsics: &intrinsics,
+            camera,
+        };
+        let plan = plan_grasps(&observation, target, method, &arms.gripper, &config, models)?;
+        let net = models.collision_net.as_ref();
+        let mut times = Vec::with_capacity(runs);
+        let mut ranked = 0;
+        for _ in 0..runs {
+            let started = Instant::now();
+            ranked = rank_blockers(&plan, target, &arms.gripper, &config, net)?.len();
+            times.push(started.elapsed().as_secs_f64() * 1e3);
+        }
+        let median_ms = quantile(&times, 0.5);
+        out.push(BlockerTiming {
+            objects,
+            blockers: ranked,
+            median_ms,
+            p90_ms: quantile(&times, 0.9),
+            vs_planning: median_ms / planning_ms,
+        });
+    }
+    Ok(out)
+}
+
+/// The objects of `frame` seen (label, pixels), most visible first.
+fn most_visible(labels: &LabelImage, objects: usize) -> Vec<(u16, usize)> {
+    let mut seen: Vec<(u16, usize)> = (0..objects)
+        .map(|i| {
+            let l = LabelImage::object_label(i);
+            (l, labels.data.iter().filter(|x| **x == l).count())
+        })
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    seen.sort_by_key(|s| std::cmp::Reverse(s.1));
+    seen
+}
+
 /// Runs `clutch bench plan`.
 pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let method = Method::from_name(&args.method)?;
@@ -124,14 +214,7 @@ pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
     let (observe_q, camera) = cell_observation(&model, setup.cell, &scene.table)?;
     let mut frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
     DepthNoise::default().apply(&mut frame.depth, args.seed);
-    let mut seen: Vec<(u16, usize)> = (0..scene.objects.len())
-        .map(|i| {
-            let l = LabelImage::object_label(i);
-            (l, frame.labels.data.iter().filter(|x| **x == l).count())
-        })
-        .filter(|(_, n)| *n > 0)
-        .collect();
-    seen.sort_by_key(|s| std::cmp::Reverse(s.1));
+    let seen = most_visible(&frame.labels, scene.objects.len());
     let arms = ArmModels::new(&model, setup.cell)?;
     let gripper = &arms.gripper;
     let dir = default_models_dir();
@@ -213,6 +296,20 @@ pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
         }
         _ => (None, None),
     };
+    let planning_ms = quantile(&times[names.len() - 1], 0.5);
+    let blocker_ranking = if args.blocker_runs == 0 {
+        Vec::new()
+    } else {
+        blocker_table(
+            setup,
+            args.seed,
+            args.blocker_runs,
+            method,
+            &models,
+            &arms,
+            planning_ms,
+        )?
+    };
     let out = PlanBench {
         method: method.name(),
         runs: args.runs,
@@ -230,6 +327,8 @@ pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
             })
             .collect(),
         picks_found: found,
+        motion_share: found as f64 / args.runs as f64,
+        blocker_ranking,
         merged_form_ms,
         fast_head_ms,
     };
@@ -258,6 +357,22 @@ pub fn run(setup: &Setup<'_>, args: &PlanBenchArgs) -> Result<(), CliError> {
         "a collision-free pick motion found in {found} of {} runs",
         out.runs
     );
+    if !out.blocker_ranking.is_empty() {
+        println!(
+            "blocker ranking on packed scenes ({} runs each):",
+            args.blocker_runs
+        );
+        println!(
+            "{:>7} {:>9} {:>10} {:>10} {:>12}",
+            "objects", "blockers", "median ms", "p90 ms", "vs planning"
+        );
+        for b in &out.blocker_ranking {
+            println!(
+                "{:>7} {:>9} {:>10.1} {:>10.1} {:>11.2}x",
+                b.objects, b.blockers, b.median_ms, b.p90_ms, b.vs_planning
+            );
+        }
+    }
     if let (Some(m), Some(f)) = (out.merged_form_ms, out.fast_head_ms) {
         println!(
             "evaluator, one pass over {} grasps: fast head {f:.1} ms, the paper's merged-cloud form {m:.1} ms",

@@ -15,6 +15,7 @@ use super::learned::scorer::Scorer;
 use super::pipeline::{GraspPlan, GraspPlanConfig};
 use super::ranking::ScoredGrasp;
 use crate::error::Result;
+use crate::threads::each_on_a_thread;
 
 /// One object's blocking score.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,16 +45,21 @@ pub fn rank_blockers(
     let poses: Vec<_> = grasps.iter().map(|s| s.grasp).collect();
     let clouds = &plan.clouds;
     let plane = &clouds.plane;
-    // C(X', g) for every grasp, X' the observed scene without `removed`.
-    let collisions = |removed: Option<u16>| -> Result<Vec<f64>> {
+    // C(X', g) for every grasp, X' the observed scene without `removed`, scored on the
+    // calling thread only when `serial`.
+    let collisions = |removed: Option<u16>, serial: bool| -> Result<Vec<f64>> {
         match collision_net {
             Some(net) => {
                 let scene = match removed {
                     Some(label) => without_object(&clouds.scene, label, plane),
                     None => clouds.scene.clone(),
                 };
-                net.context(&Clouds::with_scene(clouds, &scene, target))?
-                    .score(&poses)
+                let context = net.context(&Clouds::with_scene(clouds, &scene, target))?;
+                if serial {
+                    context.on_one_thread().score(&poses)
+                } else {
+                    context.score(&poses)
+                }
             }
             None => {
                 let cloud = match removed {
@@ -69,16 +75,15 @@ pub fn rank_blockers(
         }
     };
     let total: f64 = grasps.iter().map(|s| s.quality).sum();
-    let before = collisions(None)?;
+    let before = collisions(None, false)?;
     let searched = if collision_net.is_some() {
         &clouds.scene
     } else {
         &clouds.cloud
     };
     let labels = other_objects(&searched.labels, target);
-    let mut out = Vec::with_capacity(labels.len());
-    for label in labels {
-        let after = collisions(Some(label))?;
+    let blocker = |label: u16| -> Result<Blocker> {
+        let after = collisions(Some(label), true)?;
         let (mut drop, mut freed) = (0.0, 0);
         for ((s, c), a) in grasps.iter().zip(&before).zip(&after) {
             drop += s.quality * (c - a);
@@ -86,12 +91,21 @@ pub fn rank_blockers(
                 freed += 1;
             }
         }
-        out.push(Blocker {
+        Ok(Blocker {
             label,
             alpha: if total > 0.0 { drop / total } else { 0.0 },
             freed,
-        });
-    }
+        })
+    };
+    // The objects split over the cores, each scene without one encoded and scored apart.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let share = labels.len().div_ceil(threads).max(1);
+    let mut out = each_on_a_thread(
+        labels.chunks(share).collect(),
+        "blocker ranking",
+        |_, part| part.iter().map(|&l| blocker(l)).collect::<Result<Vec<_>>>(),
+    )?
+    .concat();
     most_blocking_first(&mut out);
     Ok(out)
 }
