@@ -77,18 +77,29 @@ pub fn perceive_target(
         label: target,
         reason: "no point of the target is visible".into(),
     })?;
-    let all: Vec<usize> = (0..object_all.len()).collect();
-    let object_idx = voxel_downsample(&object_all, &all, config.voxel * 0.5);
-    let object_pts: Vec<Point3<f32>> = object_idx.iter().map(|&i| object_all[i]).collect();
-    let object = farthest_point_sampling(&object_pts, config.object_points, config.seed)
-        .into_iter()
-        .map(|i| object_pts[i])
-        .collect();
-    let crop = crop_box(&cloud, &centre, &config.crop_half_extents);
-    let crop = voxel_downsample(&cloud.points, &crop, config.voxel);
-    let cropped = cloud.select(&crop);
-    let picks = farthest_point_sampling(&cropped.points, config.scene_points, config.seed);
-    let scene = cropped.select(&picks);
+    // X_o and X are sampled apart: the scene crop on a second thread.
+    let (object, scene) = std::thread::scope(|scope| {
+        let scene = scope.spawn(|| {
+            let crop = crop_box(&cloud, &centre, &config.crop_half_extents);
+            let crop = voxel_downsample(&cloud.points, &crop, config.voxel);
+            let cropped = cloud.select(&crop);
+            let picks = farthest_point_sampling(&cropped.points, config.scene_points, config.seed);
+            cropped.select(&picks)
+        });
+        let all: Vec<usize> = (0..object_all.len()).collect();
+        let object_idx = voxel_downsample(&object_all, &all, config.voxel * 0.5);
+        let object_pts: Vec<Point3<f32>> = object_idx.iter().map(|&i| object_all[i]).collect();
+        let object: Vec<Point3<f32>> =
+            farthest_point_sampling(&object_pts, config.object_points, config.seed)
+                .into_iter()
+                .map(|i| object_pts[i])
+                .collect();
+        (object, scene.join())
+    });
+    let scene = scene.map_err(|_| PerceptionError::Target {
+        label: target,
+        reason: "the scene crop's sampling thread panicked".into(),
+    })?;
     Ok(TargetClouds {
         plane,
         cloud,
