@@ -3,7 +3,7 @@
 //! motion for the best candidates — over repeated runs on one held-out scene; medians.
 //! With the learned models it also times the paper's merged-cloud evaluator form (one pass
 //! over the same number of grasps) beside the fast head. Then the blocker ranking of one
-//! target on packed scenes of 2 to 11 objects: how it grows with the blockers ranked.
+//! target on packed scenes with 1 to 10 blockers: how it grows with the blockers ranked.
 
 use std::path::Path;
 use std::time::Instant;
@@ -47,7 +47,7 @@ pub struct PlanBenchArgs {
     pub json: bool,
 }
 
-/// The blocker ranking timed on packed scenes of 2 to 11 objects (ms).
+/// The blocker ranking timed on packed scenes, by the blockers ranked (ms).
 #[derive(Debug, Serialize)]
 struct BlockerTiming {
     /// Objects in the scene.
@@ -130,8 +130,9 @@ fn forms(
     Ok((merged_ms, started.elapsed().as_secs_f64() * 1e3))
 }
 
-/// The blocker ranking of the most visible object of packed scenes of 2 to 11 objects
-/// (seeds `seed` on), `runs` timed runs each after the planning of that target.
+/// The blocker ranking of the most visible object of packed scenes with 1 to 10 other
+/// objects in its scene crop (seeds from `seed`; a count no scene tried gives is left out),
+/// `runs` timed runs each after the planning of that target.
 fn blocker_table(
     setup: &Setup<'_>,
     seed: u64,
@@ -145,43 +146,57 @@ fn blocker_table(
     let intrinsics = setup.cell.intrinsics();
     let config = GraspPlanConfig::default();
     let mut out = Vec::new();
-    for objects in 2..=11 {
-        let scene = generate(&GenerateConfig {
-            table: setup.cell.table().unwrap_or_default(),
-            layout: Layout::Packed,
-            ..GenerateConfig::new(lab::eval::EVAL_SEED_BASE + seed + objects as u64, objects)
-        })?;
-        let (_, camera) = cell_observation(&model, setup.cell, &scene.table)?;
-        let frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
-        let Some(target) = most_visible(&frame.labels, scene.objects.len())
-            .first()
-            .map(|s| s.0)
-        else {
-            continue;
-        };
-        let observation = Observation {
-            depth: &frame.depth,
-            labels: &frame.labels,
-            intrinsics: &intrinsics,
-            camera,
-        };
-        let plan = plan_grasps(&observation, target, method, &arms.gripper, &config, models)?;
-        let net = models.collision_net.as_ref();
-        let mut times = Vec::with_capacity(runs);
-        let mut ranked = 0;
-        for _ in 0..runs {
-            let started = Instant::now();
-            ranked = rank_blockers(&plan, target, &arms.gripper, &config, net)?.len();
-            times.push(started.elapsed().as_secs_f64() * 1e3);
+    // For each count J of blockers, the first packed scene (J + 1 objects and more, a few
+    // seeds) whose most visible object has J others in its scene crop.
+    for blockers in 1..=10 {
+        let tries = (0..4u64).flat_map(|k| [1, 2, 3, 4, 6].map(|extra| (k, blockers + extra)));
+        for (k, objects) in tries {
+            let scene = generate(&GenerateConfig {
+                table: setup.cell.table().unwrap_or_default(),
+                layout: Layout::Packed,
+                ..GenerateConfig::new(
+                    lab::eval::EVAL_SEED_BASE + seed + 100 * k + objects as u64,
+                    objects,
+                )
+            });
+            let Ok(scene) = scene else {
+                continue; // this many objects do not fit the table
+            };
+            let (_, camera) = cell_observation(&model, setup.cell, &scene.table)?;
+            let frame = RenderScene::new(&scene)?.render(&intrinsics, &camera);
+            let Some(target) = most_visible(&frame.labels, scene.objects.len())
+                .first()
+                .map(|s| s.0)
+            else {
+                continue;
+            };
+            let observation = Observation {
+                depth: &frame.depth,
+                labels: &frame.labels,
+                intrinsics: &intrinsics,
+                camera,
+            };
+            let plan = plan_grasps(&observation, target, method, &arms.gripper, &config, models)?;
+            let net = models.collision_net.as_ref();
+            if rank_blockers(&plan, target, &arms.gripper, &config, net)?.len() != blockers {
+                continue;
+            }
+            let mut times = Vec::with_capacity(runs);
+            for _ in 0..runs {
+                let started = Instant::now();
+                rank_blockers(&plan, target, &arms.gripper, &config, net)?;
+                times.push(started.elapsed().as_secs_f64() * 1e3);
+            }
+            let median_ms = quantile(&times, 0.5);
+            out.push(BlockerTiming {
+                objects,
+                blockers,
+                median_ms,
+                p90_ms: quantile(&times, 0.9),
+                vs_planning: median_ms / planning_ms,
+            });
+            break;
         }
-        let median_ms = quantile(&times, 0.5);
-        out.push(BlockerTiming {
-            objects,
-            blockers: ranked,
-            median_ms,
-            p90_ms: quantile(&times, 0.9),
-            vs_planning: median_ms / planning_ms,
-        });
     }
     Ok(out)
 }
