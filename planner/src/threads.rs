@@ -1,25 +1,38 @@
-//! Work split over scoped threads: one part per thread, the results in the parts' order, a
-//! panicking thread reported as a typed error.
+//! Work split over scoped threads: a slice cut into contiguous shares, one thread per share,
+//! the results in the shares' order, a panicking thread reported as a typed error.
 
 use crate::error::{PlannerError, Result};
 
-/// Runs `work(k, part)` for each of `parts` on its own thread (the last on the calling one);
-/// the results in order, or the first error. `what` names the work in the error of a thread
-/// that panicked.
-pub(crate) fn each_on_a_thread<P: Send, T: Send>(
-    parts: Vec<P>,
+/// The cores this process may use.
+pub(crate) fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `work(offset, share)` for `items` cut into at most `parts` contiguous shares of at least
+/// `min` items (one share when there are fewer), each on its own thread, the last on the
+/// calling one; `offset` is the share's first index in `items`. The results in order, or the
+/// first error; `what` names the work in the error of a thread that panicked.
+pub(crate) fn in_shares<I: Sync, T: Send>(
+    items: &[I],
+    parts: usize,
+    min: usize,
     what: &str,
-    work: impl Fn(usize, P) -> Result<T> + Sync,
+    work: impl Fn(usize, &[I]) -> Result<T> + Sync,
 ) -> Result<Vec<T>> {
+    let share = items.len().div_ceil(parts.max(1)).max(min).max(1);
     let work = &work;
     std::thread::scope(|scope| {
-        let mut parts: Vec<(usize, P)> = parts.into_iter().enumerate().collect();
-        let last = parts.pop();
-        let handles: Vec<_> = parts
-            .into_iter()
-            .map(|(k, p)| scope.spawn(move || work(k, p)))
+        let mut shares: Vec<(usize, &[I])> = items
+            .chunks(share)
+            .enumerate()
+            .map(|(k, s)| (k * share, s))
             .collect();
-        let here = last.map(|(k, p)| work(k, p));
+        let last = shares.pop();
+        let handles: Vec<_> = shares
+            .into_iter()
+            .map(|(offset, s)| scope.spawn(move || work(offset, s)))
+            .collect();
+        let here = last.map(|(offset, s)| work(offset, s));
         let mut out = Vec::with_capacity(handles.len() + 1);
         for h in handles {
             out.push(h.join().unwrap_or_else(|_| {
@@ -41,25 +54,36 @@ mod tests {
     use super::*;
 
     #[test]
-    fn results_come_back_in_order_and_errors_are_reported() {
-        let squares = each_on_a_thread(vec![1, 2, 3, 4], "squares", |k, x| Ok((k, x * x))).unwrap();
-        assert_eq!(squares, vec![(0, 1), (1, 4), (2, 9), (3, 16)]);
-        let failed = each_on_a_thread(vec![1, 2], "odd", |_, x: i32| {
-            if x == 2 {
+    fn shares_come_back_in_order_and_errors_are_reported() {
+        let items: Vec<i32> = (1..=10).collect();
+        let sums = in_shares(&items, 3, 1, "sums", |offset, s| {
+            Ok((offset, s.iter().sum::<i32>()))
+        })
+        .unwrap();
+        assert_eq!(sums, vec![(0, 10), (4, 26), (8, 19)]);
+        let whole = in_shares(&items, 3, 8, "sums", |offset, s| Ok((offset, s.len()))).unwrap();
+        assert_eq!(whole, vec![(0, 8), (8, 2)]);
+        assert!(
+            in_shares(&items[..0], 2, 1, "none", |_, s| Ok(s.len()))
+                .unwrap()
+                .is_empty()
+        );
+        let failed = in_shares(&items, 2, 1, "odd", |offset, _| {
+            if offset > 0 {
                 Err(PlannerError::InvalidInput {
                     what: "x".into(),
-                    reason: "two".into(),
+                    reason: "second".into(),
                 })
             } else {
-                Ok(x)
+                Ok(offset)
             }
         });
         assert!(matches!(failed, Err(PlannerError::InvalidInput { .. })));
-        let panicked = each_on_a_thread(vec![1, 2], "panics", |k, x: i32| {
-            if k == 0 {
+        let panicked = in_shares(&items, 2, 1, "panics", |offset, _| {
+            if offset == 0 {
                 panic!("on purpose");
             }
-            Ok(x)
+            Ok(offset)
         });
         assert!(matches!(panicked, Err(PlannerError::Model { .. })));
     }

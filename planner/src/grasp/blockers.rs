@@ -15,7 +15,7 @@ use super::learned::scorer::Scorer;
 use super::pipeline::{GraspPlan, GraspPlanConfig};
 use super::ranking::ScoredGrasp;
 use crate::error::Result;
-use crate::threads::each_on_a_thread;
+use crate::threads::{cores, in_shares};
 
 /// One object's blocking score.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,13 +98,9 @@ pub fn rank_blockers(
         })
     };
     // The objects split over the cores, each scene without one encoded and scored apart.
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let share = labels.len().div_ceil(threads).max(1);
-    let mut out = each_on_a_thread(
-        labels.chunks(share).collect(),
-        "blocker ranking",
-        |_, part| part.iter().map(|&l| blocker(l)).collect::<Result<Vec<_>>>(),
-    )?
+    let mut out = in_shares(&labels, cores(), 1, "blocker ranking", |_, part| {
+        part.iter().map(|&l| blocker(l)).collect::<Result<Vec<_>>>()
+    })?
     .concat();
     most_blocking_first(&mut out);
     Ok(out)

@@ -19,7 +19,7 @@ use super::ranking::{ScoredGrasp, rank};
 use super::sampler::SurfaceNormalSampler;
 use super::standoff::TableStandoff;
 use crate::error::{PlannerError, Result};
-use crate::threads::each_on_a_thread;
+use crate::threads::{cores, in_shares};
 
 /// A grasp-planning method: sampler + scorers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -412,14 +412,12 @@ fn plan_learned(
     };
     // The chains split over the cores, each group scoring its own proposals on its thread.
     let serial = context.on_one_thread();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (refined, mut quality, _) = refinement.run(&proposals, &initial, threads, |gs| {
+    let (refined, mut quality, _) = refinement.run(&proposals, &initial, cores(), |gs| {
         serial.gated(&config.quality, &clouds.object, gs)
     })?;
     // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
     // again where it is now.
-    let share = refined.len().div_ceil(threads).max(1);
-    let finished = each_on_a_thread(refined.chunks(share).collect(), "preshaping", |_, part| {
+    let finished = in_shares(&refined, cores(), 1, "preshaping", |_, part| {
         Ok(part
             .iter()
             .map(|g| {

@@ -13,7 +13,7 @@ use perception::plane::Plane;
 use super::{Motion, SegmentKind};
 use crate::error::{PlannerError, Result};
 use crate::grasp::collision::voxel::push_table;
-use crate::threads::each_on_a_thread;
+use crate::threads::{cores, in_shares};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What the arm may not touch.
@@ -143,19 +143,19 @@ impl<'a> PathChecker<'a> {
         // The samples checked on the cores, a stretch of the motion each; the earliest
         // collision is the one reported, as a check from start to end finds it, and a stretch
         // stops as soon as an earlier one has found a collision.
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let share = samples.len().div_ceil(threads).max(MIN_SHARE);
         let earliest = AtomicUsize::new(usize::MAX);
-        let found = each_on_a_thread(
-            samples.chunks(share).collect(),
+        let found = in_shares(
+            &samples,
+            cores(),
+            MIN_SHARE,
             "the path check",
-            |k, part| {
+            |first, part| {
                 for (t, q) in part {
-                    if earliest.load(Ordering::Relaxed) < k {
+                    if earliest.load(Ordering::Relaxed) < first {
                         return Ok(None);
                     }
                     if let Err(e) = self.collision_at(motion, scene, *t, q, grasp_hand.as_ref()) {
-                        earliest.fetch_min(k, Ordering::Relaxed);
+                        earliest.fetch_min(first, Ordering::Relaxed);
                         return Ok(Some(e));
                     }
                 }

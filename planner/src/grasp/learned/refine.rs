@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::Result;
-use crate::threads::each_on_a_thread;
+use crate::threads::in_shares;
 
 /// Refinement settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,14 +136,19 @@ impl Refinement {
         threads: usize,
         score: impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync,
     ) -> Result<(Vec<Grasp>, Vec<f64>, usize)> {
-        let draws = self.draws(grasps.len());
-        let share = grasps.len().div_ceil(threads.max(1)).max(1);
-        if grasps.len() <= share {
-            return self.run_chains(grasps, initial, &draws, 0, &score);
+        if initial.len() != grasps.len() {
+            return Err(crate::error::PlannerError::InvalidInput {
+                what: "refinement".into(),
+                reason: format!(
+                    "{} grasps with {} initial probabilities",
+                    grasps.len(),
+                    initial.len()
+                ),
+            });
         }
-        let parts: Vec<_> = grasps.chunks(share).zip(initial.chunks(share)).collect();
-        let groups = each_on_a_thread(parts, "refinement", |k, (g, p)| {
-            self.run_chains(g, p, &draws, k * share, &score)
+        let draws = self.draws(grasps.len());
+        let groups = in_shares(grasps, threads, 1, "refinement", |first, g| {
+            self.run_chains(g, &initial[first..first + g.len()], &draws, first, &score)
         })?;
         let (mut current, mut p, mut accepted) = (Vec::new(), Vec::new(), 0);
         for (g, q, a) in groups {

@@ -11,7 +11,7 @@ use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
 use crate::error::Result;
 use crate::grasp::quality::BetweenFingers;
-use crate::threads::each_on_a_thread;
+use crate::threads::{cores, in_shares};
 
 /// Fewest grasps worth a thread of their own.
 const MIN_SHARE: usize = 32;
@@ -59,7 +59,7 @@ impl Scorer {
             scorer: self,
             encoded: encode(&self.encoder, &input)?,
             centre: clouds.centre,
-            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            threads: cores(),
         })
     }
 }
@@ -111,13 +111,8 @@ impl ScoringContext<'_> {
         grasps: &[Grasp],
         work: impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync,
     ) -> Result<Vec<f64>> {
-        let share = grasps.len().div_ceil(self.threads.max(1)).max(MIN_SHARE);
-        if grasps.len() <= share {
-            return work(grasps);
-        }
-        let parts = grasps.chunks(share).collect();
-        let scores = each_on_a_thread(parts, self.scorer.head.name(), |_, part| work(part))?;
-        Ok(scores.concat())
+        let name = self.scorer.head.name();
+        Ok(in_shares(grasps, self.threads, MIN_SHARE, name, |_, part| work(part))?.concat())
     }
 
     /// One head run over `grasps`.
