@@ -32,45 +32,16 @@ class ReexportError(Exception):
     """A graph whose weights cannot be read back or whose new form disagrees with the old."""
 
 
-def module_weights(graph: onnx.GraphProto, module: torch.nn.Module, prefix: str, folded_forms: dict) -> dict:
-    """`module`'s state dict from an exported graph: tensors exported under their names
-    (`prefix` + name; exports since the reexport tool keep them) are taken as they are. Older
-    exports folded the linear layers' weights into transposed MatMul constants: those are
-    matched by shape in graph order (each used once); `folded_forms` gives, for a weight the
-    exporter folded otherwise, its possible forms as (column-block widths, scale) — the
-    weight is the blocks side by side, divided by the scale."""
-    inits = [(i.name, numpy_helper.to_array(i)) for i in graph.initializer]
-    named = dict(inits)
-    folded = [(n, a) for n, a in inits if not n.startswith(prefix)]
-    used = set()
-
-    def take(shape):
-        for n, a in folded:
-            if n not in used and tuple(a.shape) == tuple(shape):
-                used.add(n)
-                return torch.from_numpy(a.T.copy())
-        return None
-
+def module_weights(graph: onnx.GraphProto, module: torch.nn.Module, prefix: str) -> dict:
+    """`module`'s state dict from an exported graph, each tensor by its name (`prefix` +
+    name): the exporter keeps the names (export.export_graph, no constant folding)."""
+    named = {i.name: numpy_helper.to_array(i) for i in graph.initializer}
     state = {}
-    for name, value in module.state_dict().items():
+    for name in module.state_dict():
         key = prefix + name
-        if key in named:
-            state[name] = torch.from_numpy(named[key].copy())
-            continue
-        forms = folded_forms.get(name, [((value.shape[1],), 1.0)]) if name.endswith(".weight") else []
-        for widths, scale in forms:
-            before = set(used)
-            blocks = [take((w, value.shape[0])) for w in widths]
-            if all(b is not None for b in blocks):
-                state[name] = torch.cat(blocks, dim=1) / scale
-                break
-            used.clear()
-            used.update(before)
-        if name not in state:
-            raise ReexportError(f"{key} is neither in the graph by name nor folded in a known form")
-    left = [n for n, _ in folded if n not in used]
-    if left:
-        raise ReexportError(f"weights of the graph not read: {left}")
+        if key not in named:
+            raise ReexportError(f"{key} is not in the graph (exported before the weights kept their names?)")
+        state[name] = torch.from_numpy(named[key].copy())
     return state
 
 
@@ -119,11 +90,7 @@ def checked(models: str, name: str, role: str, entry: dict, model: dict, config:
         inputs = golden(models, stem, HEAD_INPUTS)
         c1, glob = inputs["features"].shape[1], inputs["global"].shape[0]
         head = nets.GraspHead(config["head"], c1, glob, config["head"]["sigma"])
-        first = head.per_point[0]
-        # The first layer's weight as the first exports folded it (the gathered part and the
-        # hand point's own coordinates apart), then halved whole.
-        forms = {"per_point.0.weight": [((first.in_features - 3, 3), 1.0), ((first.in_features,), 0.5)]}
-        head.load_state_dict(module_weights(old.graph, head, "head.", forms))
+        head.load_state_dict(module_weights(old.graph, head, "head."))
         graph = export.HeadGraph(head).eval()
         feeds = [inputs, dict(inputs, grasps=scattered_grasps(inputs["grasps"], 256, rng))]
         agree(name, old, graph, feeds, HEAD_INPUTS)
@@ -131,7 +98,7 @@ def checked(models: str, name: str, role: str, entry: dict, model: dict, config:
     inputs = golden(models, stem, ENCODER_INPUTS)
     spec = dict(config["encoder"]) | dict(config["groups"][model["cloud"]])
     encoder = nets.Encoder(spec, inputs["points"].shape[1])
-    encoder.load_state_dict(module_weights(old.graph, encoder, "encoder.", {}))
+    encoder.load_state_dict(module_weights(old.graph, encoder, "encoder."))
     graph = export.EncoderGraph(encoder).eval()
     noisy = inputs["points"].copy()
     noisy[:, :3] += rng.normal(scale=0.005, size=noisy[:, :3].shape).astype(np.float32)
