@@ -49,7 +49,7 @@ def mlp(widths, last_relu=True):
     return nn.Sequential(*layers)
 
 
-def max_over_neighbours(h):
+def max_over_axis1(h):
     """The max over axis 1 of (N, K, C), as a max-pool over K with N as the channels: tract's
     reduction over a middle axis visits the elements one by one (about 8 ns each, half of an
     encoder's time); its max-pool runs vectorised along C, some thirty times faster."""
@@ -73,13 +73,13 @@ class Encoder(nn.Module):
         c1 = xyz[ctr1]  # (B·S1, 3)
         g = points[idx1]  # (B·S1, K1, F)
         g = torch.cat([g[..., :3] - c1.unsqueeze(1), g[..., 3:]], dim=-1)
-        f1 = max_over_neighbours(self.sa1(g))  # (B·S1, C1)
+        f1 = max_over_axis1(self.sa1(g))  # (B·S1, C1)
         c2 = c1[ctr2]
         g = torch.cat([c1[idx2] - c2.unsqueeze(1), f1[idx2]], dim=-1)
-        f2 = max_over_neighbours(self.sa2(g))  # (B·S2, C2)
+        f2 = max_over_axis1(self.sa2(g))  # (B·S2, C2)
         h = self.sa3(torch.cat([c2, f2], dim=-1))
         b = h.shape[0] // self.s2
-        glob = max_over_neighbours(h.reshape(b, self.s2, -1))
+        glob = max_over_axis1(h.reshape(b, self.s2, -1))
         return c1.reshape(b, self.s1, 3), f1.reshape(b, self.s1, -1), glob
 
 
