@@ -16,7 +16,7 @@ use perception::observation::TargetClouds;
 use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
 use planner::grasp::pipeline::GraspPlan;
-use planner::grasp::quality::BetweenFingers;
+use planner::grasp::quality::{BetweenFingers, GatePoints};
 use planner::grasp::ranking::ScoredGrasp;
 use planner::motion::carry::{CarryRequest, plan_carries};
 use planner::motion::path_check::{PathChecker, SceneObstacles};
@@ -192,7 +192,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
                 Ok(()) => {
                     let width = arm
                         .quality
-                        .object_width(&s.grasp, &plan.clouds.object)
+                        .object_width(&s.grasp, &GatePoints::new(&plan.clouds.object))
                         .unwrap_or(s.grasp.width);
                     match carried(&pick, width, arm, &checker, &scene) {
                         Ok(motion) => return Candidate::Found(s.score, width, motion, s.grasp),

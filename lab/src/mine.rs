@@ -12,7 +12,7 @@ use planner::grasp::learned::cloud_input::centre_of;
 use planner::grasp::learned::manifest::Manifest as ModelManifest;
 use planner::grasp::learned::refine::Refinement;
 use planner::grasp::learned::{Clouds, Models, Need};
-use planner::grasp::quality::BetweenFingers;
+use planner::grasp::quality::{BetweenFingers, GatePoints};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -166,6 +166,7 @@ fn mine_scene(
             .filter(|k| *k < scene.objects.len())
             .ok_or_else(|| format!("{}: target label {} is no object", e.dir, e.target_label))?;
         let object = points(&dir, "object_points.npy")?;
+        let gate_points = GatePoints::new(&object);
         let crop = LabeledCloud {
             points: points(&dir, "scene_points.npy")?,
             labels: labels(&dir, "scene_labels.npy")?,
@@ -189,7 +190,7 @@ fn mine_scene(
             // about.
             None => {
                 let score = |gs: &[Grasp]| -> planner::Result<Vec<f64>> {
-                    Ok(gs.iter().map(|g| quality.score(g, &object)).collect())
+                    Ok(gs.iter().map(|g| quality.score(g, &gate_points)).collect())
                 };
                 let (refined, _, _) = refinement.run(&proposals, &score(&proposals)?, 1, score)?;
                 proposals.into_iter().chain(refined).collect()
@@ -197,7 +198,7 @@ fn mine_scene(
             // As the planner refines them: up the gated evaluator.
             Some(evaluator) => {
                 let context = evaluator.context(&clouds)?;
-                let score = |gs: &[Grasp]| context.gated(&quality, &object, gs);
+                let score = |gs: &[Grasp]| context.gated(&quality, &gate_points, gs);
                 refinement.run(&proposals, &score(&proposals)?, 1, score)?.0
             }
         };
@@ -207,8 +208,8 @@ fn mine_scene(
         for g in &mined {
             // As the cascade does: opened to fit, and only grasps the observed points do
             // not rule out (the evaluator is not asked about the others).
-            let g = quality.preshape(g, &object);
-            if quality.score(&g, &object) <= 0.0 {
+            let g = quality.preshape(g, &gate_points);
+            if quality.score(&g, &gate_points) <= 0.0 {
                 continue;
             }
             let outcome = trial_on_table(&scene, k, &g, gripper, &trial)?;

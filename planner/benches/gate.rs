@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::gripper::Grasp;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use planner::grasp::quality::BetweenFingers;
+use planner::grasp::quality::{BetweenFingers, GatePoints};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -41,6 +41,7 @@ fn benches(c: &mut Criterion) {
             Grasp { pose, width: 0.08 }
         })
         .collect();
+    let object = GatePoints::new(&object);
     let gate = BetweenFingers::default();
     c.bench_function("grasp/gate_300_grasps_1024_points", |b| {
         b.iter(|| {

@@ -14,7 +14,7 @@ use super::collision::voxel::{VoxelChecker, VoxelConfig};
 use super::learned::refine::Refinement;
 use super::learned::sampler::OPEN;
 use super::learned::{Clouds, Models, Need};
-use super::quality::BetweenFingers;
+use super::quality::{BetweenFingers, GatePoints};
 use super::ranking::{ScoredGrasp, rank};
 use super::sampler::SurfaceNormalSampler;
 use super::standoff::TableStandoff;
@@ -275,19 +275,20 @@ fn plan_geometric(
     timing: &mut PlanTiming,
 ) -> Vec<ScoredGrasp> {
     let mut clock = Instant::now();
+    let object = GatePoints::new(&clouds.object);
     let grasps: Vec<_> = config
         .sampler
         .sample(&clouds.object, eye)
         .iter()
         .map(|g| {
-            let g = config.quality.preshape(g, &clouds.object);
+            let g = config.quality.preshape(g, &object);
             config.standoff.apply(gripper, &g, &clouds.plane)
         })
         .collect();
     timing.sampling = lap(&mut clock);
     let quality: Vec<f64> = grasps
         .iter()
-        .map(|g| config.quality.score(g, &clouds.object))
+        .map(|g| config.quality.score(g, &object))
         .collect();
     timing.evaluation = lap(&mut clock);
     let collision: Vec<f64> = match method {
@@ -339,6 +340,7 @@ fn plan_learned(
 ) -> Result<Vec<ScoredGrasp>> {
     let mut clock = Instant::now();
     let view = Clouds::of(clouds, target);
+    let object = GatePoints::new(&clouds.object);
     let lc = &config.learned;
     let seed = config.sampler.seed;
     let surface_normal = |samples: usize| -> Vec<Grasp> {
@@ -404,7 +406,7 @@ fn plan_learned(
     timing.sampling = lap(&mut clock);
     // The evaluator is not trusted where the observed cloud rules a grasp out (the gate is
     // cheap and most proposals fail it, so the network scores only the rest).
-    let gated = |gs: &[Grasp]| context.gated(&config.quality, &clouds.object, gs);
+    let gated = |gs: &[Grasp]| context.gated(&config.quality, &object, gs);
     let initial = gated(&proposals)?;
     let refinement = Refinement {
         seed,
@@ -413,7 +415,7 @@ fn plan_learned(
     // The chains split over the cores, each group scoring its own proposals on its thread.
     let serial = context.on_one_thread();
     let (refined, mut quality, _) = refinement.run(&proposals, &initial, cores(), |gs| {
-        serial.gated(&config.quality, &clouds.object, gs)
+        serial.gated(&config.quality, &object, gs)
     })?;
     // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
     // again where it is now.
@@ -421,7 +423,7 @@ fn plan_learned(
         Ok(part
             .iter()
             .map(|g| {
-                let shaped = config.quality.preshape(g, &clouds.object);
+                let shaped = config.quality.preshape(g, &object);
                 let kept = config.standoff.apply(gripper, &shaped, &clouds.plane);
                 (kept, kept != shaped)
             })

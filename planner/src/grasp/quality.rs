@@ -5,7 +5,7 @@
 use kinematics::gripper::Grasp;
 use nalgebra::Point3;
 
-/// Points whose y in the grasp frame is computed in one vectorised loop.
+/// Points the gate turns and tests side by side, without a branch between them.
 const CHUNK: usize = 16;
 
 /// Half the palm's thickness along the grasp's y (m).
@@ -76,7 +76,7 @@ impl BetweenFingers {
     /// `centre_reach`), and zero when the points between span the whole opening, the
     /// fingertips reach less than `min_reach` past the first into an object that goes on
     /// further beyond them, or a point lies inside a finger or the palm.
-    pub fn score(&self, grasp: &Grasp, object: &[Point3<f32>]) -> f64 {
+    pub fn score(&self, grasp: &Grasp, object: &GatePoints) -> f64 {
         let Some(m) = self.measure(grasp, object) else {
             return 0.0;
         };
@@ -97,7 +97,7 @@ impl BetweenFingers {
 
     /// `grasp` opened to the opening of [`BetweenFingers::openings`] (none wider than its
     /// own) that scores best on `object`, or the widest within `wider_slack` of the best.
-    pub fn preshape(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Grasp {
+    pub fn preshape(&self, grasp: &Grasp, object: &GatePoints) -> Grasp {
         let at = |width: f64| Grasp { width, ..*grasp };
         let scored: Vec<(f64, f64)> = self
             .openings
@@ -115,7 +115,7 @@ impl BetweenFingers {
     /// How wide the object is between the pads of `grasp` along the closing axis, as its
     /// points show it (m): where the fingers should stop. None when no point lies between
     /// the pads or one lies inside a finger or the palm.
-    pub fn object_width(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Option<f64> {
+    pub fn object_width(&self, grasp: &Grasp, object: &GatePoints) -> Option<f64> {
         self.measure(grasp, object)
             .filter(|m| m.between > 0)
             .map(|m| m.x_hi - m.x_lo)
@@ -123,71 +123,169 @@ impl BetweenFingers {
 
     /// The points between the pads of `grasp`, or None when one lies inside a finger or the
     /// palm.
-    fn measure(&self, grasp: &Grasp, object: &[Point3<f32>]) -> Option<PadContents> {
+    fn measure(&self, grasp: &Grasp, object: &GatePoints) -> Option<PadContents> {
         // As a matrix and a vector: the quaternion's rotation costs twice the arithmetic, for
         // every point of the object and every grasp the refinement proposes.
         let inv = grasp.pose.inverse();
         let (r, t) = (inv.rotation.to_rotation_matrix(), inv.translation.vector);
         let r = r.matrix();
-        let half = 0.5 * grasp.width;
-        let mut m = PadContents {
-            between: 0,
-            first: f64::INFINITY,
-            x_lo: f64::INFINITY,
-            x_hi: f64::NEG_INFINITY,
-            off_centre_line: f64::INFINITY,
-            beyond_tips: 0.0,
-            edges: PadEdges::new(self.pad_half_width),
-        };
-        // Nothing beside the hand (|y| past the palm's and the pads' half-width) counts:
-        // its y decides before the rest of the point is turned. The y of a chunk of points
-        // is computed in one loop the compiler vectorises, the rest point by point.
-        let side = PALM_HALF_THICKNESS.max(self.pad_half_width);
         let row = |i: usize| [r[(i, 0)], r[(i, 1)], r[(i, 2)], t[i]];
         let (rx, ry, rz) = (row(0), row(1), row(2));
-        let turned = |w: &[f64; 4], p: &Point3<f32>| {
-            w[0] * f64::from(p.x) + w[1] * f64::from(p.y) + w[2] * f64::from(p.z) + w[3]
-        };
-        let mut ys = [0.0; CHUNK];
-        for chunk in object.chunks(CHUNK) {
-            for (y, p) in ys.iter_mut().zip(chunk) {
-                *y = turned(&ry, p);
-            }
-            for (&y, p) in ys.iter().zip(chunk) {
-                if y.abs() > side {
-                    continue;
+        let half = 0.5 * grasp.width;
+        let [near, far] = self.pad_depth;
+        let pad = self.pad_half_width;
+        // Each lane of a chunk keeps its own extremes, merged at the end (minima and maxima
+        // do not depend on the order the points come in). Every point is turned and tested
+        // without a branch, so the compiler runs a chunk's lanes side by side.
+        let mut lanes = Lanes::new();
+        let (mut xs, mut ys, mut inside) = ([0.0; CHUNK], [0.0; CHUNK], [false; CHUNK]);
+        let chunks = object.x.chunks_exact(CHUNK);
+        let chunks = chunks.zip(
+            object
+                .y
+                .chunks_exact(CHUNK)
+                .zip(object.z.chunks_exact(CHUNK)),
+        );
+        let mut edges = PadEdges::new(pad);
+        for (cx, (cy, cz)) in chunks {
+            let turned = |w: &[f64; 4], out: &mut [f64; CHUNK]| {
+                for k in 0..CHUNK {
+                    out[k] = w[0] * cx[k] + w[1] * cy[k] + w[2] * cz[k] + w[3];
                 }
-                let q = nalgebra::Vector3::new(turned(&rx, p), y, turned(&rz, p));
-                let (ax, ay) = (q.x.abs(), q.y.abs());
-                let in_pads = q.z >= self.pad_depth[0]
-                    && q.z <= self.pad_depth[1]
-                    && ay <= self.pad_half_width;
-                if in_pads && ax < half - 0.002 {
-                    m.between += 1;
-                    m.first = m.first.min(q.z);
-                    m.x_lo = m.x_lo.min(q.x);
-                    m.x_hi = m.x_hi.max(q.x);
-                    m.off_centre_line = m.off_centre_line.min(ay);
-                    m.edges.add(q.x, q.y);
-                } else if q.z > self.pad_depth[1] && ay <= self.pad_half_width && ax < half {
-                    m.beyond_tips = m.beyond_tips.max(q.z - self.pad_depth[1]);
-                } else if (in_pads && ax <= half + self.finger_thickness)
-                    || (q.z > 0.0
-                        && q.z < self.palm_depth
-                        && ax <= 0.105
-                        && ay <= PALM_HALF_THICKNESS)
-                {
-                    return None;
+            };
+            let mut zs = [0.0; CHUNK];
+            turned(&rx, &mut xs);
+            turned(&ry, &mut ys);
+            turned(&rz, &mut zs);
+            let mut hits = false;
+            let mut any = false;
+            for k in 0..CHUNK {
+                let (x, y, z) = (xs[k], ys[k], zs[k]);
+                let (ax, ay) = (x.abs(), y.abs());
+                let in_pads = (z >= near) & (z <= far) & (ay <= pad);
+                let between = in_pads & (ax < half - 0.002);
+                let beyond = (z > far) & (ay <= pad) & (ax < half);
+                let in_finger = in_pads & (ax <= half + self.finger_thickness);
+                let in_palm =
+                    (z > 0.0) & (z < self.palm_depth) & (ax <= 0.105) & (ay <= PALM_HALF_THICKNESS);
+                hits |= !between & !beyond & (in_finger | in_palm);
+                any |= between;
+                lanes.add(k, between, x, ay, z);
+                lanes.beyond[k] = greater(lanes.beyond[k], if beyond { z - far } else { 0.0 });
+                inside[k] = between;
+            }
+            if hits {
+                return None;
+            }
+            if any {
+                for k in (0..CHUNK).filter(|&k| inside[k]) {
+                    edges.add(xs[k], ys[k]);
                 }
             }
         }
-        Some(m)
+        Some(lanes.merged(edges))
+    }
+}
+
+/// The target's points as the gate reads them: each coordinate a column of f64, padded to
+/// whole chunks with NaN, which no test of the gate passes. Made once per target cloud, read
+/// for every grasp the planner proposes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GatePoints {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl GatePoints {
+    /// `points` laid out for the gate.
+    pub fn new(points: &[Point3<f32>]) -> Self {
+        let padded = points.len().div_ceil(CHUNK) * CHUNK;
+        let column = |c: usize| {
+            let mut v: Vec<f64> = points.iter().map(|p| f64::from(p[c])).collect();
+            v.resize(padded, f64::NAN);
+            v
+        };
+        Self {
+            x: column(0),
+            y: column(1),
+            z: column(2),
+        }
+    }
+}
+
+impl From<&[Point3<f32>]> for GatePoints {
+    fn from(points: &[Point3<f32>]) -> Self {
+        Self::new(points)
+    }
+}
+
+/// The lesser of `a` and `b`, neither NaN: one instruction where `f64::min` also tests for
+/// NaN.
+#[inline(always)]
+fn lesser(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// The greater of `a` and `b`, neither NaN.
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// Each chunk lane's share of what lies between the pads.
+struct Lanes {
+    between: [u32; CHUNK],
+    first: [f64; CHUNK],
+    x_lo: [f64; CHUNK],
+    x_hi: [f64; CHUNK],
+    off_centre_line: [f64; CHUNK],
+    beyond: [f64; CHUNK],
+}
+
+impl Lanes {
+    fn new() -> Self {
+        Self {
+            between: [0; CHUNK],
+            first: [f64::INFINITY; CHUNK],
+            x_lo: [f64::INFINITY; CHUNK],
+            x_hi: [f64::NEG_INFINITY; CHUNK],
+            off_centre_line: [f64::INFINITY; CHUNK],
+            beyond: [0.0; CHUNK],
+        }
+    }
+
+    /// Lane `k`'s point at `x`, |y| = `ay`, `z`, counted if it lies `between` the pads.
+    #[inline(always)]
+    fn add(&mut self, k: usize, between: bool, x: f64, ay: f64, z: f64) {
+        let (inf, neg) = (f64::INFINITY, f64::NEG_INFINITY);
+        self.between[k] += u32::from(between);
+        self.first[k] = lesser(self.first[k], if between { z } else { inf });
+        self.x_lo[k] = lesser(self.x_lo[k], if between { x } else { inf });
+        self.x_hi[k] = greater(self.x_hi[k], if between { x } else { neg });
+        self.off_centre_line[k] = lesser(self.off_centre_line[k], if between { ay } else { inf });
+    }
+
+    /// The lanes merged, with the pads' `edges`.
+    fn merged(&self, edges: PadEdges) -> PadContents {
+        let min = |v: &[f64; CHUNK]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = |v: &[f64; CHUNK]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        PadContents {
+            between: self.between.iter().map(|&n| n as usize).sum(),
+            first: min(&self.first),
+            x_lo: min(&self.x_lo),
+            x_hi: max(&self.x_hi),
+            off_centre_line: min(&self.off_centre_line),
+            beyond_tips: max(&self.beyond).max(0.0),
+            edges,
+        }
     }
 }
 
 /// What lies between the pads: how many points, the first met along the approach, their
 /// extent along the closing axis, the nearest to the pads' centre line, how far the object
 /// goes on past the fingertips, and the edges facing the pads.
+#[derive(Debug, PartialEq)]
 struct PadContents {
     between: usize,
     first: f64,
@@ -201,6 +299,7 @@ struct PadContents {
 /// The object's nearest points to each pad in strips across the pads' width, each pad's
 /// among the points on its side of the grasp's centre: where the object's face towards a pad
 /// is flat and square to it, every strip meets it at the same x.
+#[derive(Debug, PartialEq)]
 struct PadEdges {
     half_width: f64,
     lo: [f64; Self::STRIPS],
@@ -298,16 +397,21 @@ mod tests {
     #[test]
     fn pads_flat_on_the_faces_score_and_pads_on_the_corners_do_not() {
         let (q, pts) = (BetweenFingers::default(), box_points());
-        let aligned = q.score(&top_down(0.0), &pts);
+        let aligned = q.score(&top_down(0.0), &GatePoints::new(&pts));
         assert!(aligned > 0.5, "aligned {aligned}");
-        let width = q.object_width(&top_down(0.0), &pts).unwrap();
+        let width = q
+            .object_width(&top_down(0.0), &GatePoints::new(&pts))
+            .unwrap();
         assert!(
             (width - 0.04).abs() < 0.003,
             "width between the pads {width}"
         );
-        let slanted = q.score(&top_down(0.6), &pts);
+        let slanted = q.score(&top_down(0.6), &GatePoints::new(&pts));
         assert!(slanted < 0.05, "slanted {slanted}");
-        let across_a_corner = q.score(&top_down(std::f64::consts::FRAC_PI_4), &pts);
+        let across_a_corner = q.score(
+            &top_down(std::f64::consts::FRAC_PI_4),
+            &GatePoints::new(&pts),
+        );
         assert!(across_a_corner < 0.05, "across a corner {across_a_corner}");
     }
 
@@ -319,9 +423,9 @@ mod tests {
         pts.extend((0..=20).map(|i| Point3::new(-0.02 + 0.002 * i as f32, 0.0, 0.102)));
         let at = |height: f64| from_the_side(0.0, 0.1, height);
         let q = BetweenFingers::default();
-        let across_the_side = q.score(&at(0.092), &pts);
+        let across_the_side = q.score(&at(0.092), &GatePoints::new(&pts));
         assert!(across_the_side > 0.5, "across the side {across_the_side}");
-        let grazing = q.score(&at(0.109), &pts);
+        let grazing = q.score(&at(0.109), &GatePoints::new(&pts));
         assert_eq!(grazing, 0.0, "pads whose lower edge grazes the top");
     }
 
@@ -331,20 +435,28 @@ mod tests {
         let mut grasp = top_down(0.0);
         // The fingertips 112 mm below the palm, the box's top at 0.1 m: 6 mm into it.
         grasp.pose.translation.z = 0.206;
-        assert_eq!(q.score(&grasp, &pts), 0.0);
+        assert_eq!(q.score(&grasp, &GatePoints::new(&pts)), 0.0);
         grasp.pose.translation.z = 0.198;
-        assert!(q.score(&grasp, &pts) > 0.2, "{}", q.score(&grasp, &pts));
+        assert!(
+            q.score(&grasp, &GatePoints::new(&pts)) > 0.2,
+            "{}",
+            q.score(&grasp, &GatePoints::new(&pts))
+        );
         // A slab 6 mm thick that ends before the fingertips is held over all of it, and one
         // 8 mm thick over most of it.
         let slab: Vec<Point3<f32>> = box_points().into_iter().filter(|p| p.z >= 0.0955).collect();
         grasp.pose.translation.z = 0.206;
-        assert!(q.score(&grasp, &slab) > 0.1, "{}", q.score(&grasp, &slab));
+        assert!(
+            q.score(&grasp, &GatePoints::new(&slab)) > 0.1,
+            "{}",
+            q.score(&grasp, &GatePoints::new(&slab))
+        );
         let thicker: Vec<Point3<f32>> =
             box_points().into_iter().filter(|p| p.z >= 0.0915).collect();
         assert!(
-            q.score(&grasp, &thicker) > 0.1,
+            q.score(&grasp, &GatePoints::new(&thicker)) > 0.1,
             "{}",
-            q.score(&grasp, &thicker)
+            q.score(&grasp, &GatePoints::new(&thicker))
         );
     }
 
@@ -371,16 +483,20 @@ mod tests {
         let mut grasp = top_down(0.0);
         grasp.pose.translation.x = 0.003;
         assert_eq!(
-            q.score(&grasp, &pts),
+            q.score(&grasp, &GatePoints::new(&pts)),
             0.0,
             "the open hand's finger hits the far wall"
         );
-        let pinch = q.preshape(&grasp, &pts);
+        let pinch = q.preshape(&grasp, &GatePoints::new(&pts));
         assert!(pinch.width <= 0.06, "opened to {}", pinch.width);
-        assert!(q.score(&pinch, &pts) > 0.3, "{}", q.score(&pinch, &pts));
+        assert!(
+            q.score(&pinch, &GatePoints::new(&pts)) > 0.3,
+            "{}",
+            q.score(&pinch, &GatePoints::new(&pts))
+        );
         // A box that the open hand grasps well keeps the open hand.
         let b = box_points();
-        assert_eq!(q.preshape(&top_down(0.0), &b).width, 0.08);
+        assert_eq!(q.preshape(&top_down(0.0), &GatePoints::new(&b)).width, 0.08);
     }
 
     #[test]
@@ -400,7 +516,76 @@ mod tests {
         // From the side at mid-height, pads 7–11.2 cm from the palm.
         let at = |depth: f64| from_the_side(0.0, depth, 0.06);
         let q = BetweenFingers::default();
-        let past_the_middle = q.score(&at(0.1), &pts);
+        let past_the_middle = q.score(&at(0.1), &GatePoints::new(&pts));
         assert!(past_the_middle > 0.5, "past the middle {past_the_middle}");
+    }
+
+    /// The gate's definition point by point: what `measure` must find, however it runs.
+    fn measured_point_by_point(
+        q: &BetweenFingers,
+        grasp: &Grasp,
+        object: &[Point3<f32>],
+    ) -> Option<PadContents> {
+        let inv = grasp.pose.inverse();
+        let (r, t) = (inv.rotation.to_rotation_matrix(), inv.translation.vector);
+        let r = r.matrix();
+        let half = 0.5 * grasp.width;
+        let mut m = Lanes::new().merged(PadEdges::new(q.pad_half_width));
+        for p in object {
+            let p = [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
+            let c = |i: usize| r[(i, 0)] * p[0] + r[(i, 1)] * p[1] + r[(i, 2)] * p[2] + t[i];
+            let (x, y, z) = (c(0), c(1), c(2));
+            let (ax, ay) = (x.abs(), y.abs());
+            let in_pads = z >= q.pad_depth[0] && z <= q.pad_depth[1] && ay <= q.pad_half_width;
+            if in_pads && ax < half - 0.002 {
+                m.between += 1;
+                m.first = m.first.min(z);
+                m.x_lo = m.x_lo.min(x);
+                m.x_hi = m.x_hi.max(x);
+                m.off_centre_line = m.off_centre_line.min(ay);
+                m.edges.add(x, y);
+            } else if z > q.pad_depth[1] && ay <= q.pad_half_width && ax < half {
+                m.beyond_tips = m.beyond_tips.max(z - q.pad_depth[1]);
+            } else if (in_pads && ax <= half + q.finger_thickness)
+                || (z > 0.0 && z < q.palm_depth && ax <= 0.105 && ay <= PALM_HALF_THICKNESS)
+            {
+                return None;
+            }
+        }
+        Some(m)
+    }
+
+    #[test]
+    fn the_chunked_gate_finds_what_the_point_by_point_definition_finds() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        // 3 points short of whole chunks, so the padding is read too.
+        let pts: Vec<Point3<f32>> = box_points().into_iter().take(2 * 16 * 31 - 3).collect();
+        let gate_points = GatePoints::new(&pts);
+        let q = BetweenFingers::default();
+        let (mut open, mut hit) = (0, 0);
+        for _ in 0..2000 {
+            let mut grasp = top_down(rng.random_range(-3.2..3.2));
+            let tilt = UnitQuaternion::from_euler_angles(
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.6..0.6),
+                0.0,
+            );
+            grasp.pose.rotation = tilt * grasp.pose.rotation;
+            grasp.pose.translation.vector += Vector3::new(
+                rng.random_range(-0.04..0.04),
+                rng.random_range(-0.04..0.04),
+                rng.random_range(-0.03..0.03),
+            );
+            grasp.width = rng.random_range(0.03..0.08);
+            let expected = measured_point_by_point(&q, &grasp, &pts);
+            open += usize::from(expected.as_ref().is_some_and(|m| m.between > 0));
+            hit += usize::from(expected.is_none());
+            assert_eq!(q.measure(&grasp, &gate_points), expected);
+        }
+        assert!(
+            open > 100 && hit > 100,
+            "{open} with points between, {hit} hit"
+        );
     }
 }

@@ -10,7 +10,7 @@ use super::encoder::{Encoded, encode};
 use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
 use crate::error::Result;
-use crate::grasp::quality::BetweenFingers;
+use crate::grasp::quality::{BetweenFingers, GatePoints};
 use crate::threads::{cores, in_shares};
 
 /// Fewest grasps worth a thread of their own.
@@ -83,7 +83,7 @@ impl ScoringContext<'_> {
     pub fn gated(
         &self,
         quality: &BetweenFingers,
-        object: &[Point3<f32>],
+        object: &GatePoints,
         grasps: &[Grasp],
     ) -> Result<Vec<f64>> {
         self.split(grasps, |part| {
