@@ -287,7 +287,7 @@ fn profile(v: f64, a: f64, j: f64) -> std::result::Result<Trajectory<1>, String>
 /// True when the joint positions of the spline timed by `timing`, sampled at 1 kHz, pass
 /// Franka's rules under `limits`.
 fn stream_passes(spline: &JointSpline, timing: &Trajectory<1>, limits: &JointLimits) -> bool {
-    let start = spline.eval(0.0).q;
+    let start = spline.position(0.0);
     let mut checker = StreamChecker::new(*limits, start);
     let cycles = (timing.get_duration() / CONTROL_PERIOD).ceil() as u64 + 1;
     let mut s = DataArrayOrVec::Stack([0.0; 1]);
@@ -301,7 +301,7 @@ fn stream_passes(spline: &JointSpline, timing: &Trajectory<1>, limits: &JointLim
             &mut None,
             &mut section,
         );
-        if checker.push(&spline.eval(s[0]).q).is_err() {
+        if checker.push(&spline.position(s[0])).is_err() {
             return false;
         }
     }

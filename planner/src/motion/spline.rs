@@ -71,31 +71,36 @@ impl JointSpline {
 
     /// q and its s-derivatives at `s` (clamped to [0, 1]).
     pub fn eval(&self, s: f64) -> SplinePoint {
+        let at = self.segment(s);
+        SplinePoint {
+            q: std::array::from_fn(|j| at.q(j)),
+            d1: std::array::from_fn(|j| at.d1(j)),
+            d2: std::array::from_fn(|j| at.d2(j)),
+            d3: std::array::from_fn(|j| at.d3(j)),
+        }
+    }
+
+    /// q at `s` (clamped to [0, 1]), as [`JointSpline::eval`] finds it, without the
+    /// derivatives.
+    pub fn position(&self, s: f64) -> JointVector {
+        let at = self.segment(s);
+        std::array::from_fn(|j| at.q(j))
+    }
+
+    /// Where `s` (clamped to [0, 1]) lies: its interval's index and the distances to the
+    /// interval's ends.
+    fn segment(&self, s: f64) -> Segment<'_> {
         let n = self.knots.len();
         let s = s.clamp(0.0, 1.0);
         let i = ((s / self.h).floor() as usize).min(n - 2);
         let h = self.h;
         let t = s - i as f64 * h;
-        let u = h - t;
-        let mut p = SplinePoint {
-            q: [0.0; DOF],
-            d1: [0.0; DOF],
-            d2: [0.0; DOF],
-            d3: [0.0; DOF],
-        };
-        for j in 0..DOF {
-            let (y0, y1) = (self.knots[i][j], self.knots[i + 1][j]);
-            let (m0, m1) = (self.second[i][j], self.second[i + 1][j]);
-            p.q[j] = m0 * u * u * u / (6.0 * h)
-                + m1 * t * t * t / (6.0 * h)
-                + (y0 / h - m0 * h / 6.0) * u
-                + (y1 / h - m1 * h / 6.0) * t;
-            p.d1[j] = -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + (y1 - y0) / h
-                - (m1 - m0) * h / 6.0;
-            p.d2[j] = m0 * u / h + m1 * t / h;
-            p.d3[j] = (m1 - m0) / h;
+        Segment {
+            spline: self,
+            i,
+            t,
+            u: h - t,
         }
-        p
     }
 
     /// Per joint, the largest |q'|, |q''| and |q'''| over the spline.
@@ -117,6 +122,52 @@ impl JointSpline {
             }
         }
         b
+    }
+}
+
+/// A point inside one interval of a spline: interval `i`, `t` past its start and `u`
+/// before its end.
+struct Segment<'a> {
+    spline: &'a JointSpline,
+    i: usize,
+    t: f64,
+    u: f64,
+}
+
+impl Segment<'_> {
+    /// The knots and second derivatives at both ends of the interval, joint `j`.
+    #[inline(always)]
+    fn ends(&self, j: usize) -> (f64, f64, f64, f64) {
+        let (knots, second) = (&self.spline.knots, &self.spline.second);
+        let i = self.i;
+        (knots[i][j], knots[i + 1][j], second[i][j], second[i + 1][j])
+    }
+
+    #[inline(always)]
+    fn q(&self, j: usize) -> f64 {
+        let ((y0, y1, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        m0 * u * u * u / (6.0 * h)
+            + m1 * t * t * t / (6.0 * h)
+            + (y0 / h - m0 * h / 6.0) * u
+            + (y1 / h - m1 * h / 6.0) * t
+    }
+
+    #[inline(always)]
+    fn d1(&self, j: usize) -> f64 {
+        let ((y0, y1, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + (y1 - y0) / h - (m1 - m0) * h / 6.0
+    }
+
+    #[inline(always)]
+    fn d2(&self, j: usize) -> f64 {
+        let ((_, _, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        m0 * u / h + m1 * t / h
+    }
+
+    #[inline(always)]
+    fn d3(&self, j: usize) -> f64 {
+        let ((_, _, m0, m1), h) = (self.ends(j), self.spline.h);
+        (m1 - m0) / h
     }
 }
 
@@ -148,6 +199,18 @@ mod tests {
             let p = s.eval(x);
             assert!(((b.q[0] - a.q[0]) / (2.0 * h) - p.d1[0]).abs() < 1e-5);
             assert!(((b.d1[0] - a.d1[0]) / (2.0 * h) - p.d2[0]).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn the_position_alone_is_the_evaluations_to_the_bit() {
+        let knots: Vec<JointVector> = (0..9)
+            .map(|i| std::array::from_fn(|j| (i as f64 * 0.7 + j as f64).sin()))
+            .collect();
+        let s = JointSpline::new(knots);
+        for k in 0..=1000 {
+            let x = k as f64 / 1000.0;
+            assert_eq!(s.position(x), s.eval(x).q);
         }
     }
 }
