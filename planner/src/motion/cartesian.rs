@@ -49,6 +49,43 @@ pub fn interpolate(a: &Isometry3<f64>, b: &Isometry3<f64>, s: f64) -> Isometry3<
     a.lerp_slerp(b, s)
 }
 
+/// The joint configurations along a straight line, before the line is timed: where the
+/// next segment can start while this one's timing is worked out.
+#[derive(Debug, Clone)]
+pub struct LineKnots {
+    knots: Vec<JointVector>,
+    start_pose: Isometry3<f64>,
+    end_pose: Isometry3<f64>,
+    length: f64,
+    angle: f64,
+    segment: String,
+}
+
+impl LineKnots {
+    /// Configuration at the end of the line.
+    pub fn goal(&self) -> &JointVector {
+        self.knots.last().expect("a line has knots")
+    }
+
+    /// The line timed from rest to rest under `limits`.
+    pub fn timed(self, limits: &MotionLimits) -> Result<CartesianPath> {
+        let spline = JointSpline::new(self.knots);
+        let timing = time_scaling(&spline, limits, self.length, self.angle).map_err(|reason| {
+            PlannerError::CartesianPath {
+                segment: self.segment,
+                percent: 0.0,
+                reason,
+            }
+        })?;
+        Ok(CartesianPath {
+            spline,
+            timing,
+            start_pose: self.start_pose,
+            end_pose: self.end_pose,
+        })
+    }
+}
+
 impl CartesianPath {
     /// Plans the grasp frame along the straight line from its pose at `start` to `end`.
     /// `segment` names the segment in errors.
@@ -60,6 +97,18 @@ impl CartesianPath {
         sampling: &LineSampling,
         segment: &str,
     ) -> Result<Self> {
+        Self::knots(ik, start, end, limits, sampling, segment)?.timed(limits)
+    }
+
+    /// The configurations along the line of [`CartesianPath::plan`], not yet timed.
+    pub fn knots(
+        ik: &IkSolver,
+        start: &JointVector,
+        end: &Isometry3<f64>,
+        limits: &MotionLimits,
+        sampling: &LineSampling,
+        segment: &str,
+    ) -> Result<LineKnots> {
         let fail = |percent: f64, reason: String| PlannerError::CartesianPath {
             segment: segment.to_string(),
             percent,
@@ -125,13 +174,13 @@ impl CartesianPath {
             }
             knots.push(q);
         }
-        let spline = JointSpline::new(knots);
-        let timing = time_scaling(&spline, limits, length, angle).map_err(|e| fail(0.0, e))?;
-        Ok(Self {
-            spline,
-            timing,
+        Ok(LineKnots {
+            knots,
             start_pose,
             end_pose: *end,
+            length,
+            angle,
+            segment: segment.to_string(),
         })
     }
 

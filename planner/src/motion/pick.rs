@@ -146,9 +146,25 @@ fn plan_from_pregrasp(
         }
         None => JointTrajectory::plan(&request.start, pregrasp, limits)?,
     };
-    let approach = CartesianPath::plan(ik, pregrasp, &request.grasp, limits, sampling, "approach")?;
+    let approach =
+        CartesianPath::knots(ik, pregrasp, &request.grasp, limits, sampling, "approach")?;
     let grasp = *approach.goal();
-    let lift = CartesianPath::plan(ik, &grasp, &request.lifted(), limits, sampling, "lift")?;
+    // The lift starts where the approach's IK ends: its IK and timing on a second thread
+    // beside the approach's timing. The approach's error comes first, as planned in turn.
+    let (approach, lift) = std::thread::scope(|scope| {
+        let lift = scope.spawn(|| {
+            CartesianPath::knots(ik, &grasp, &request.lifted(), limits, sampling, "lift")?
+                .timed(limits)
+        });
+        (approach.timed(limits), lift.join())
+    });
+    let lift = lift.map_err(|_| PlannerError::CartesianPath {
+        segment: "lift".into(),
+        percent: 0.0,
+        reason: "its planning thread panicked".into(),
+    });
+    let approach = approach?;
+    let lift = lift??;
     let lifted = *lift.goal();
     let mut motion = Motion::new(request.start);
     motion.push(Segment {
