@@ -10,7 +10,7 @@ use nalgebra::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::grasp::normals::estimate_normals;
+use crate::grasp::normals::Normals;
 
 /// Settings of the surface-normal sampler.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,14 +56,14 @@ impl SurfaceNormalSampler {
         if object.is_empty() {
             return Vec::new();
         }
-        let normals = estimate_normals(object, self.neighbours, viewpoint);
+        let mut normals = Normals::new(object, self.neighbours, viewpoint);
         let whole = covariance(object.iter(), &centroid(object.iter()));
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         (0..self.samples)
             .map(|_| {
                 let i = rng.random_range(0..object.len());
                 let p = object[i].cast::<f64>();
-                let n = normals[i].cast::<f64>();
+                let n = normals.at(i).cast::<f64>();
                 // Approach along −n: the gripper's z points into the surface.
                 let z = -n;
                 let other = if z.x.abs() < 0.9 {
