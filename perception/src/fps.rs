@@ -3,31 +3,66 @@
 //! The result is that of the textbook algorithm (repeatedly take the point farthest from
 //! those taken, ties to the lowest index), computed without touching every point per step:
 //! a new sample can only lower the distances of points within the current coverage radius
-//! of it, so the update visits the grid cells in that radius, and a max-heap with lazy
-//! deletion gives the next farthest point.
-
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+//! of it, so the update visits the grid cells in that radius, each visited cell finds its
+//! farthest point again, and a tournament tree over the cells gives the farthest of all.
 
 use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A heap entry: squared distance, then the lower index first among equals.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry(f32, usize);
+/// A point's squared distance from the points taken, and its index.
+type Far = (f32, usize);
 
-impl Eq for Entry {}
+/// No point: below every distance.
+const NONE: Far = (-1.0, usize::MAX);
 
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+/// The farther of two points, the lower index among equals.
+fn farther(a: Far, b: Far) -> Far {
+    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+        b
+    } else {
+        a
     }
 }
 
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0).then(other.1.cmp(&self.1))
+/// The farthest point of each cell at the leaves, of each pair of nodes above them: the
+/// root is the farthest point of all.
+struct Tournament {
+    leaves: usize,
+    node: Vec<Far>,
+}
+
+impl Tournament {
+    /// A tree over `cells` leaves, each holding `far(cell)`.
+    fn new(cells: usize, far: impl Fn(usize) -> Far) -> Self {
+        let leaves = cells.next_power_of_two();
+        let mut node = vec![NONE; 2 * leaves];
+        for (c, n) in node[leaves..leaves + cells].iter_mut().enumerate() {
+            *n = far(c);
+        }
+        for p in (1..leaves).rev() {
+            node[p] = farther(node[2 * p], node[2 * p + 1]);
+        }
+        Self { leaves, node }
+    }
+
+    /// Cell `cell`'s farthest point is now `far`.
+    fn set(&mut self, cell: usize, far: Far) {
+        let mut p = self.leaves + cell;
+        self.node[p] = far;
+        while p > 1 {
+            p /= 2;
+            let up = farther(self.node[2 * p], self.node[2 * p + 1]);
+            if self.node[p] == up {
+                break;
+            }
+            self.node[p] = up;
+        }
+    }
+
+    /// The farthest point of all.
+    fn root(&self) -> Far {
+        self.node[1]
     }
 }
 
@@ -81,8 +116,19 @@ impl Grid {
         }
     }
 
-    /// Calls `f` with every point index in cells overlapping the ball (`c`, `r`).
-    fn for_each_near(&self, c: &Point3<f32>, r: f32, mut f: impl FnMut(usize)) {
+    /// The number of cells.
+    fn cells(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// The point indices in cell `cell`.
+    fn points(&self, cell: usize) -> &[usize] {
+        &self.order[self.start[cell]..self.start[cell + 1]]
+    }
+
+    /// Calls `f` with every cell that holds points and overlaps the ball (`c`, `r`), and
+    /// the cell's point indices.
+    fn for_each_cell_near(&self, c: &Point3<f32>, r: f32, mut f: impl FnMut(usize, &[usize])) {
         let range = |k: usize| {
             let lo = ((c[k] - r - self.origin[k]) / self.cell).floor().max(0.0) as usize;
             let hi = (((c[k] + r - self.origin[k]) / self.cell).floor().max(0.0) as usize)
@@ -92,10 +138,11 @@ impl Grid {
         for z in range(2) {
             for y in range(1) {
                 let row = (z * self.dims[1] + y) * self.dims[0];
-                let xs = range(0);
-                let (a, b) = (self.start[row + xs.start()], self.start[row + xs.end() + 1]);
-                for &i in &self.order[a..b] {
-                    f(i);
+                for cell in range(0).map(|x| row + x) {
+                    let points = self.points(cell);
+                    if !points.is_empty() {
+                        f(cell, points);
+                    }
                 }
             }
         }
@@ -123,48 +170,46 @@ pub fn farthest_point_sampling(points: &[Point3<f32>], n: usize, seed: u64) -> V
     }
     let grid = Grid::new(points);
     let mut dist = vec![f32::INFINITY; m];
-    let mut heap: BinaryHeap<Entry> = BinaryHeap::with_capacity(2 * m);
     let mut chosen = Vec::with_capacity(n);
     let mut current = rng.random_range(0..m);
-    let mut radius = f32::INFINITY;
-    loop {
-        chosen.push(current);
-        dist[current] = 0.0;
-        if chosen.len() == n {
-            return chosen;
-        }
-        let c = points[current];
-        let mut update = |i: usize| {
-            let d = (points[i] - c).norm_squared();
-            if d < dist[i] {
-                dist[i] = d;
-                heap.push(Entry(d, i));
-            }
-        };
-        if radius.is_finite() {
-            grid.for_each_near(&c, radius, &mut update);
-        } else {
-            (0..m).for_each(&mut update);
-        }
-        // The farthest point: the top entry that is still current. None left means the
-        // rest are duplicates of chosen points: cycle through the chosen ones.
-        let next = loop {
-            match heap.pop() {
-                Some(Entry(d, i)) if d == dist[i] && d > 0.0 => break Some(i),
-                Some(_) => continue,
-                None => break None,
-            }
-        };
-        let Some(next) = next else {
+    chosen.push(current);
+    dist[current] = 0.0;
+    // The first point is nearer than infinity to every point.
+    let c = points[current];
+    for (d, p) in dist.iter_mut().zip(points) {
+        *d = d.min((p - c).norm_squared());
+    }
+    let cell_farthest =
+        |dist: &[f32], cell: &[usize]| cell.iter().fold(NONE, |far, &i| farther(far, (dist[i], i)));
+    let mut tree = Tournament::new(grid.cells(), |cell| cell_farthest(&dist, grid.points(cell)));
+    while chosen.len() < n {
+        // The farthest point. At distance 0 the rest are duplicates of chosen points: cycle
+        // through the chosen ones.
+        let (far, next) = tree.root();
+        if far <= 0.0 {
             let unique = chosen.len();
             for k in 0..n - unique {
                 chosen.push(chosen[k % unique]);
             }
             return chosen;
-        };
+        }
         current = next;
-        radius = dist[current].sqrt() * 1.0001 + 1e-7;
+        chosen.push(current);
+        dist[current] = 0.0;
+        if chosen.len() == n {
+            break;
+        }
+        // Only points nearer to the new one than the coverage radius come nearer.
+        let radius = far.sqrt() * 1.0001 + 1e-7;
+        let c = points[current];
+        grid.for_each_cell_near(&c, radius, |cell, members| {
+            for &i in members {
+                dist[i] = dist[i].min((points[i] - c).norm_squared());
+            }
+            tree.set(cell, cell_farthest(&dist, members));
+        });
     }
+    chosen
 }
 
 #[cfg(test)]
