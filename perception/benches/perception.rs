@@ -1,5 +1,6 @@
-//! Criterion benchmarks: rendering one 640×480 depth frame of a 10-object scene, and one
-//! observation to the planner's clouds (depth → cloud → table → crop → FPS 4096 / 1024).
+//! Criterion benchmarks: rendering one 640×480 depth frame of a 10-object scene, one
+//! observation to the planner's clouds (depth → cloud → table → crop → FPS 4096 / 1024), and
+//! the scene crop's farthest-point sampling alone.
 
 use std::hint::black_box;
 
@@ -9,6 +10,8 @@ use kinematics::cell::Cell;
 use kinematics::observation::observation_configuration;
 use kinematics::{IkConfig, IkSolver, PandaModel};
 use perception::cloud::depth_to_cloud;
+use perception::crop::{centroid, crop_box, voxel_downsample};
+use perception::fps::farthest_point_sampling;
 use perception::observation::{TargetConfig, perceive_target};
 use sim::camera::noise::DepthNoise;
 use sim::camera::render::RenderScene;
@@ -35,6 +38,14 @@ fn benches(c: &mut Criterion) {
             let cloud = depth_to_cloud(&frame.depth, Some(&frame.labels), &k, &camera).unwrap();
             black_box(perceive_target(&cloud, target, &config).unwrap())
         })
+    });
+    // The scene crop around the target as perception samples it: 4,096 of its voxels.
+    let cloud = depth_to_cloud(&frame.depth, Some(&frame.labels), &k, &camera).unwrap();
+    let centre = centroid(&cloud.with_label(target)).unwrap();
+    let crop = crop_box(&cloud, &centre, &config.crop_half_extents);
+    let crop = cloud.select(&voxel_downsample(&cloud.points, &crop, config.voxel));
+    c.bench_function("perception/fps_scene_crop_4096", |b| {
+        b.iter(|| black_box(farthest_point_sampling(black_box(&crop.points), 4096, 0)))
     });
     c.bench_function("perception/depth_to_cloud", |b| {
         b.iter(|| {

@@ -136,21 +136,26 @@ pub fn depth_to_pixel_cloud(
     cloud.points.reserve(depth.data.len());
     cloud.labels.reserve(depth.data.len());
     let w = depth.width as usize;
-    for (i, &z) in depth.data.iter().enumerate() {
-        if !(z.is_finite() && z >= lo && z <= hi) {
-            continue;
+    // Each column's and row's ray slope once, not per pixel.
+    let across: Vec<f32> = (0..w).map(|u| (u as f32 - cx) / fx).collect();
+    for (v, row) in depth.data.chunks_exact(w).enumerate() {
+        let down = (v as f32 - cy) / fy;
+        for (u, &z) in row.iter().enumerate() {
+            if !(z.is_finite() && z >= lo && z <= hi) {
+                continue;
+            }
+            let i = v * w + u;
+            let (x, y) = (across[u] * z, down * z);
+            cloud.points.push(Point3::new(
+                m[(0, 0)] * x + m[(0, 1)] * y + m[(0, 2)] * z + m[(0, 3)],
+                m[(1, 0)] * x + m[(1, 1)] * y + m[(1, 2)] * z + m[(1, 3)],
+                m[(2, 0)] * x + m[(2, 1)] * y + m[(2, 2)] * z + m[(2, 3)],
+            ));
+            cloud
+                .labels
+                .push(labels.map_or(LabelImage::NONE, |l| l.data[i]));
+            pixels.push(i);
         }
-        let (u, v) = ((i % w) as f32, (i / w) as f32);
-        let (x, y) = ((u - cx) / fx * z, (v - cy) / fy * z);
-        cloud.points.push(Point3::new(
-            m[(0, 0)] * x + m[(0, 1)] * y + m[(0, 2)] * z + m[(0, 3)],
-            m[(1, 0)] * x + m[(1, 1)] * y + m[(1, 2)] * z + m[(1, 3)],
-            m[(2, 0)] * x + m[(2, 1)] * y + m[(2, 2)] * z + m[(2, 3)],
-        ));
-        cloud
-            .labels
-            .push(labels.map_or(LabelImage::NONE, |l| l.data[i]));
-        pixels.push(i);
     }
     Ok((cloud, pixels))
 }

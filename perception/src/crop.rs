@@ -1,6 +1,7 @@
 //! Axis-aligned crops and voxel downsampling of clouds.
 
-use std::collections::HashMap;
+use std::collections::HashSet;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use nalgebra::{Point3, Vector3};
 
@@ -18,7 +19,8 @@ pub fn crop_box(cloud: &LabeledCloud, centre: &Point3<f32>, half: &Vector3<f32>)
 
 /// One index per occupied voxel of side `voxel` (the first point in each), in input order.
 pub fn voxel_downsample(points: &[Point3<f32>], indices: &[usize], voxel: f32) -> Vec<usize> {
-    let mut seen: HashMap<[i32; 3], ()> = HashMap::with_capacity(indices.len() / 4);
+    let mut seen: HashSet<[i32; 3], BuildHasherDefault<VoxelHasher>> =
+        HashSet::with_capacity_and_hasher(indices.len() / 4, Default::default());
     indices
         .iter()
         .copied()
@@ -29,9 +31,30 @@ pub fn voxel_downsample(points: &[Point3<f32>], indices: &[usize], voxel: f32) -
                 (p.y / voxel).floor() as i32,
                 (p.z / voxel).floor() as i32,
             ];
-            seen.insert(key, ()).is_none()
+            seen.insert(key)
         })
         .collect()
+}
+
+/// A multiply-and-rotate hash of voxel keys (the Fx hash): the standard hasher's
+/// resistance to crafted keys costs a third of the downsampling, and voxel keys of a depth
+/// frame are not crafted.
+#[derive(Debug, Default, Clone, Copy)]
+struct VoxelHasher(u64);
+
+impl Hasher for VoxelHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(word))
+                .wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// Mean of the points.
