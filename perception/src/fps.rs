@@ -116,9 +116,18 @@ impl Grid {
         }
     }
 
-    /// The number of cells.
-    fn cells(&self) -> usize {
-        self.start.len() - 1
+    /// The cells that hold points, in order, and for each cell its place among them
+    /// (`usize::MAX` for an empty one).
+    fn occupied(&self) -> (Vec<usize>, Vec<usize>) {
+        let cells = self.start.len() - 1;
+        let held: Vec<usize> = (0..cells)
+            .filter(|&c| self.start[c + 1] > self.start[c])
+            .collect();
+        let mut place = vec![usize::MAX; cells];
+        for (k, &c) in held.iter().enumerate() {
+            place[c] = k;
+        }
+        (held, place)
     }
 
     /// The point indices in cell `cell`.
@@ -181,7 +190,9 @@ pub fn farthest_point_sampling(points: &[Point3<f32>], n: usize, seed: u64) -> V
     }
     let cell_farthest =
         |dist: &[f32], cell: &[usize]| cell.iter().fold(NONE, |far, &i| farther(far, (dist[i], i)));
-    let mut tree = Tournament::new(grid.cells(), |cell| cell_farthest(&dist, grid.points(cell)));
+    // The tree's leaves are the cells that hold points.
+    let (held, place) = grid.occupied();
+    let mut tree = Tournament::new(held.len(), |k| cell_farthest(&dist, grid.points(held[k])));
     while chosen.len() < n {
         // The farthest point. At distance 0 the rest are duplicates of chosen points: cycle
         // through the chosen ones.
@@ -206,7 +217,7 @@ pub fn farthest_point_sampling(points: &[Point3<f32>], n: usize, seed: u64) -> V
             for &i in members {
                 dist[i] = dist[i].min((points[i] - c).norm_squared());
             }
-            tree.set(cell, cell_farthest(&dist, members));
+            tree.set(place[cell], cell_farthest(&dist, members));
         });
     }
     chosen
