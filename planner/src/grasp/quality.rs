@@ -214,12 +214,6 @@ impl GatePoints {
     }
 }
 
-impl From<&[Point3<f32>]> for GatePoints {
-    fn from(points: &[Point3<f32>]) -> Self {
-        Self::new(points)
-    }
-}
-
 /// The lesser of `a` and `b`, neither NaN: one instruction where `f64::min` also tests for
 /// NaN.
 #[inline(always)]
