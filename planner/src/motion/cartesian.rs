@@ -58,6 +58,7 @@ pub struct LineKnots {
     end_pose: Isometry3<f64>,
     length: f64,
     angle: f64,
+    limits: MotionLimits,
     segment: String,
 }
 
@@ -67,16 +68,17 @@ impl LineKnots {
         self.knots.last().expect("a line has knots")
     }
 
-    /// The line timed from rest to rest under `limits`.
-    pub fn timed(self, limits: &MotionLimits) -> Result<CartesianPath> {
+    /// The line timed from rest to rest under the limits its IK was solved within.
+    pub fn timed(self) -> Result<CartesianPath> {
         let spline = JointSpline::new(self.knots);
-        let timing = time_scaling(&spline, limits, self.length, self.angle).map_err(|reason| {
-            PlannerError::CartesianPath {
-                segment: self.segment,
-                percent: 0.0,
-                reason,
-            }
-        })?;
+        let timing =
+            time_scaling(&spline, &self.limits, self.length, self.angle).map_err(|reason| {
+                PlannerError::CartesianPath {
+                    segment: self.segment,
+                    percent: 0.0,
+                    reason,
+                }
+            })?;
         Ok(CartesianPath {
             spline,
             timing,
@@ -97,10 +99,11 @@ impl CartesianPath {
         sampling: &LineSampling,
         segment: &str,
     ) -> Result<Self> {
-        Self::knots(ik, start, end, limits, sampling, segment)?.timed(limits)
+        Self::knots(ik, start, end, limits, sampling, segment)?.timed()
     }
 
-    /// The configurations along the line of [`CartesianPath::plan`], not yet timed.
+    /// The configurations along the line of [`CartesianPath::plan`], not yet timed (the
+    /// timing is [`LineKnots::timed`], under the same `limits`).
     pub fn knots(
         ik: &IkSolver,
         start: &JointVector,
@@ -180,6 +183,7 @@ impl CartesianPath {
             end_pose: *end,
             length,
             angle,
+            limits: *limits,
             segment: segment.to_string(),
         })
     }

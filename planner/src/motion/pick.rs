@@ -153,10 +153,9 @@ fn plan_from_pregrasp(
     // beside the approach's timing. The approach's error comes first, as planned in turn.
     let (approach, lift) = std::thread::scope(|scope| {
         let lift = scope.spawn(|| {
-            CartesianPath::knots(ik, &grasp, &request.lifted(), limits, sampling, "lift")?
-                .timed(limits)
+            CartesianPath::knots(ik, &grasp, &request.lifted(), limits, sampling, "lift")?.timed()
         });
-        (approach.timed(limits), lift.join())
+        (approach.timed(), lift.join())
     });
     let lift = lift.map_err(|_| PlannerError::CartesianPath {
         segment: "lift".into(),
