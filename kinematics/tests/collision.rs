@@ -207,3 +207,94 @@ fn placed_pieces_have_their_exact_bounding_boxes_and_the_same_answers() {
     }
     assert_eq!(hits, 1, "the cube is touched at READY only");
 }
+
+/// The definitions the placed arm's broad phase must agree with: every pair of pieces with
+/// their exact boxes, every piece of `links` against `obstacle`.
+fn brute_self_collision(arm: &ArmCollision, poses: &kinematics::LinkPoses) -> Option<(Link, Link)> {
+    use parry3d::bounding_volume::BoundingVolume;
+    let pieces: Vec<_> = arm.posed(poses, LinkSet::ALL).collect();
+    for (i, a) in pieces.iter().enumerate() {
+        for b in &pieces[i + 1..] {
+            if arm.is_ignored(a.link, b.link) || !a.aabb.intersects(&b.aabb) {
+                continue;
+            }
+            if parry3d::query::intersection_test(&a.pose, a.shape, &b.pose, b.shape).unwrap() {
+                return Some((a.link, b.link));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn the_broad_phase_finds_what_every_pair_and_every_piece_find() {
+    use kinematics::collision::Obstacle;
+    use rand::{Rng, SeedableRng};
+    let (model, arm) = setup();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    // A table top 5 cm under the base's top, a floor, a grid and a cloud over a box of points in
+    // front of the arm.
+    let mut table = ShapeObstacles::new();
+    table.push(
+        Isometry::translation(0.5, 0.0, -0.03),
+        SharedShape::cuboid(0.6, 0.8, 0.02),
+    );
+    // A tilted floor as a half-space, as the path check's table is.
+    let mut floor = ShapeObstacles::new();
+    floor.push(
+        Isometry::translation(0.0, 0.0, 0.02),
+        SharedShape::halfspace(nalgebra::Unit::new_normalize(Vector::new(0.05, -0.02, 1.0))),
+    );
+    let points: Vec<Point<f64>> = (0..600)
+        .map(|_| {
+            Point::new(
+                rng.random_range(0.25..0.7),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(0.0..0.35),
+            )
+        })
+        .collect();
+    let grid = VoxelGrid::from_points(&points, 0.01).unwrap();
+    let cloud = PointCloudObstacle::new(&points[..150], 0.01).unwrap();
+    let obstacles: [&dyn Obstacle; 4] = [&table, &floor, &grid, &cloud];
+    let limits = &model.limits;
+    let (mut selfs, mut hits, mut misses) = (0, 0, 0);
+    for _ in 0..800 {
+        let q: [f64; 7] =
+            std::array::from_fn(|j| rng.random_range(limits.q_min[j]..limits.q_max[j]));
+        let poses = model.link_poses(&q, rng.random_range(0.0..0.08));
+        let placed = arm.place(&poses);
+        let brute = brute_self_collision(arm, &poses);
+        assert_eq!(placed.self_collision(), brute, "{q:?}");
+        selfs += brute.is_some() as usize;
+        for links in [
+            LinkSet::ALL,
+            LinkSet::hand(),
+            LinkSet::ALL.without(LinkSet::fingers()),
+        ] {
+            for o in obstacles {
+                let every = arm
+                    .posed(&poses, links)
+                    .find(|p| o.intersects(p))
+                    .map(|p| p.link);
+                assert_eq!(placed.obstacle_collision(links, o), every, "{q:?}");
+                if every.is_some() {
+                    hits += 1;
+                } else {
+                    misses += 1;
+                }
+            }
+        }
+        // A piece that touches an obstacle may touch it by its exact box too.
+        for p in arm.posed(&poses, LinkSet::ALL) {
+            for o in obstacles {
+                assert!(!o.intersects(&p) || o.may_touch(&p.aabb));
+            }
+        }
+    }
+    // Both answers occur often enough for the comparison to mean something.
+    assert!(
+        selfs > 20 && hits > 200 && misses > 200,
+        "{selfs} {hits} {misses}"
+    );
+}

@@ -7,10 +7,13 @@ mod obj_text;
 pub mod obstacles;
 mod pieces;
 
+use nalgebra::Vector3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Isometry;
 use parry3d::query;
 use parry3d::shape::ConvexPolyhedron;
+use std::cell::OnceCell;
+use std::ops::Range;
 
 use crate::error::Result;
 use crate::fk::LinkPoses;
@@ -66,6 +69,10 @@ impl LinkSet {
 #[derive(Debug, Clone)]
 pub struct ArmCollision {
     pieces: Vec<ConvexPiece>,
+    /// Each piece's box in its link frame: centre and half extents.
+    local: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The pieces of one link lie side by side: each link's first piece and the end.
+    spans: Vec<(Link, Range<usize>)>,
     ignored: [[bool; Link::COUNT]; Link::COUNT],
 }
 
@@ -125,7 +132,26 @@ impl ArmCollision {
             ignored[a.index()][b.index()] = true;
             ignored[b.index()][a.index()] = true;
         }
-        Ok(Self { pieces, ignored })
+        let local = pieces
+            .iter()
+            .map(|p| {
+                let b = p.shape.local_aabb();
+                (b.center().coords, b.half_extents())
+            })
+            .collect();
+        let mut spans: Vec<(Link, Range<usize>)> = Vec::new();
+        for (i, p) in pieces.iter().enumerate() {
+            match spans.last_mut() {
+                Some((link, span)) if *link == p.link => span.end = i + 1,
+                _ => spans.push((p.link, i..i + 1)),
+            }
+        }
+        Ok(Self {
+            pieces,
+            local,
+            spans,
+            ignored,
+        })
     }
 
     /// Every convex piece, in the link frames.
@@ -161,9 +187,22 @@ impl ArmCollision {
 
     /// Every piece placed at `poses`, for several checks of the one configuration.
     pub fn place<'a>(&'a self, poses: &'a LinkPoses) -> PlacedArm<'a> {
+        let bounds: Vec<Aabb> = self
+            .pieces
+            .iter()
+            .zip(&self.local)
+            .map(|(p, (centre, half))| turned_box(poses.get(p.link), centre, half))
+            .collect();
+        let mut links = [Aabb::new_invalid(); Link::COUNT];
+        for (p, b) in self.pieces.iter().zip(&bounds) {
+            links[p.link.index()].merge(b);
+        }
         PlacedArm {
             arm: self,
-            pieces: self.posed(poses, LinkSet::ALL).collect(),
+            poses,
+            tight: vec![OnceCell::new(); bounds.len()],
+            bounds,
+            links,
         }
     }
 
@@ -179,43 +218,87 @@ impl ArmCollision {
         links: LinkSet,
         obstacle: &dyn Obstacle,
     ) -> Option<Link> {
-        self.posed(poses, links)
-            .find(|p| obstacle.intersects(p))
-            .map(|p| p.link)
+        self.place(poses).obstacle_collision(links, obstacle)
     }
 }
 
-/// The arm's pieces placed at one configuration, their bounding boxes computed once.
+/// The arm's pieces placed at one configuration. Each piece's exact bounding box (its
+/// vertices turned) is worked out only where a cheaper box around it, its link-frame box
+/// turned, may touch an obstacle or meets another link's box: far from everything most pieces
+/// never need it, and the answers are those of the exact boxes.
 #[derive(Debug, Clone)]
 pub struct PlacedArm<'a> {
     arm: &'a ArmCollision,
-    pieces: Vec<PosedPiece<'a>>,
+    poses: &'a LinkPoses,
+    /// Each piece's link-frame box turned into the world: it holds the exact box.
+    bounds: Vec<Aabb>,
+    /// Each link's pieces' `bounds` merged.
+    links: [Aabb; Link::COUNT],
+    tight: Vec<OnceCell<Aabb>>,
 }
 
 impl PlacedArm<'_> {
-    /// The first pair of non-adjacent links that intersect, if any.
+    /// Piece `i` placed, with its exact box.
+    fn piece(&self, i: usize) -> PosedPiece<'_> {
+        let p = &self.arm.pieces[i];
+        let pose = *self.poses.get(p.link);
+        PosedPiece {
+            link: p.link,
+            shape: &p.shape,
+            aabb: *self.tight[i].get_or_init(|| world_aabb(&p.shape, &pose)),
+            pose,
+        }
+    }
+
+    /// The first pair of non-adjacent links that intersect, if any: the pairs of pieces in
+    /// the order of [`ArmCollision::pieces`], those whose links' boxes or own boxes miss
+    /// each other passed over.
     pub fn self_collision(&self) -> Option<(Link, Link)> {
-        for (i, a) in self.pieces.iter().enumerate() {
-            for b in &self.pieces[i + 1..] {
-                if self.arm.is_ignored(a.link, b.link) || !a.aabb.intersects(&b.aabb) {
+        let arm = self.arm;
+        for (i, a) in arm.pieces.iter().enumerate() {
+            let la = &self.links[a.link.index()];
+            for (link, span) in &arm.spans {
+                if span.end <= i + 1
+                    || arm.is_ignored(a.link, *link)
+                    || !la.intersects(&self.links[link.index()])
+                {
                     continue;
                 }
-                if query::intersection_test(&a.pose, a.shape, &b.pose, b.shape).unwrap_or(true) {
-                    return Some((a.link, b.link));
+                for j in span.start.max(i + 1)..span.end {
+                    if !self.bounds[i].intersects(&self.bounds[j]) {
+                        continue;
+                    }
+                    let (pa, pb) = (self.piece(i), self.piece(j));
+                    if pa.aabb.intersects(&pb.aabb)
+                        && query::intersection_test(&pa.pose, pa.shape, &pb.pose, pb.shape)
+                            .unwrap_or(true)
+                    {
+                        return Some((a.link, *link));
+                    }
                 }
             }
         }
         None
     }
 
-    /// The first link of `links` that touches `obstacle`, if any.
+    /// The first link of `links` that touches `obstacle`, if any (pieces in order, those out
+    /// that cannot touch the obstacle passed over).
     pub fn obstacle_collision(&self, links: LinkSet, obstacle: &dyn Obstacle) -> Option<Link> {
-        self.pieces
-            .iter()
-            .filter(|p| links.contains(p.link))
-            .find(|p| obstacle.intersects(p))
-            .map(|p| p.link)
+        (0..self.arm.pieces.len())
+            .filter(|&i| links.contains(self.arm.pieces[i].link))
+            .filter(|&i| obstacle.may_touch(&self.bounds[i]))
+            .find(|&i| obstacle.intersects(&self.piece(i)))
+            .map(|i| self.arm.pieces[i].link)
     }
+}
+
+/// The world box around the link-frame box (`centre`, `half` extents) at `pose`, a
+/// nanometre wider than rounding could make it: it holds the turned vertices' box.
+fn turned_box(pose: &Isometry<f64>, centre: &Vector3<f64>, half: &Vector3<f64>) -> Aabb {
+    let r = pose.rotation.to_rotation_matrix();
+    let c = r * centre + pose.translation.vector;
+    let h = r.matrix().abs() * half + Vector3::repeat(1e-9);
+    Aabb::new((c - h).into(), (c + h).into())
 }
 
 /// The world-frame bounding box of `shape` at `pose`: its vertices turned by the rotation

@@ -15,6 +15,13 @@ use crate::error::{KinematicsError, Result};
 pub trait Obstacle {
     /// True when `piece` touches the obstacle.
     fn intersects(&self, piece: &PosedPiece<'_>) -> bool;
+
+    /// False only when no piece whose bounding box lies inside `bound` can touch the
+    /// obstacle: a cheap test before a piece's exact box is worked out.
+    fn may_touch(&self, bound: &Aabb) -> bool {
+        let _ = bound;
+        true
+    }
 }
 
 /// Shapes at world poses (the table, known objects).
@@ -61,6 +68,20 @@ impl Obstacle for ShapeObstacles {
                 && query::intersection_test(&piece.pose, piece.shape, pose, shape.as_ref())
                     .unwrap_or(true)
         })
+    }
+
+    /// A box meets a shape's box, or reaches below a half-space's plane.
+    fn may_touch(&self, bound: &Aabb) -> bool {
+        self.shapes
+            .iter()
+            .any(|(pose, shape, aabb)| match shape.as_halfspace() {
+                Some(h) => {
+                    let n = pose.rotation * h.normal.into_inner();
+                    let (c, half) = (bound.center(), bound.half_extents());
+                    n.dot(&c.coords) - n.abs().dot(&half) <= n.dot(&pose.translation.vector) + 1e-9
+                }
+                None => aabb.intersects(bound),
+            })
     }
 }
 
@@ -209,6 +230,20 @@ impl Obstacle for VoxelGrid {
         }
         false
     }
+
+    /// A box meets the grid's box widened by a voxel on every side: a box outside that has
+    /// no voxel in its range, however the division by the voxel rounds.
+    fn may_touch(&self, bound: &Aabb) -> bool {
+        let far = self.origin.coords
+            + Vector::new(
+                self.dims[0] as f64,
+                self.dims[1] as f64,
+                self.dims[2] as f64,
+            ) * self.voxel;
+        Aabb::new(self.origin, far.into())
+            .loosened(self.voxel)
+            .intersects(bound)
+    }
 }
 
 /// A point cloud that the arm must keep `margin` away from.
@@ -267,6 +302,11 @@ fn cell_of(p: &Point<f64>, cell: f64) -> [i32; 3] {
 }
 
 impl Obstacle for PointCloudObstacle {
+    /// A box meets the points' box widened by the margin (none does without points).
+    fn may_touch(&self, bound: &Aabb) -> bool {
+        !self.points.is_empty() && self.bounds.loosened(self.margin).intersects(bound)
+    }
+
     fn intersects(&self, piece: &PosedPiece<'_>) -> bool {
         if self.points.is_empty() {
             return false;
