@@ -128,24 +128,32 @@ impl StreamChecker {
             value,
             limit,
         };
-        let mut dq = [0.0; DOF];
-        let mut ddq = [0.0; DOF];
-        for (j, &v) in q.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(violation(ViolationKind::NotFinite, j, v, 0.0));
-            }
-            if !self.started && (v - self.q[j]).abs() > START_POSE_TOLERANCE {
-                return Err(violation(
-                    ViolationKind::StartPoseInvalid,
-                    j,
-                    v - self.q[j],
-                    START_POSE_TOLERANCE,
-                ));
-            }
-            let (lo, hi) = (self.limits.q_min[j], self.limits.q_max[j]);
-            if v < lo || v > hi {
-                let limit = if v < lo { lo } else { hi };
-                return Err(violation(ViolationKind::PositionLimits, j, v, limit));
+        let (lo, hi) = (&self.limits.q_min, &self.limits.q_max);
+        let mut bad = false;
+        for j in 0..DOF {
+            let v = q[j];
+            bad |= !v.is_finite()
+                | (!self.started & ((v - self.q[j]).abs() > START_POSE_TOLERANCE))
+                | (v < lo[j])
+                | (v > hi[j]);
+        }
+        if bad {
+            for (j, &v) in q.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(violation(ViolationKind::NotFinite, j, v, 0.0));
+                }
+                if !self.started && (v - self.q[j]).abs() > START_POSE_TOLERANCE {
+                    return Err(violation(
+                        ViolationKind::StartPoseInvalid,
+                        j,
+                        v - self.q[j],
+                        START_POSE_TOLERANCE,
+                    ));
+                }
+                if v < lo[j] || v > hi[j] {
+                    let limit = if v < lo[j] { lo[j] } else { hi[j] };
+                    return Err(violation(ViolationKind::PositionLimits, j, v, limit));
+                }
             }
         }
         if !self.started {
@@ -155,25 +163,34 @@ impl StreamChecker {
             self.cycle += 1;
             return Ok(());
         }
-        for (j, &v) in q.iter().enumerate() {
-            dq[j] = (v - self.q[j]) / self.dt;
+        // Every joint's differences first, then one test of them all without a branch; the
+        // first violation, joint by joint, is looked for only when there is one.
+        let (mut dq, mut ddq, mut dddq) = ([0.0; DOF], [0.0; DOF], [0.0; DOF]);
+        for j in 0..DOF {
+            dq[j] = (q[j] - self.q[j]) / self.dt;
             ddq[j] = (dq[j] - self.dq[j]) / self.dt;
-            let dddq = (ddq[j] - self.ddq[j]) / self.dt;
-            let checks = [
-                (ViolationKind::VelocityLimits, dq[j], self.limits.dq_max[j]),
-                (
-                    ViolationKind::VelocityDiscontinuity,
-                    ddq[j],
-                    self.limits.ddq_max[j],
-                ),
-                (
-                    ViolationKind::AccelerationDiscontinuity,
-                    dddq,
-                    self.limits.dddq_max[j],
-                ),
-            ];
-            for (kind, value, limit) in checks {
-                if value.abs() > limit * (1.0 + SLACK) + 1e-9 {
+            dddq[j] = (ddq[j] - self.ddq[j]) / self.dt;
+        }
+        let l = &self.limits;
+        let over = |value: f64, limit: f64| value.abs() > limit * (1.0 + SLACK) + 1e-9;
+        let mut any = false;
+        for j in 0..DOF {
+            any |= over(dq[j], l.dq_max[j])
+                | over(ddq[j], l.ddq_max[j])
+                | over(dddq[j], l.dddq_max[j]);
+        }
+        if any {
+            for j in 0..DOF {
+                let checks = [
+                    (ViolationKind::VelocityLimits, dq[j], l.dq_max[j]),
+                    (ViolationKind::VelocityDiscontinuity, ddq[j], l.ddq_max[j]),
+                    (
+                        ViolationKind::AccelerationDiscontinuity,
+                        dddq[j],
+                        l.dddq_max[j],
+                    ),
+                ];
+                if let Some((kind, value, limit)) = checks.into_iter().find(|c| over(c.1, c.2)) {
                     return Err(violation(kind, j, value, limit));
                 }
             }
