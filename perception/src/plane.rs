@@ -64,6 +64,7 @@ pub fn fit_table_plane(points: &[Point3<f32>], config: &RansacConfig) -> Result<
     // Score hypotheses on at most 4096 points.
     let step = (points.len() / 4096).max(1);
     let sample: Vec<Point3<f32>> = points.iter().step_by(step).copied().collect();
+    let columns = Columns::of(&sample);
     let mut best: Option<(usize, Plane)> = None;
     for _ in 0..config.iterations {
         let [a, b, c] = [0; 3].map(|_| sample[rng.random_range(0..sample.len())]);
@@ -83,10 +84,7 @@ pub fn fit_table_plane(points: &[Point3<f32>], config: &RansacConfig) -> Result<
             normal: n,
             d: n.dot(&a.coords),
         };
-        let count = sample
-            .iter()
-            .filter(|p| plane.height(p).abs() < config.threshold)
-            .count();
+        let count = columns.within(&plane, config.threshold);
         if best.is_none_or(|(c, _)| count > c) {
             best = Some((count, plane));
         }
@@ -97,6 +95,54 @@ pub fn fit_table_plane(points: &[Point3<f32>], config: &RansacConfig) -> Result<
         });
     };
     refit(points, &plane, config.threshold)
+}
+
+/// Points as three columns of coordinates, for tests of many planes against them.
+struct Columns {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Columns {
+    /// Points side by side in lanes.
+    const LANES: usize = 16;
+
+    fn of(points: &[Point3<f32>]) -> Self {
+        let column = |c: usize| points.iter().map(|p| p[c]).collect();
+        Self {
+            x: column(0),
+            y: column(1),
+            z: column(2),
+        }
+    }
+
+    /// How many points lie closer than `threshold` to `plane`: [`Plane::height`]'s
+    /// arithmetic, a chunk of points at a time without a branch.
+    fn within(&self, plane: &Plane, threshold: f32) -> usize {
+        let n = &plane.normal;
+        let near = |x: f32, y: f32, z: f32| {
+            u32::from(((n.x * x + n.y * y) + n.z * z - plane.d).abs() < threshold)
+        };
+        let mut lanes = [0u32; Self::LANES];
+        let chunks = self.x.chunks_exact(Self::LANES);
+        let rest = chunks.remainder().len();
+        let chunks = chunks.zip(
+            self.y
+                .chunks_exact(Self::LANES)
+                .zip(self.z.chunks_exact(Self::LANES)),
+        );
+        for (x, (y, z)) in chunks {
+            for k in 0..Self::LANES {
+                lanes[k] += near(x[k], y[k], z[k]);
+            }
+        }
+        let tail = self.x.len() - rest;
+        let tail: u32 = (tail..self.x.len())
+            .map(|i| near(self.x[i], self.y[i], self.z[i]))
+            .sum();
+        (lanes.iter().sum::<u32>() + tail) as usize
+    }
 }
 
 /// Least-squares plane through the inliers of `plane`.
@@ -135,4 +181,43 @@ pub fn drop_below(cloud: &LabeledCloud, plane: &Plane, margin: f32) -> LabeledCl
         .filter(|&i| plane.height(&cloud.points[i]) >= -margin)
         .collect();
     cloud.select(&keep)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_columns_count_what_the_heights_count() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // 1,003 points: whole chunks and a remainder.
+        let points: Vec<Point3<f32>> = (0..1003)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(-0.05..0.05),
+                )
+            })
+            .collect();
+        let columns = Columns::of(&points);
+        for _ in 0..200 {
+            let n = Vector3::new(
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+                1.0f32,
+            )
+            .normalize();
+            let plane = Plane {
+                normal: n,
+                d: rng.random_range(-0.03..0.03),
+            };
+            let threshold = rng.random_range(0.001..0.02);
+            let expected = points
+                .iter()
+                .filter(|p| plane.height(p).abs() < threshold)
+                .count();
+            assert_eq!(columns.within(&plane, threshold), expected);
+        }
+    }
 }
