@@ -9,7 +9,33 @@ pub struct JointSpline {
     knots: Vec<JointVector>,
     /// Second derivatives at the knots (natural: zero at both ends).
     second: Vec<JointVector>,
+    /// The terms of each interval that do not depend on where in it the spline is read,
+    /// worked out once (the same arithmetic as at every reading).
+    terms: Vec<Terms>,
     h: f64,
+}
+
+/// One interval's constant terms, per joint: y0/h − m0·h/6 and y1/h − m1·h/6 (of q),
+/// (y1 − y0)/h and (m1 − m0)·h/6 (of q′), and (m1 − m0)/h (q‴).
+#[derive(Debug, Clone)]
+struct Terms {
+    start: JointVector,
+    end: JointVector,
+    chord: JointVector,
+    bend: JointVector,
+    jerk: JointVector,
+}
+
+impl Terms {
+    fn of(y0: &JointVector, y1: &JointVector, m0: &JointVector, m1: &JointVector, h: f64) -> Self {
+        Self {
+            start: std::array::from_fn(|j| y0[j] / h - m0[j] * h / 6.0),
+            end: std::array::from_fn(|j| y1[j] / h - m1[j] * h / 6.0),
+            chord: std::array::from_fn(|j| (y1[j] - y0[j]) / h),
+            bend: std::array::from_fn(|j| (m1[j] - m0[j]) * h / 6.0),
+            jerk: std::array::from_fn(|j| (m1[j] - m0[j]) / h),
+        }
+    }
 }
 
 /// q and its derivatives in s at one point of a spline.
@@ -61,7 +87,15 @@ impl JointSpline {
                 }
             }
         }
-        Self { knots, second, h }
+        let terms = (0..n - 1)
+            .map(|i| Terms::of(&knots[i], &knots[i + 1], &second[i], &second[i + 1], h))
+            .collect();
+        Self {
+            knots,
+            second,
+            terms,
+            h,
+        }
     }
 
     /// The knots the spline passes through.
@@ -135,39 +169,36 @@ struct Segment<'a> {
 }
 
 impl Segment<'_> {
-    /// The knots and second derivatives at both ends of the interval, joint `j`.
+    /// The second derivatives at both ends of the interval, joint `j`, and its constant
+    /// terms.
     #[inline(always)]
-    fn ends(&self, j: usize) -> (f64, f64, f64, f64) {
-        let (knots, second) = (&self.spline.knots, &self.spline.second);
+    fn ends(&self, j: usize) -> (f64, f64, &Terms) {
+        let second = &self.spline.second;
         let i = self.i;
-        (knots[i][j], knots[i + 1][j], second[i][j], second[i + 1][j])
+        (second[i][j], second[i + 1][j], &self.spline.terms[i])
     }
 
     #[inline(always)]
     fn q(&self, j: usize) -> f64 {
-        let ((y0, y1, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
-        m0 * u * u * u / (6.0 * h)
-            + m1 * t * t * t / (6.0 * h)
-            + (y0 / h - m0 * h / 6.0) * u
-            + (y1 / h - m1 * h / 6.0) * t
+        let ((m0, m1, c), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        m0 * u * u * u / (6.0 * h) + m1 * t * t * t / (6.0 * h) + c.start[j] * u + c.end[j] * t
     }
 
     #[inline(always)]
     fn d1(&self, j: usize) -> f64 {
-        let ((y0, y1, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
-        -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + (y1 - y0) / h - (m1 - m0) * h / 6.0
+        let ((m0, m1, c), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + c.chord[j] - c.bend[j]
     }
 
     #[inline(always)]
     fn d2(&self, j: usize) -> f64 {
-        let ((_, _, m0, m1), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
+        let ((m0, m1, _), h, t, u) = (self.ends(j), self.spline.h, self.t, self.u);
         m0 * u / h + m1 * t / h
     }
 
     #[inline(always)]
     fn d3(&self, j: usize) -> f64 {
-        let ((_, _, m0, m1), h) = (self.ends(j), self.spline.h);
-        (m1 - m0) / h
+        self.ends(j).2.jerk[j]
     }
 }
 
@@ -199,6 +230,34 @@ mod tests {
             let p = s.eval(x);
             assert!(((b.q[0] - a.q[0]) / (2.0 * h) - p.d1[0]).abs() < 1e-5);
             assert!(((b.d1[0] - a.d1[0]) / (2.0 * h) - p.d2[0]).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn the_constant_terms_read_as_the_formulas_written_out() {
+        let knots: Vec<JointVector> = (0..7)
+            .map(|i| std::array::from_fn(|j| (i as f64 * 0.9 + j as f64).cos()))
+            .collect();
+        let s = JointSpline::new(knots.clone());
+        let (h, m) = (s.h, &s.second);
+        for k in 0..=997 {
+            let x = k as f64 / 997.0;
+            let i = ((x / h).floor() as usize).min(knots.len() - 2);
+            let (t, p) = (x - i as f64 * h, s.eval(x));
+            let u = h - t;
+            for j in 0..DOF {
+                let (y0, y1, m0, m1) = (knots[i][j], knots[i + 1][j], m[i][j], m[i + 1][j]);
+                let q = m0 * u * u * u / (6.0 * h)
+                    + m1 * t * t * t / (6.0 * h)
+                    + (y0 / h - m0 * h / 6.0) * u
+                    + (y1 / h - m1 * h / 6.0) * t;
+                let d1 = -m0 * u * u / (2.0 * h) + m1 * t * t / (2.0 * h) + (y1 - y0) / h
+                    - (m1 - m0) * h / 6.0;
+                assert_eq!(p.q[j].to_bits(), q.to_bits());
+                assert_eq!(p.d1[j].to_bits(), d1.to_bits());
+                assert_eq!(p.d2[j].to_bits(), (m0 * u / h + m1 * t / h).to_bits());
+                assert_eq!(p.d3[j].to_bits(), ((m1 - m0) / h).to_bits());
+            }
         }
     }
 
