@@ -147,7 +147,23 @@ impl BetweenFingers {
                 .zip(object.z.chunks_exact(CHUNK)),
         );
         let mut edges = PadEdges::new(pad);
-        for (cx, (cy, cz)) in chunks {
+        // Where a point can count: the palm's box, or the pads' and fingers' slab from the
+        // pads' near edge on (points beyond the fingertips count too).
+        let reach = half + self.finger_thickness;
+        let misses = |[bx, by, bz, radius]: [f64; 4]| {
+            let at = |w: &[f64; 4]| w[0] * bx + w[1] * by + w[2] * bz + w[3];
+            let (x, y, z) = (at(&rx).abs(), at(&ry).abs(), at(&rz));
+            let palm = z <= -radius
+                || z >= self.palm_depth + radius
+                || x > 0.105 + radius
+                || y > PALM_HALF_THICKNESS + radius;
+            let fingers = z < near - radius || y > pad + radius || x > reach + radius;
+            palm && fingers
+        };
+        for ((cx, (cy, cz)), ball) in chunks.zip(&object.balls) {
+            if misses(*ball) {
+                continue;
+            }
             let turned = |w: &[f64; 4], out: &mut [f64; CHUNK]| {
                 for k in 0..CHUNK {
                     out[k] = w[0] * cx[k] + w[1] * cy[k] + w[2] * cz[k] + w[3];
@@ -188,30 +204,95 @@ impl BetweenFingers {
 }
 
 /// The target's points as the gate reads them: each coordinate a column of f64, padded to
-/// whole chunks with NaN, which no test of the gate passes. Made once per target cloud, read
-/// for every grasp the planner proposes.
+/// whole chunks with NaN, which no test of the gate passes. The points are ordered so that
+/// each chunk holds neighbours (a median split along the longest side, down to a chunk), and
+/// each chunk has a ball around its points: a grasp whose hand and finger space miss a
+/// chunk's ball skips the chunk's points, which could not count. Made once per target cloud,
+/// read for every grasp the planner proposes.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GatePoints {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
+    /// Each chunk's ball: centre and radius (−∞ for a chunk without a finite point).
+    balls: Vec<[f64; 4]>,
 }
 
 impl GatePoints {
     /// `points` laid out for the gate.
     pub fn new(points: &[Point3<f32>]) -> Self {
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        split_into_chunks(points, &mut order);
         let padded = points.len().div_ceil(CHUNK) * CHUNK;
         let column = |c: usize| {
-            let mut v: Vec<f64> = points.iter().map(|p| f64::from(p[c])).collect();
+            let mut v: Vec<f64> = order.iter().map(|&i| f64::from(points[i][c])).collect();
             v.resize(padded, f64::NAN);
             v
         };
-        Self {
-            x: column(0),
-            y: column(1),
-            z: column(2),
-        }
+        let (x, y, z) = (column(0), column(1), column(2));
+        let balls = (0..padded / CHUNK)
+            .map(|c| {
+                let chunk = c * CHUNK..(c + 1) * CHUNK;
+                let finite: Vec<[f64; 3]> = chunk
+                    .map(|i| [x[i], y[i], z[i]])
+                    .filter(|p| p.iter().all(|v| v.is_finite()))
+                    .collect();
+                if finite.is_empty() {
+                    return [0.0, 0.0, 0.0, f64::NEG_INFINITY];
+                }
+                let mid = |k: usize| {
+                    let (lo, hi) = finite
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                            (a.min(p[k]), b.max(p[k]))
+                        });
+                    0.5 * (lo + hi)
+                };
+                let centre = [mid(0), mid(1), mid(2)];
+                let radius = finite
+                    .iter()
+                    .map(|p| {
+                        (0..3)
+                            .map(|k| (p[k] - centre[k]).powi(2))
+                            .sum::<f64>()
+                            .sqrt()
+                    })
+                    .fold(0.0, f64::max);
+                // Rounding of the turned centre is covered many times over.
+                [centre[0], centre[1], centre[2], radius + 1e-9]
+            })
+            .collect();
+        Self { x, y, z, balls }
     }
+}
+
+/// Orders `order` (indices into `points`) so that each run of [`CHUNK`] holds neighbours:
+/// split at a whole number of chunks near the median along the longest side, and again.
+fn split_into_chunks(points: &[Point3<f32>], order: &mut [usize]) {
+    if order.len() <= CHUNK {
+        return;
+    }
+    let extent = |k: usize| {
+        let (lo, hi) = order
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &i| {
+                (a.min(points[i][k]), b.max(points[i][k]))
+            });
+        hi - lo
+    };
+    let (e0, e1, e2) = (extent(0), extent(1), extent(2));
+    let axis = if e0 >= e1 && e0 >= e2 {
+        0
+    } else if e1 >= e2 {
+        1
+    } else {
+        2
+    };
+    let at = order.len().div_ceil(CHUNK).div_ceil(2) * CHUNK;
+    order.select_nth_unstable_by(at, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+    let (left, right) = order.split_at_mut(at);
+    split_into_chunks(points, left);
+    split_into_chunks(points, right);
 }
 
 /// The lesser of `a` and `b`, neither NaN: one instruction where `f64::min` also tests for
