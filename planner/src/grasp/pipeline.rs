@@ -384,22 +384,28 @@ fn plan_learned(
         _ => None,
     };
     // The scorers' encoders read the clouds only: the collision scorer's (or, without one,
-    // the evaluator's) runs on a second thread beside the sampler.
+    // the evaluator's) runs on a second thread beside the sampler, and the evaluator's after
+    // the sampler, before the second thread is waited for.
     let (proposals, context, collision_context) = std::thread::scope(|scope| -> Result<_> {
         let beside = scope.spawn(|| match collision_net {
             Some(c) => c.context(&view).map(|c| (None, Some(c))),
             None => evaluator.context(&view).map(|e| (Some(e), None)),
         });
         let proposals = sample();
+        let after = match collision_net {
+            Some(_) => Some(evaluator.context(&view)),
+            None => None,
+        };
         let (early, collision_context) = beside.join().unwrap_or_else(|_| {
             Err(PlannerError::Model {
                 path: "encoders".into(),
                 reason: "the encoders' thread panicked".into(),
             })
         })?;
-        let context = match early {
-            Some(context) => context,
-            None => evaluator.context(&view)?,
+        let context = match (early, after) {
+            (Some(context), _) => context,
+            (None, Some(context)) => context?,
+            (None, None) => evaluator.context(&view)?,
         };
         Ok((proposals?, context, collision_context))
     })?;
