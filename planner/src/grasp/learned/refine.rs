@@ -146,14 +146,32 @@ impl Refinement {
                 ),
             });
         }
-        let draws = self.draws(grasps.len());
-        let groups = in_shares(grasps, threads, 1, "refinement", |first, g| {
-            self.run_chains(g, &initial[first..first + g.len()], &draws, first, &score)
+        // The chains dealt out in turn (chain i to group i mod threads), so that each group
+        // holds as many of each sampler's proposals (which pass the gate at different rates)
+        // and the groups' work is even; each chain keeps its own draws.
+        let threads = threads.clamp(1, grasps.len().max(1));
+        let dealt: Vec<usize> = (0..threads)
+            .flat_map(|r| (r..grasps.len()).step_by(threads))
+            .collect();
+        let draws: Vec<Vec<Draw>> = self
+            .draws(grasps.len())
+            .iter()
+            .map(|d| dealt.iter().map(|&i| d[i]).collect())
+            .collect();
+        let start: Vec<Grasp> = dealt.iter().map(|&i| grasps[i]).collect();
+        let start_p: Vec<f64> = dealt.iter().map(|&i| initial[i]).collect();
+        let groups = in_shares(&start, threads, 1, "refinement", |first, g| {
+            self.run_chains(g, &start_p[first..first + g.len()], &draws, first, &score)
         })?;
-        let (mut current, mut p, mut accepted) = (Vec::new(), Vec::new(), 0);
+        let (mut current, mut p, mut accepted) = (grasps.to_vec(), initial.to_vec(), 0);
+        let mut at = 0;
         for (g, q, a) in groups {
-            current.extend(g);
-            p.extend(q);
+            let n = g.len();
+            for (k, (g, q)) in g.into_iter().zip(q).enumerate() {
+                current[dealt[at + k]] = g;
+                p[dealt[at + k]] = q;
+            }
+            at += n;
             accepted += a;
         }
         Ok((current, p, accepted))
