@@ -105,14 +105,29 @@ impl ScoringContext<'_> {
         self.split(grasps, |part| self.score_batch(part))
     }
 
-    /// `work` on shares of `grasps`, one per thread (none smaller than `MIN_SHARE`).
+    /// `work` on shares of `grasps`, one per thread (none smaller than `MIN_SHARE`), the
+    /// grasps dealt out in turn (a batch holds several samplers' proposals one after the
+    /// other, which pass the gate at different rates) and their results put back in order.
     fn split(
         &self,
         grasps: &[Grasp],
         work: impl Fn(&[Grasp]) -> Result<Vec<f64>> + Sync,
     ) -> Result<Vec<f64>> {
         let name = self.scorer.head.name();
-        Ok(in_shares(grasps, self.threads, MIN_SHARE, name, |_, part| work(part))?.concat())
+        let parts = self.threads;
+        if parts <= 1 || grasps.len() <= MIN_SHARE {
+            return work(grasps);
+        }
+        let dealt: Vec<usize> = (0..parts)
+            .flat_map(|r| (r..grasps.len()).step_by(parts))
+            .collect();
+        let shuffled: Vec<Grasp> = dealt.iter().map(|&i| grasps[i]).collect();
+        let scores = in_shares(&shuffled, parts, MIN_SHARE, name, |_, part| work(part))?.concat();
+        let mut out = vec![0.0; grasps.len()];
+        for (&i, s) in dealt.iter().zip(scores) {
+            out[i] = s;
+        }
+        Ok(out)
     }
 
     /// One head run over `grasps`.
