@@ -392,10 +392,7 @@ fn plan_learned(
             None => evaluator.context(&view).map(|e| (Some(e), None)),
         });
         let proposals = sample();
-        let after = match collision_net {
-            Some(_) => Some(evaluator.context(&view)),
-            None => None,
-        };
+        let after = collision_net.map(|_| evaluator.context(&view));
         let (early, collision_context) = beside.join().unwrap_or_else(|_| {
             Err(PlannerError::Model {
                 path: "encoders".into(),
