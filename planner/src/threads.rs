@@ -1,5 +1,6 @@
 //! Work split over scoped threads: a slice cut into contiguous shares, one thread per share,
-//! the results in the shares' order, a panicking thread reported as a typed error.
+//! the results in the shares' order, a panicking thread reported as a typed error; and the
+//! order that deals items out to the shares in turn.
 
 use crate::error::{PlannerError, Result};
 
@@ -49,9 +50,25 @@ pub(crate) fn in_shares<I: Sync, T: Send>(
     })
 }
 
+/// The indices `0..n` dealt out to `parts` hands in turn and laid hand after hand (index i
+/// in hand i mod `parts`): cut into `parts` contiguous shares, each share holds every
+/// `parts`-th item, so items that come in runs of one kind spread evenly over the shares.
+pub(crate) fn dealt(n: usize, parts: usize) -> Vec<usize> {
+    let parts = parts.clamp(1, n.max(1));
+    (0..parts).flat_map(|r| (r..n).step_by(parts)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dealing_lays_each_hand_after_the_last() {
+        assert_eq!(dealt(7, 2), vec![0, 2, 4, 6, 1, 3, 5]);
+        assert_eq!(dealt(3, 5), vec![0, 1, 2]);
+        assert_eq!(dealt(4, 1), vec![0, 1, 2, 3]);
+        assert!(dealt(0, 2).is_empty());
+    }
 
     #[test]
     fn shares_come_back_in_order_and_errors_are_reported() {

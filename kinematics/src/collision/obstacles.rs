@@ -18,8 +18,7 @@ pub trait Obstacle {
 
     /// False only when no piece whose bounding box lies inside `bound` can touch the
     /// obstacle: a cheap test before a piece's exact box is worked out.
-    fn may_touch(&self, bound: &Aabb) -> bool {
-        let _ = bound;
+    fn may_touch(&self, _bound: &Aabb) -> bool {
         true
     }
 }

@@ -399,10 +399,9 @@ fn plan_learned(
                 reason: "the encoders' thread panicked".into(),
             })
         })?;
-        let context = match (early, after) {
-            (Some(context), _) => context,
-            (None, Some(context)) => context?,
-            (None, None) => evaluator.context(&view)?,
+        let context = match early {
+            Some(context) => context,
+            None => after.unwrap_or_else(|| evaluator.context(&view))?,
         };
         Ok((proposals?, context, collision_context))
     })?;

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::Result;
-use crate::threads::in_shares;
+use crate::threads::{dealt, in_shares};
 
 /// Refinement settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -149,10 +149,7 @@ impl Refinement {
         // The chains dealt out in turn (chain i to group i mod threads), so that each group
         // holds as many of each sampler's proposals (which pass the gate at different rates)
         // and the groups' work is even; each chain keeps its own draws.
-        let threads = threads.clamp(1, grasps.len().max(1));
-        let dealt: Vec<usize> = (0..threads)
-            .flat_map(|r| (r..grasps.len()).step_by(threads))
-            .collect();
+        let dealt = dealt(grasps.len(), threads);
         let draws: Vec<Vec<Draw>> = self
             .draws(grasps.len())
             .iter()

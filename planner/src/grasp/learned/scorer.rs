@@ -11,7 +11,7 @@ use super::manifest::{Manifest, model_error};
 use super::network::{Input, Network};
 use crate::error::Result;
 use crate::grasp::quality::{BetweenFingers, GatePoints};
-use crate::threads::{cores, in_shares};
+use crate::threads::{cores, dealt, in_shares};
 
 /// Fewest grasps worth a thread of their own.
 const MIN_SHARE: usize = 32;
@@ -118,9 +118,7 @@ impl ScoringContext<'_> {
         if parts <= 1 || grasps.len() <= MIN_SHARE {
             return work(grasps);
         }
-        let dealt: Vec<usize> = (0..parts)
-            .flat_map(|r| (r..grasps.len()).step_by(parts))
-            .collect();
+        let dealt = dealt(grasps.len(), parts);
         let shuffled: Vec<Grasp> = dealt.iter().map(|&i| grasps[i]).collect();
         let scores = in_shares(&shuffled, parts, MIN_SHARE, name, |_, part| work(part))?.concat();
         let mut out = vec![0.0; grasps.len()];
