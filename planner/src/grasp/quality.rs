@@ -32,6 +32,14 @@ pub struct BetweenFingers {
     /// neighbours) squeeze it out. An object lower than this (a ring lying flat) is held
     /// over most of its height.
     pub min_reach: f64,
+    /// How far past the first point met a grasp's fingertips must reach, as a share of the
+    /// object's width between the pads, where the object goes on beyond them, for the grasp
+    /// to hold the object below its middle ([`BetweenFingers::reaches_middle`]): a round
+    /// section is widest about half its width below the first point, and pads that close
+    /// above that squeeze it out of the hand (on 60 held-out scenes of the training
+    /// families, the reachable grasps reaching less than 2 cm into objects 5–6 cm wide held
+    /// 40 % of the time, those reaching 2–3 cm 82 %, deeper ones 91 %).
+    pub reach_per_width: f64,
     /// How much the object's near or far edge between the pads may vary across the pads'
     /// width before the score is zero (m): a pad closing on a corner or a slanted face turns
     /// the object instead of squeezing it.
@@ -40,6 +48,11 @@ pub struct BetweenFingers {
     /// may lie before the score is zero (m): pads that only graze the object with their
     /// edges (a sliver of its top, a few noisy points) close beside it or squeeze it off.
     pub centre_reach: f64,
+    /// How far beside the pads, across their width, [`BetweenFingers::holds_across`] looks
+    /// at the object (m).
+    pub side_band: f64,
+    /// How much wider than between the pads the object may be beside them (m).
+    pub side_widening: f64,
     /// Openings a grasp may be pre-shaped to, widest first (m): a thin wall (a mug's or a
     /// bowl's rim) is only pinched with the fingers opened little more than the wall, so
     /// that the inner finger fits inside.
@@ -59,8 +72,11 @@ impl Default for BetweenFingers {
             palm_depth: 0.066,
             tip_reach: 0.04,
             min_reach: 0.01,
+            reach_per_width: 0.5,
             edge_tolerance: 0.006,
             centre_reach: 0.005,
+            side_band: 0.01,
+            side_widening: 0.01,
             openings: [0.08, 0.06, 0.045, 0.03],
             wider_slack: 0.05,
         }
@@ -110,6 +126,51 @@ impl BetweenFingers {
             .iter()
             .find(|(_, s)| best > 0.0 && *s >= best - self.wider_slack)
             .map_or(*grasp, |(w, _)| at(*w))
+    }
+
+    /// True when the fingertips of `grasp` reach `reach_per_width` of the object's width
+    /// past the first point met, or the object ends before that: the pads close below the
+    /// middle of what they hold, not only on its top. False also where the gate rules the
+    /// grasp out (no point between the pads, a point in a finger or the palm).
+    pub fn reaches_middle(&self, grasp: &Grasp, object: &GatePoints) -> bool {
+        self.measure(grasp, object)
+            .filter(|m| m.between > 0)
+            .is_some_and(|m| {
+                let depth = self.pad_depth[1] - m.first;
+                depth >= self.reach_per_width * (m.x_hi - m.x_lo) || m.beyond_tips <= depth
+            })
+    }
+
+    /// False when the object is more than `side_widening` wider along the closing axis
+    /// beside the pads (within `side_band` of them across their width, over their depth,
+    /// inside the opening) than between them, as `points` show it (world frame): the pads
+    /// would close on a corner or the rim of a round section, which turns out sideways,
+    /// instead of across the object. False also when nothing lies between the pads.
+    pub fn holds_across(&self, grasp: &Grasp, points: &[Point3<f32>]) -> bool {
+        let inv = grasp.pose.inverse();
+        let half = 0.5 * grasp.width;
+        let [near, far] = self.pad_depth;
+        let pad = self.pad_half_width;
+        let empty = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut between, mut beside) = ([empty], [empty; 2]);
+        for p in points {
+            let q = inv * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
+            if q.z < near || q.z > far || q.x.abs() >= half || q.y.abs() > pad + self.side_band {
+                continue;
+            }
+            let span = match q.y {
+                y if y.abs() <= pad => &mut between[0],
+                y if y < 0.0 => &mut beside[0],
+                _ => &mut beside[1],
+            };
+            *span = (span.0.min(q.x), span.1.max(q.x));
+        }
+        let width = |(lo, hi): (f64, f64)| if hi >= lo { hi - lo } else { 0.0 };
+        let held = width(between[0]);
+        held > 0.0
+            && beside
+                .iter()
+                .all(|&s| width(s) <= held + self.side_widening)
     }
 
     /// How wide the object is between the pads of `grasp` along the closing axis, as its
@@ -533,6 +594,70 @@ mod tests {
             "{}",
             q.score(&grasp, &GatePoints::new(&thicker))
         );
+    }
+
+    #[test]
+    fn only_fingertips_past_the_middle_of_what_they_hold_reach_it() {
+        // A ball 6 cm across on the table, its points from 1 cm above the table up.
+        let mut ball = Vec::new();
+        for i in 0..40 {
+            for j in 0..80 {
+                let polar = std::f32::consts::PI * (i as f32 + 0.5) / 40.0;
+                let azimuth = std::f32::consts::TAU * j as f32 / 80.0;
+                let (s, c) = polar.sin_cos();
+                let (x, y) = (0.03 * s * azimuth.cos(), 0.03 * s * azimuth.sin());
+                let p = Point3::new(x, y, 0.03 + 0.03 * c);
+                if p.z >= 0.01 {
+                    ball.push(p);
+                }
+            }
+        }
+        let q = BetweenFingers::default();
+        let reaches = |points: &[Point3<f32>], top: f64, depth: f64| {
+            let mut grasp = top_down(0.0);
+            grasp.pose.translation.z = top - depth + 0.112;
+            let object = GatePoints::new(points);
+            (q.reaches_middle(&grasp, &object), q.score(&grasp, &object))
+        };
+        // 15 mm below the ball's top the pads close above its middle and would squeeze it out
+        // of the hand, though the gate passes them; 32 mm below they close past it.
+        let (above, score) = reaches(&ball, 0.06, 0.015);
+        assert!(!above && score > 0.0, "{above} {score}");
+        assert!(reaches(&ball, 0.06, 0.032).0);
+        // The 4 cm box 14 mm from its top, and 22 mm.
+        assert!(!reaches(&box_points(), 0.1, 0.014).0);
+        assert!(reaches(&box_points(), 0.1, 0.022).0);
+        // A slab 6 mm thick that ends before the fingertips is held whole.
+        let slab: Vec<Point3<f32>> = box_points().into_iter().filter(|p| p.z >= 0.0955).collect();
+        assert!(reaches(&slab, 0.1, 0.012).0);
+        // Nothing between the pads: nothing reached.
+        assert!(!reaches(&box_points(), 0.3, 0.0).0);
+    }
+
+    #[test]
+    fn pads_across_the_box_hold_it_and_pads_on_its_corner_do_not() {
+        let (q, pts) = (BetweenFingers::default(), box_points());
+        let mut grasp = top_down(0.0);
+        grasp.pose.translation.z = 0.19;
+        assert!(q.holds_across(&grasp, &pts));
+        // Near the box's end, the pads' column 5 mm inside its −y side: nothing beside
+        // the pads on that side, the same width on the other.
+        grasp.pose.translation.y = -0.015;
+        assert!(q.holds_across(&grasp, &pts));
+        // The top of a wedge 10 cm tall, its sides at 45° to x, the apex at y = 0: pads at
+        // the apex hold 2 cm of it, with 4 cm beside them.
+        let wedge: Vec<Point3<f32>> = (0..=20)
+            .flat_map(|j| {
+                let y = 0.002 * j as f32;
+                (-j..=j).map(move |i| Point3::new(0.002 * i as f32, y, 0.1))
+            })
+            .collect();
+        let mut at_apex = top_down(0.0);
+        at_apex.pose.translation = Vector3::new(0.0, 0.001, 0.19).into();
+        assert!(!q.holds_across(&at_apex, &wedge));
+        // Nothing between the pads.
+        grasp.pose.translation.y = 0.2;
+        assert!(!q.holds_across(&grasp, &pts));
     }
 
     #[test]
