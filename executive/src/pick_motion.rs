@@ -151,11 +151,13 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
 }
 
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
-/// [`CANDIDATES`]) with a pick motion that stays clear of the observed scene; a candidate
-/// whose transit meets the scene is tried once more with the transit coming down onto the
-/// pre-grasp from the carry height. With no other object in view, the candidates are the
-/// grasps by their quality alone: the collision scorer judges the hand against the clutter,
-/// and where there is none the path check, which sees the table as it is, decides.
+/// [`CANDIDATES`]) that holds the target across rather than by a corner
+/// ([`BetweenFingers::holds_across`]), with a pick motion that stays clear of the observed
+/// scene; a candidate whose transit meets the scene is tried once more with the transit
+/// coming down onto the pre-grasp from the carry height. With no other object in view, the
+/// candidates are the grasps by their quality alone: the collision scorer judges the hand
+/// against the clutter, and where there is none the path check, which sees the table as it
+/// is, decides.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
     let scene = match observed(plan, target) {
         Ok(scene) => scene,
@@ -164,7 +166,10 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     let checker = PathChecker::new(arm.models.ik.model(), &arm.models.arm);
     let lift = lift_height(&plan.clouds, target, &arm.models.reach);
     let mut colliding = Vec::new();
-    for s in candidates(plan, target) {
+    for s in candidates(plan, target)
+        .into_iter()
+        .filter(|s| arm.quality.holds_across(&s.grasp, &plan.clouds.object))
+    {
         let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
@@ -304,6 +309,42 @@ fn observed(plan: &GraspPlan, target: u16) -> planner::Result<SceneObstacles> {
     SceneObstacles::observed(&clouds.cloud, &clouds.plane, target, PATH_VOXEL)
 }
 
+/// Where [`first_pick`] found only `chosen` (scored `score`), a grasp that holds the target
+/// by its top alone ([`BetweenFingers::reaches_middle`] false): the objects in the way of the
+/// better-scored grasps that do reach the middle of what they hold, most blocking first, when
+/// the path check refused those grasps' motions and removing one of the objects lets one
+/// through; None otherwise. A target that stands a little above its neighbours, with the
+/// gaps between them too narrow for the fingers, is blocked though its top can be pinched.
+pub fn deeper_blockers(
+    plan: &GraspPlan,
+    target: u16,
+    chosen: &Grasp,
+    score: f64,
+    arm: &ArmPlanning<'_>,
+) -> planner::Result<Option<Vec<Blocker>>> {
+    let object = GatePoints::new(&plan.clouds.object);
+    if arm.quality.reaches_middle(chosen, &object) {
+        return Ok(None);
+    }
+    let deeper = GraspPlan {
+        ranked: plan
+            .ranked
+            .iter()
+            .filter(|s| s.score > score && arm.quality.reaches_middle(&s.grasp, &object))
+            .copied()
+            .collect(),
+        ..plan.clone()
+    };
+    let Candidate::Colliding(refused) = first_pick(&deeper, target, arm) else {
+        return Ok(None);
+    };
+    let blockers = path_blockers(&deeper, target, &refused, arm)?;
+    Ok(blockers
+        .first()
+        .is_some_and(|b| b.alpha > 0.0)
+        .then_some(blockers))
+}
+
 /// The objects in the way of the pick motions the path check `refused` (from [`first_pick`]
 /// on `plan`), most blocking first (ties by label): the paper's α with the path check as the
 /// collision judgement, α_j = Σ_g s(g) · [a motion of g clears the scene without j] / Σ_g s(g)
@@ -400,6 +441,121 @@ mod tests {
         let crowded = candidates(&plan(&[(0.05, target), (0.05, other)]), target);
         assert_eq!(crowded.len(), 1);
         assert_eq!(crowded[0].grasp, grasp(0.1));
+    }
+
+    /// The surface points of a box with corners `lo` and `hi`, on a 3 mm grid.
+    fn box_surface(lo: [f32; 3], hi: [f32; 3]) -> Vec<Point3<f32>> {
+        let steps = |a: f32, b: f32| ((b - a) / 0.003).ceil() as usize;
+        let at = |a: f32, b: f32, i: usize, n: usize| a + (b - a) * i as f32 / n as f32;
+        let mut out = Vec::new();
+        let n: Vec<usize> = (0..3).map(|k| steps(lo[k], hi[k])).collect();
+        for i in 0..=n[0] {
+            for j in 0..=n[1] {
+                for k in 0..=n[2] {
+                    let on_face = i == 0 || i == n[0] || j == 0 || j == n[1] || k == n[2];
+                    if on_face {
+                        out.push(Point3::new(
+                            at(lo[0], hi[0], i, n[0]),
+                            at(lo[1], hi[1], j, n[1]),
+                            at(lo[2], hi[2], k, n[2]),
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_pinch_of_the_top_is_put_off_for_the_deeper_grasps_a_removal_frees() {
+        // As in the operator drill: a 4 × 4 cm box 7 cm tall between three 5 cm boxes 5 mm
+        // away, on −x and ±y; nothing on +x.
+        let target = LabelImage::object_label(0);
+        let boxes = [
+            (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
+            (
+                LabelImage::object_label(1),
+                [0.435, -0.03, 0.0],
+                [0.475, 0.03, 0.05],
+            ),
+            (
+                LabelImage::object_label(2),
+                [0.485, -0.055, 0.0],
+                [0.515, -0.025, 0.05],
+            ),
+            (
+                LabelImage::object_label(3),
+                [0.485, 0.025, 0.0],
+                [0.515, 0.055, 0.05],
+            ),
+        ];
+        let mut cloud = LabeledCloud::default();
+        for (label, lo, hi) in boxes {
+            let points = box_surface(lo, hi);
+            cloud
+                .labels
+                .extend(std::iter::repeat_n(label, points.len()));
+            cloud.points.extend(points);
+        }
+        let object = cloud.with_label(target);
+        let clouds = TargetClouds {
+            plane: Plane {
+                normal: Vector3::z(),
+                d: 0.0,
+            },
+            cloud: cloud.clone(),
+            object,
+            scene: cloud,
+            centroid: Point3::new(0.5, 0.0, 0.03),
+        };
+        // From above, closing along x, the fingertips `depth` into the target.
+        let from_above = |depth: f64| Grasp {
+            pose: Isometry3::from_parts(
+                nalgebra::Translation3::new(0.5, 0.0, 0.07 - depth + 0.112),
+                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+            ),
+            width: 0.08,
+        };
+        let scored = |grasp: Grasp, score: f64| ScoredGrasp {
+            grasp,
+            quality: score,
+            collision: 0.0,
+            score,
+        };
+        let (deep, pinch) = (from_above(0.035), from_above(0.012));
+        let plan = GraspPlan {
+            clouds,
+            ranked: vec![scored(deep, 0.8), scored(pinch, 0.5)],
+            timing: Default::default(),
+        };
+        let model = PandaModel::load_default().unwrap();
+        let cell = Cell::sim();
+        let arms = ArmModels::new(&model, &cell).unwrap();
+        let quality = BetweenFingers::default();
+        let (start, _) = kinematics::observation::cell_observation(
+            &model,
+            &cell,
+            &cell.table().unwrap_or_default(),
+        )
+        .unwrap();
+        let arm = arms.planning(start, &quality);
+        // The deep grasp's fingers run into the −x box; the pinch of the top clears it.
+        let found = first_pick(&plan, target, &arm);
+        let Candidate::Found(score, _, _, chosen) = found else {
+            panic!("the pinch of the top is reachable and clear: {found:?}");
+        };
+        assert_eq!((score, chosen), (0.5, pinch));
+        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
+            .unwrap()
+            .expect("the −x box blocks the deep grasp");
+        assert_eq!(blockers[0].label, LabelImage::object_label(1));
+        assert!(blockers[0].alpha > 0.0 && blockers[1..].iter().all(|b| b.alpha == 0.0));
+        // A grasp that reaches the target's middle is taken as it is.
+        assert!(
+            deeper_blockers(&plan, target, &deep, 0.8, &arm)
+                .unwrap()
+                .is_none()
+        );
     }
 
     #[test]

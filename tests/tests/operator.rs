@@ -207,18 +207,14 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
         s.objects.push(o);
     }
     let scene = clutch_tests::scene_file("operator-blocked", &s);
-    // The geometric planner's voxel checker sees the 5 mm gaps close every grasp; the
-    // cascade's CollisionNet passes some of them, whose motions the path check then refuses
-    // (Plan → Idle, no grasp), so this drill of the blocker logic runs the geometric planner.
-    let _serve = serve(
-        &scene,
-        &scene.with_file_name("pictures"),
-        &["--method", "geometric"],
-    );
+    // The default cascade: CollisionNet passes some grasps whose fingers go into the gaps,
+    // which the path check refuses, and the grasps that clear the boxes hold the target's
+    // top by a corner, which the choice passes over.
+    let _serve = serve(&scene, &scene.with_file_name("pictures"), &[]);
     let out = clutch(&["pick", "1"]);
     let log = text(&out);
     assert!(
-        log.contains("RankBlockers [object 1]: every grasp"),
+        log.contains("Plan → RankBlockers [object 1]: every grasp"),
         "{log}"
     );
     // Instance 2 is the −x box: first in the ranking, and the object removed.

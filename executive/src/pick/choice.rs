@@ -53,7 +53,7 @@ impl Executive {
                 chosen,
                 tcp,
             );
-            if let Planned::Blocked(blockers) = &planned {
+            if let Planned::Blocked(blockers, _) = &planned {
                 written = written.and(write_blockers(
                     &dir.join(format!("{name}-blockers.png")),
                     cloud,
@@ -74,7 +74,30 @@ impl Executive {
         let arm = self.arms.planning(self.observe_q, &self.config.quality);
         match first_pick(plan, target, &arm) {
             Candidate::Found(score, width, motion, grasp) => {
-                return Planned::Pick(score, width, motion, grasp);
+                // Better grasps than a pinch of the target's top, refused for the objects
+                // around it: those objects are removed first.
+                return match deeper_blockers(plan, target, &grasp, score, &arm) {
+                    Ok(Some(blockers)) => Planned::Blocked(
+                        blockers,
+                        format!(
+                            "only pinches of object {}'s top are clear of the scene",
+                            id_of_label(target)
+                        ),
+                    ),
+                    Ok(None) => {
+                        tracing::debug!(
+                            position = ?grasp.pose.translation.vector,
+                            rotation = ?grasp.pose.rotation.to_rotation_matrix().matrix(),
+                            width = grasp.width,
+                            "grasp chosen"
+                        );
+                        Planned::Pick(score, width, motion, grasp)
+                    }
+                    Err(e) => {
+                        tracing::warn!("blockers of the deeper grasps not ranked: {e}");
+                        Planned::Pick(score, width, motion, grasp)
+                    }
+                };
             }
             Candidate::NoScene(e) => {
                 return Planned::NoGrasp(format!("no scene for the path check: {e}"));
@@ -85,7 +108,7 @@ impl Executive {
                 let why = refused_summary(&refused);
                 return match path_blockers(plan, target, &refused, &arm) {
                     Ok(blockers) if blockers.first().is_some_and(|b| b.alpha > 0.0) => {
-                        Planned::Blocked(blockers)
+                        Planned::Blocked(blockers, every_grasp_collides(target))
                     }
                     Ok(_) => Planned::NoGrasp(why),
                     Err(e) => Planned::NoGrasp(format!("{why}; blockers not ranked: {e}")),
@@ -100,7 +123,7 @@ impl Executive {
         if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
             let net = self.models.collision_net.as_ref();
             return match rank_blockers(plan, target, &self.arms.gripper, &self.config, net) {
-                Ok(blockers) => Planned::Blocked(blockers),
+                Ok(blockers) => Planned::Blocked(blockers, every_grasp_collides(target)),
                 Err(e) => Planned::NoGrasp(format!("blockers not ranked: {e}")),
             };
         }
@@ -109,4 +132,9 @@ impl Executive {
             plan.ranked.len()
         ))
     }
+}
+
+/// Why a target whose every good grasp collides counts as blocked.
+fn every_grasp_collides(target: u16) -> String {
+    format!("every grasp of object {} collides", id_of_label(target))
 }

@@ -29,7 +29,7 @@ use planner::motion::{JointTrajectory, Motion, Segment, SegmentKind, SegmentPath
 
 use crate::operator::messages::id_of_label;
 use crate::pick_motion::{
-    ArmModels, Candidate, MIN_SCORE, first_pick, path_blockers, refused_summary,
+    ArmModels, Candidate, MIN_SCORE, deeper_blockers, first_pick, path_blockers, refused_summary,
 };
 use crate::plan_pictures::{write_blockers, write_grasps};
 use crate::recording::{Recording, RecordingError};
@@ -322,11 +322,8 @@ impl Executive {
                     self.go(Stage::Idle, why);
                     return Ok(PickResult::NoGrasp);
                 }
-                Planned::Blocked(blockers) => {
-                    self.go(
-                        Stage::RankBlockers,
-                        format!("every grasp of object {} collides", id_of_label(target)),
-                    );
+                Planned::Blocked(blockers, why) => {
+                    self.go(Stage::RankBlockers, why);
                     let best = blockers.first().filter(|b| b.alpha > 0.0);
                     let Some(b) = best.copied() else {
                         self.go(Stage::Idle, "no object's removal frees a grasp");

@@ -11,6 +11,7 @@ pub(super) enum Planned {
     Pick(f64, f64, Motion, Grasp),
     /// No grasp, and why.
     NoGrasp(String),
-    /// Every grasp of positive quality collides with the clutter: the objects in the way.
-    Blocked(Vec<Blocker>),
+    /// The good grasps collide with the clutter: the objects in the way, and why the target
+    /// counts as blocked.
+    Blocked(Vec<Blocker>, String),
 }
