@@ -151,26 +151,23 @@ impl BetweenFingers {
         let half = 0.5 * grasp.width;
         let [near, far] = self.pad_depth;
         let pad = self.pad_half_width;
-        let empty = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut between, mut beside) = ([empty], [empty; 2]);
+        // The object's extent along the closing axis between the pads, and beside them on
+        // either side.
+        let mut spans = [(f64::INFINITY, f64::NEG_INFINITY); 3];
         for p in points {
             let q = inv * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
             if q.z < near || q.z > far || q.x.abs() >= half || q.y.abs() > pad + self.side_band {
                 continue;
             }
-            let span = match q.y {
-                y if y.abs() <= pad => &mut between[0],
-                y if y < 0.0 => &mut beside[0],
-                _ => &mut beside[1],
+            let k = match q.y {
+                y if y.abs() <= pad => 0,
+                y if y < 0.0 => 1,
+                _ => 2,
             };
-            *span = (span.0.min(q.x), span.1.max(q.x));
+            spans[k] = (spans[k].0.min(q.x), spans[k].1.max(q.x));
         }
-        let width = |(lo, hi): (f64, f64)| if hi >= lo { hi - lo } else { 0.0 };
-        let held = width(between[0]);
-        held > 0.0
-            && beside
-                .iter()
-                .all(|&s| width(s) <= held + self.side_widening)
+        let [held, left, right] = spans.map(|(lo, hi)| if hi >= lo { hi - lo } else { 0.0 });
+        held > 0.0 && left.max(right) <= held + self.side_widening
     }
 
     /// How wide the object is between the pads of `grasp` along the closing axis, as its
