@@ -11,7 +11,7 @@ use kinematics::cell::{Cell, MotionCell};
 use kinematics::collision::mesh::DecompositionParams;
 use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Point3};
 use perception::observation::TargetClouds;
 use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
@@ -309,12 +309,13 @@ fn observed(plan: &GraspPlan, target: u16) -> planner::Result<SceneObstacles> {
     SceneObstacles::observed(&clouds.cloud, &clouds.plane, target, PATH_VOXEL)
 }
 
-/// Where [`first_pick`] found only `chosen` (scored `score`), a grasp that holds the target
-/// by its top alone ([`BetweenFingers::reaches_middle`] false): the objects in the way of the
-/// better-scored grasps that do reach the middle of what they hold, most blocking first, when
-/// the path check refused those grasps' motions and removing one of the objects lets one
-/// through; None otherwise. A target that stands a little above its neighbours, with the
-/// gaps between them too narrow for the fingers, is blocked though its top can be pinched.
+/// Where [`first_pick`] found only `chosen` (scored `score`), a weak grasp ([`firm`] false:
+/// it pinches the target's top or meets its edge with one fingertip): the objects in the way
+/// of the better-scored firm grasps, most blocking first, when the path check refused those
+/// grasps' motions and removing one of the objects lets one through; None otherwise. A
+/// target that stands a little above its neighbours, with the gaps between them too narrow
+/// for the fingers, is blocked though its top can be pinched, or its edge reached over a
+/// neighbour.
 pub fn deeper_blockers(
     plan: &GraspPlan,
     target: u16,
@@ -323,14 +324,15 @@ pub fn deeper_blockers(
     arm: &ArmPlanning<'_>,
 ) -> planner::Result<Option<Vec<Blocker>>> {
     let object = GatePoints::new(&plan.clouds.object);
-    if arm.quality.reaches_middle(chosen, &object) {
+    let firm = |g: &Grasp| firm(arm.quality, g, &object, &plan.clouds.object);
+    if firm(chosen) {
         return Ok(None);
     }
     let deeper = GraspPlan {
         ranked: plan
             .ranked
             .iter()
-            .filter(|s| s.score > score && arm.quality.reaches_middle(&s.grasp, &object))
+            .filter(|s| s.score > score && firm(&s.grasp))
             .copied()
             .collect(),
         ..plan.clone()
@@ -343,6 +345,22 @@ pub fn deeper_blockers(
         .first()
         .is_some_and(|b| b.alpha > 0.0)
         .then_some(blockers))
+}
+
+/// True when `grasp` holds the target (`points`, and the same as `object`) firmly: its
+/// fingertips reach the middle of what they hold ([`BetweenFingers::reaches_middle`]) and
+/// both pads face the target over a centimetre or more
+/// ([`BetweenFingers::grips_with_both_pads`]). As a filter of the first choice the second
+/// passes over as many grasps that would have held as ones that would not (on 60 held-out
+/// scenes, `clutch eval --seed 1`: targets with no grasp chosen 7.5 % → 15.3 %, dropped
+/// 6.1 % → 1.9 %), so it only decides whether to clear the way for a better grasp.
+fn firm(
+    quality: &BetweenFingers,
+    grasp: &Grasp,
+    object: &GatePoints,
+    points: &[Point3<f32>],
+) -> bool {
+    quality.reaches_middle(grasp, object) && quality.grips_with_both_pads(grasp, points)
 }
 
 /// The objects in the way of the pick motions the path check `refused` (from [`first_pick`]
@@ -467,7 +485,7 @@ mod tests {
     }
 
     #[test]
-    fn a_pinch_of_the_top_is_put_off_for_the_deeper_grasps_a_removal_frees() {
+    fn a_pinch_of_the_top_or_edge_is_put_off_for_the_deeper_grasps_a_removal_frees() {
         // As in the operator drill: a 4 × 4 cm box 7 cm tall between three 5 cm boxes 5 mm
         // away, on −x and ±y; nothing on +x.
         let target = LabelImage::object_label(0);
@@ -556,6 +574,37 @@ mod tests {
                 .unwrap()
                 .is_none()
         );
+        // Tilted 27° from over the target's open +x side, as the drill's cascade chose after
+        // a look: its fingertips reach the middle, but the −x pad reaches over the −x box
+        // to meet the target's top edge with its tip alone. The −x box is removed first.
+        let r = nalgebra::Matrix3::new(
+            -0.860, -0.275, -0.429, //
+            -0.378, 0.910, 0.174, //
+            0.342, 0.311, -0.886,
+        );
+        let tilted = Grasp {
+            pose: Isometry3::from_parts(
+                nalgebra::Translation3::new(0.5497, 0.0075, 0.1555),
+                nalgebra::UnitQuaternion::from_matrix(&r),
+            ),
+            width: 0.08,
+        };
+        let points = &plan.clouds.object;
+        assert!(quality.reaches_middle(&tilted, &GatePoints::new(points)));
+        assert!(!quality.grips_with_both_pads(&tilted, points));
+        let plan = GraspPlan {
+            ranked: vec![scored(deep, 0.8), scored(tilted, 0.55)],
+            ..plan
+        };
+        let found = first_pick(&plan, target, &arm);
+        let Candidate::Found(score, _, _, chosen) = found else {
+            panic!("the tilted grasp is reachable and clear: {found:?}");
+        };
+        assert_eq!((score, chosen), (0.55, tilted));
+        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
+            .unwrap()
+            .expect("the −x box blocks the deep grasp");
+        assert_eq!(blockers[0].label, LabelImage::object_label(1));
     }
 
     #[test]

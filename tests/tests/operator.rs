@@ -192,7 +192,8 @@ fn another_users_orders_are_refused() {
 
 /// The target stands between three boxes: one on its −x side, two on its ±y sides, 5 mm
 /// away, so that every grasp of it collides; removing the −x box frees the grasps that close
-/// along x, removing either other box frees none. The executive must remove the −x box first.
+/// along x, removing either other box frees none. The executive must remove the −x box first,
+/// whether the pick is its first order or follows a look (another frame, other depth noise).
 fn a_blocked_target_has_its_known_blocker_removed_first() {
     let mut s = clutch_tests::one_box_scene([0.04, 0.04, 0.06], 0.5, 0.0);
     for (id, size, x, y) in [
@@ -207,20 +208,30 @@ fn a_blocked_target_has_its_known_blocker_removed_first() {
         s.objects.push(o);
     }
     let scene = clutch_tests::scene_file("operator-blocked", &s);
-    // The default cascade: CollisionNet passes some grasps whose fingers go into the gaps,
-    // which the path check refuses, and the grasps that clear the boxes hold the target's
-    // top by a corner, which the choice passes over.
-    let _serve = serve(&scene, &scene.with_file_name("pictures"), &[]);
-    let out = clutch(&["pick", "1"]);
-    let log = text(&out);
-    assert!(
-        log.contains("Plan → RankBlockers [object 1]: every grasp"),
-        "{log}"
-    );
-    // Instance 2 is the −x box: first in the ranking, and the object removed.
-    assert!(log.contains("removing object 2 first"), "{log}");
-    assert!(log.contains("ranking 2 α"), "{log}");
-    assert!(log.contains("Observe [object 2]: attempt 1"), "{log}");
+    for look_first in [false, true] {
+        // The default cascade: CollisionNet passes some grasps whose fingers go into the
+        // gaps, which the path check refuses; the grasps that clear the boxes hold the
+        // target's top by a corner or meet its edge with one fingertip, which the choice
+        // passes over.
+        let _serve = serve(&scene, &scene.with_file_name("pictures"), &[]);
+        if look_first {
+            let look = clutch(&["look"]);
+            assert!(look.status.success(), "{}", text(&look));
+        }
+        let out = clutch(&["pick", "1"]);
+        let log = text(&out);
+        assert!(
+            log.contains("Plan → RankBlockers [object 1]:"),
+            "look first: {look_first}\n{log}"
+        );
+        // Instance 2 is the −x box: first in the ranking, and the object removed.
+        assert!(
+            log.contains("removing object 2 first"),
+            "look first: {look_first}\n{log}"
+        );
+        assert!(log.contains("ranking 2 α"), "{log}");
+        assert!(log.contains("Observe [object 2]: attempt 1"), "{log}");
+    }
 }
 
 fn abort_stops_a_running_clear_and_leaves_the_executive_idle() {

@@ -80,7 +80,7 @@ impl Executive {
                     Ok(Some(blockers)) => Planned::Blocked(
                         blockers,
                         format!(
-                            "only pinches of object {}'s top are clear of the scene",
+                            "only pinches of object {}'s top or edge are clear of the scene",
                             id_of_label(target)
                         ),
                     ),

@@ -53,6 +53,15 @@ pub struct BetweenFingers {
     pub side_band: f64,
     /// How much wider than between the pads the object may be beside them (m).
     pub side_widening: f64,
+    /// How far from the fingertips toward the palm each pad must find the object facing it
+    /// for [`BetweenFingers::grips_with_both_pads`] (m), or half of the object's depth
+    /// between the pads where that is less: a pad that meets the object's edge with its
+    /// tip alone (a tilted grasp whose far finger only just reaches over a neighbour) turns
+    /// the object out of the hand as the fingers close.
+    pub pad_contact: f64,
+    /// How near the object's extreme along the closing axis a point must lie to face the
+    /// pad on that side (m).
+    pub contact_band: f64,
     /// Openings a grasp may be pre-shaped to, widest first (m): a thin wall (a mug's or a
     /// bowl's rim) is only pinched with the fingers opened little more than the wall, so
     /// that the inner finger fits inside.
@@ -77,6 +86,8 @@ impl Default for BetweenFingers {
             centre_reach: 0.005,
             side_band: 0.01,
             side_widening: 0.01,
+            pad_contact: 0.01,
+            contact_band: 0.004,
             openings: [0.08, 0.06, 0.045, 0.03],
             wider_slack: 0.05,
         }
@@ -147,18 +158,11 @@ impl BetweenFingers {
     /// would close on a corner or the rim of a round section, which turns out sideways,
     /// instead of across the object. False also when nothing lies between the pads.
     pub fn holds_across(&self, grasp: &Grasp, points: &[Point3<f32>]) -> bool {
-        let inv = grasp.pose.inverse();
-        let half = 0.5 * grasp.width;
-        let [near, far] = self.pad_depth;
         let pad = self.pad_half_width;
         // The object's extent along the closing axis between the pads, and beside them on
         // either side.
         let mut spans = [(f64::INFINITY, f64::NEG_INFINITY); 3];
-        for p in points {
-            let q = inv * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
-            if q.z < near || q.z > far || q.x.abs() >= half || q.y.abs() > pad + self.side_band {
-                continue;
-            }
+        for q in self.in_pad_slab(grasp, points, pad + self.side_band) {
             let k = match q.y {
                 y if y.abs() <= pad => 0,
                 y if y < 0.0 => 1,
@@ -168,6 +172,62 @@ impl BetweenFingers {
         }
         let [held, left, right] = spans.map(|(lo, hi)| if hi >= lo { hi - lo } else { 0.0 });
         held > 0.0 && left.max(right) <= held + self.side_widening
+    }
+
+    /// True when each pad of `grasp` finds the object facing it (within `contact_band` of
+    /// the object's extreme on its side along the closing axis, as `points` show it, world
+    /// frame) at least `pad_contact` from the fingertips toward the palm, or half of the
+    /// object's depth between the pads where that is less; false also when nothing lies
+    /// between the pads.
+    pub fn grips_with_both_pads(&self, grasp: &Grasp, points: &[Point3<f32>]) -> bool {
+        let between: Vec<Point3<f64>> = self
+            .in_pad_slab(grasp, points, self.pad_half_width)
+            .collect();
+        let nearest = |facing: &dyn Fn(&Point3<f64>) -> bool| {
+            between
+                .iter()
+                .filter(|q| facing(q))
+                .map(|q| q.z)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let lo = between.iter().map(|q| q.x).fold(f64::INFINITY, f64::min);
+        let hi = between
+            .iter()
+            .map(|q| q.x)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let tip = self.pad_depth[1];
+        let first = nearest(&|_| true);
+        if !first.is_finite() {
+            return false;
+        }
+        let needed = self.pad_contact.min(0.5 * (tip - first));
+        let band = self.contact_band;
+        [
+            nearest(&|q| q.x <= lo + band),
+            nearest(&|q| q.x >= hi - band),
+        ]
+        .iter()
+        .all(|z| tip - z >= needed)
+    }
+
+    /// `points` (world frame) in the frame of `grasp` that lie inside the opening along the
+    /// closing axis, over the pads' depth, and within `half_width` of the pads' centre line
+    /// across their width.
+    fn in_pad_slab<'a>(
+        &self,
+        grasp: &Grasp,
+        points: &'a [Point3<f32>],
+        half_width: f64,
+    ) -> impl Iterator<Item = Point3<f64>> + 'a {
+        let inv = grasp.pose.inverse();
+        let half = 0.5 * grasp.width;
+        let [near, far] = self.pad_depth;
+        points
+            .iter()
+            .map(move |p| inv * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z)))
+            .filter(move |q| {
+                q.z >= near && q.z <= far && q.x.abs() < half && q.y.abs() <= half_width
+            })
     }
 
     /// How wide the object is between the pads of `grasp` along the closing axis, as its
@@ -655,6 +715,50 @@ mod tests {
         // Nothing between the pads.
         grasp.pose.translation.y = 0.2;
         assert!(!q.holds_across(&grasp, &pts));
+    }
+
+    #[test]
+    fn pads_that_meet_the_box_with_one_fingertip_do_not_grip_it() {
+        let (q, pts) = (BetweenFingers::default(), box_points());
+        // Top-down, the fingertips 22 mm below the top: both pads face the box's sides.
+        assert!(q.grips_with_both_pads(&top_down(0.0), &pts));
+        // Tilted 27° about the pads' width from over the box's +x side, as a grasp that
+        // reaches over a neighbour on its −x side: the far pad meets the −x edge of the top
+        // with its tip alone. Its columns: closing axis, pads' width, approach.
+        let r = Matrix3::new(
+            -0.860, -0.275, -0.429, //
+            -0.378, 0.910, 0.174, //
+            0.342, 0.311, -0.886,
+        );
+        let tilted = |depth: f64| {
+            let rotation = UnitQuaternion::from_matrix(&r);
+            let approach = rotation * Vector3::z();
+            Grasp {
+                pose: Isometry3::from_parts(
+                    (Vector3::new(0.0497, 0.0075, 0.1855) + depth * approach).into(),
+                    rotation,
+                ),
+                width: 0.08,
+            }
+        };
+        // The box lies between its pads, 37 mm of it along the closing axis.
+        let held = q.object_width(&tilted(0.0), &GatePoints::new(&pts));
+        assert!(held.is_some_and(|w| w > 0.03), "{held:?}");
+        assert!(!q.grips_with_both_pads(&tilted(0.0), &pts));
+        // The −x side unseen, as where a neighbour stands in front of it: the same.
+        let unseen: Vec<Point3<f32>> = pts.iter().copied().filter(|p| p.x > -0.02).collect();
+        assert!(!q.grips_with_both_pads(&tilted(0.0), &unseen));
+        // 15 mm further along the approach both pads face the box over a centimetre.
+        assert!(q.grips_with_both_pads(&tilted(0.015), &pts));
+        assert!(q.grips_with_both_pads(&tilted(0.015), &unseen));
+        // A slab 6 mm thick is gripped over its whole depth.
+        let slab: Vec<Point3<f32>> = pts.iter().copied().filter(|p| p.z >= 0.0955).collect();
+        let mut grasp = top_down(0.0);
+        grasp.pose.translation.z = 0.1 - 0.012 + 0.112;
+        assert!(q.grips_with_both_pads(&grasp, &slab));
+        // Nothing between the pads.
+        grasp.pose.translation.y = 0.2;
+        assert!(!q.grips_with_both_pads(&grasp, &pts));
     }
 
     #[test]
