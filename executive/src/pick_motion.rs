@@ -6,7 +6,6 @@
 //! the executive, `clutch plan`, `clutch eval`'s first choice and `clutch bench plan` all
 //! choose by [`first_pick`].
 
-use crate::operator::messages::id_of_label;
 use kinematics::camera::LabelImage;
 use kinematics::cell::{Cell, MotionCell};
 use kinematics::collision::mesh::DecompositionParams;
@@ -28,9 +27,6 @@ use planner::motion::{LineSampling, Motion, MotionLimits, SegmentKind};
 pub const CANDIDATES: usize = 30;
 /// Lowest score of a grasp worth trying (quality × (1 − collision)).
 pub const MIN_SCORE: f64 = 0.1;
-/// Points of other objects a grasp may have between its pads (stray pixels where two
-/// objects' masks meet): more, and the fingers would close on the neighbour as well.
-const CLUTTER_BETWEEN_PADS: usize = 3;
 /// Voxel of the observed scene for the path check (m): at 1 cm the target's voxels grew into
 /// the palm of rim pinches (a mug's, a bowl's), which were refused; at 5 mm the first choice
 /// rose from 0.317 to 0.383 and from 0.375 to 0.417 of the targets on two sets of held-out
@@ -39,7 +35,12 @@ const PATH_VOXEL: f64 = 0.005;
 /// The lift that raises the held object (resting on the table) `reach.carry_clearance` above
 /// the tallest other object seen, within [`reach.min_lift`, `reach.max_lift`].
 pub fn lift_height(clouds: &TargetClouds, target: u16, reach: &MotionCell) -> f64 {
-    let tallest = clutter(clouds, target)
+    let tallest = clouds
+        .cloud
+        .points
+        .iter()
+        .zip(&clouds.cloud.labels)
+        .filter(|(_, l)| **l > LabelImage::TABLE && **l != target)
         .map(|(p, _)| f64::from(clouds.plane.height(p)))
         .fold(0.0, f64::max);
     (tallest + reach.carry_clearance).clamp(reach.min_lift, reach.max_lift)
@@ -135,9 +136,6 @@ pub struct Refusal {
     pub why: String,
     /// The motions tried (direct, and hovering when the direct transit collided).
     pub motions: Vec<Motion>,
-    /// The other objects the pads would close on as well (more than
-    /// [`CLUTTER_BETWEEN_PADS`] of their observed points between them), by label.
-    pub closes_on: Vec<u16>,
 }
 
 /// What the refusals of [`Candidate::Colliding`] say, in one line.
@@ -155,10 +153,8 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
 /// [`CANDIDATES`]) that holds the target across rather than by a corner
 /// ([`BetweenFingers::holds_across`]), with a pick motion that stays clear of the observed
-/// scene and pads that would not close on another object as well (no more than
-/// [`CLUTTER_BETWEEN_PADS`] of its observed points between them, a refusal otherwise); a
-/// candidate whose transit meets the scene is tried once more with the transit coming down
-/// onto the pre-grasp from the carry height. With no other object in view, the
+/// scene; a candidate whose transit meets the scene is tried once more with the transit
+/// coming down onto the pre-grasp from the carry height. With no other object in view, the
 /// candidates are the grasps by their quality alone: the collision scorer judges the hand
 /// against the clutter, and where there is none the path check, which sees the table as it
 /// is, decides.
@@ -170,16 +166,10 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     let checker = PathChecker::new(arm.models.ik.model(), &arm.models.arm);
     let lift = lift_height(&plan.clouds, target, &arm.models.reach);
     let mut colliding = Vec::new();
-    let others = clutter_by_object(&plan.clouds, target);
     for s in candidates(plan, target)
         .into_iter()
         .filter(|s| arm.quality.holds_across(&s.grasp, &plan.clouds.object))
     {
-        let closes_on: Vec<u16> = others
-            .iter()
-            .filter(|(_, points)| arm.quality.between_pads(&s.grasp, points) > CLUTTER_BETWEEN_PADS)
-            .map(|(label, _)| *label)
-            .collect();
         let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
@@ -204,14 +194,6 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
                 break;
             };
             let e = match checker.check(&pick.motion, &scene) {
-                Ok(()) if !closes_on.is_empty() => {
-                    motions.push(pick.motion);
-                    refused = Some(format!(
-                        "the pads would close on object {} as well",
-                        id_of_label(closes_on[0])
-                    ));
-                    break;
-                }
                 Ok(()) => {
                     let width = arm
                         .quality
@@ -244,7 +226,6 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
             score: s.score,
             why,
             motions,
-            closes_on,
         }));
     }
     if colliding.is_empty() {
@@ -322,28 +303,6 @@ fn carried(
     ))
 }
 
-/// The observed points of the objects other than `target`, with their labels.
-fn clutter(clouds: &TargetClouds, target: u16) -> impl Iterator<Item = (&Point3<f32>, u16)> {
-    let cloud = &clouds.cloud;
-    cloud
-        .points
-        .iter()
-        .zip(cloud.labels.iter().copied())
-        .filter(move |&(_, l)| l > LabelImage::TABLE && l != target)
-}
-
-/// The observed points of each object other than `target`, by label.
-fn clutter_by_object(clouds: &TargetClouds, target: u16) -> Vec<(u16, Vec<Point3<f32>>)> {
-    let mut out: Vec<(u16, Vec<Point3<f32>>)> = Vec::new();
-    for (p, label) in clutter(clouds, target) {
-        match out.iter_mut().find(|(l, _)| *l == label) {
-            Some((_, points)) => points.push(*p),
-            None => out.push((label, vec![*p])),
-        }
-    }
-    out
-}
-
 /// The observed scene of `plan` for the path check, without `target` among the clutter.
 fn observed(plan: &GraspPlan, target: u16) -> planner::Result<SceneObstacles> {
     let clouds = &plan.clouds;
@@ -406,9 +365,8 @@ fn firm(
 
 /// The objects in the way of the pick motions the path check `refused` (from [`first_pick`]
 /// on `plan`), most blocking first (ties by label): the paper's α with the path check as the
-/// collision judgement, α_j = Σ_g s(g) · [a motion of g clears the scene without j, and g's
-/// pads close on no object but j] / Σ_g s(g) over the refused grasps g and their scores s;
-/// `freed` counts those grasps.
+/// collision judgement, α_j = Σ_g s(g) · [a motion of g clears the scene without j] / Σ_g s(g)
+/// over the refused grasps g and their scores s; `freed` counts those grasps.
 pub fn path_blockers(
     plan: &GraspPlan,
     target: u16,
@@ -424,8 +382,7 @@ pub fn path_blockers(
         let scene = observed.without(&plan.clouds.cloud, target, label, PATH_VOXEL)?;
         let (mut freed, mut weight) = (0, 0.0);
         for r in refused {
-            let closes_on_others = r.closes_on.iter().any(|&l| l != label);
-            if !closes_on_others && r.motions.iter().any(|m| checker.check(m, &scene).is_ok()) {
+            if r.motions.iter().any(|m| checker.check(m, &scene).is_ok()) {
                 freed += 1;
                 weight += r.score;
             }
@@ -527,121 +484,12 @@ mod tests {
         out
     }
 
-    /// The clouds of boxes (label, lowest and highest corner) standing on the table at
-    /// z = 0, seen from every side, the first box the target.
-    fn boxes_clouds(boxes: &[(u16, [f32; 3], [f32; 3])]) -> TargetClouds {
-        let mut cloud = LabeledCloud::default();
-        for &(label, lo, hi) in boxes {
-            let points = box_surface(lo, hi);
-            cloud
-                .labels
-                .extend(std::iter::repeat_n(label, points.len()));
-            cloud.points.extend(points);
-        }
-        TargetClouds {
-            plane: Plane {
-                normal: Vector3::z(),
-                d: 0.0,
-            },
-            cloud: cloud.clone(),
-            object: cloud.with_label(boxes[0].0),
-            scene: cloud,
-            centroid: Point3::new(0.5, 0.0, 0.03),
-        }
-    }
-
-    /// `work` with the simulated cell's arm planning from its observation pose.
-    fn with_sim_arm<T>(work: impl FnOnce(&ArmPlanning<'_>, &BetweenFingers) -> T) -> T {
-        let model = PandaModel::load_default().unwrap();
-        let cell = Cell::sim();
-        let arms = ArmModels::new(&model, &cell).unwrap();
-        let quality = BetweenFingers::default();
-        let (start, _) = kinematics::observation::cell_observation(
-            &model,
-            &cell,
-            &cell.table().unwrap_or_default(),
-        )
-        .unwrap();
-        work(&arms.planning(start, &quality), &quality)
-    }
-
-    /// From above over (0.5, `y`), closing along x, the fingertips `depth` into a box 7 cm
-    /// tall.
-    fn from_above(y: f64, depth: f64) -> Grasp {
-        Grasp {
-            pose: Isometry3::from_parts(
-                nalgebra::Translation3::new(0.5, y, 0.07 - depth + 0.112),
-                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
-            ),
-            width: 0.08,
-        }
-    }
-
-    /// A ranked grasp whose quality and score are `score`.
-    fn scored(grasp: Grasp, score: f64) -> ScoredGrasp {
-        ScoredGrasp {
-            grasp,
-            quality: score,
-            collision: 0.0,
-            score,
-        }
-    }
-
-    #[test]
-    fn a_grasp_whose_pads_would_close_on_a_neighbour_too_is_passed_over() {
-        // A 4 × 4 cm box 7 cm tall and a 3 cm box 5 cm tall 5 mm beside its +y side.
-        let target = LabelImage::object_label(0);
-        let clouds = boxes_clouds(&[
-            (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
-            (
-                LabelImage::object_label(1),
-                [0.485, 0.025, 0.0],
-                [0.515, 0.055, 0.05],
-            ),
-        ]);
-        // The pads over the target's +y edge and the neighbour: the fingers straddle both,
-        // clear of them, and would close on both.
-        let (straddling, across) = (from_above(0.026, 0.035), from_above(0.0, 0.035));
-        let plan = GraspPlan {
-            clouds,
-            ranked: vec![scored(straddling, 0.9), scored(across, 0.5)],
-            timing: Default::default(),
-        };
-        with_sim_arm(|arm, quality| {
-            assert!(quality.holds_across(&straddling, &plan.clouds.object));
-            let found = first_pick(&plan, target, arm);
-            let Candidate::Found(score, _, _, chosen) = found else {
-                panic!("the grasp across the target is reachable and clear: {found:?}");
-            };
-            assert_eq!((score, chosen), (0.5, across));
-            // Alone, it is refused for the neighbour, and the neighbour is its blocker.
-            let alone = GraspPlan {
-                ranked: vec![scored(straddling, 0.9)],
-                ..plan.clone()
-            };
-            let Candidate::Colliding(refused) = first_pick(&alone, target, arm) else {
-                panic!("the straddling grasp is refused");
-            };
-            assert_eq!(refused[0].closes_on, [LabelImage::object_label(1)]);
-            assert!(
-                refused[0].why.contains("close on object"),
-                "{}",
-                refused[0].why
-            );
-            let blockers = path_blockers(&alone, target, &refused, arm).unwrap();
-            assert_eq!(
-                (blockers[0].label, blockers[0].alpha),
-                (LabelImage::object_label(1), 1.0)
-            );
-        });
-    }
-
     #[test]
     fn a_pinch_of_the_top_or_edge_is_put_off_for_the_deeper_grasps_a_removal_frees() {
         // As in the operator drill: a 4 × 4 cm box 7 cm tall between three 5 cm boxes 5 mm
         // away, on −x and ±y; nothing on +x.
         let target = LabelImage::object_label(0);
-        let clouds = boxes_clouds(&[
+        let boxes = [
             (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
             (
                 LabelImage::object_label(1),
@@ -658,63 +506,105 @@ mod tests {
                 [0.485, 0.025, 0.0],
                 [0.515, 0.055, 0.05],
             ),
-        ]);
-        let (deep, pinch) = (from_above(0.0, 0.035), from_above(0.0, 0.012));
+        ];
+        let mut cloud = LabeledCloud::default();
+        for (label, lo, hi) in boxes {
+            let points = box_surface(lo, hi);
+            cloud
+                .labels
+                .extend(std::iter::repeat_n(label, points.len()));
+            cloud.points.extend(points);
+        }
+        let object = cloud.with_label(target);
+        let clouds = TargetClouds {
+            plane: Plane {
+                normal: Vector3::z(),
+                d: 0.0,
+            },
+            cloud: cloud.clone(),
+            object,
+            scene: cloud,
+            centroid: Point3::new(0.5, 0.0, 0.03),
+        };
+        // From above, closing along x, the fingertips `depth` into the target.
+        let from_above = |depth: f64| Grasp {
+            pose: Isometry3::from_parts(
+                nalgebra::Translation3::new(0.5, 0.0, 0.07 - depth + 0.112),
+                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+            ),
+            width: 0.08,
+        };
+        let scored = |grasp: Grasp, score: f64| ScoredGrasp {
+            grasp,
+            quality: score,
+            collision: 0.0,
+            score,
+        };
+        let (deep, pinch) = (from_above(0.035), from_above(0.012));
         let plan = GraspPlan {
             clouds,
             ranked: vec![scored(deep, 0.8), scored(pinch, 0.5)],
             timing: Default::default(),
         };
-        with_sim_arm(|arm, quality| {
-            // The deep grasp's fingers run into the −x box; the pinch of the top clears it.
-            let found = first_pick(&plan, target, arm);
-            let Candidate::Found(score, _, _, chosen) = found else {
-                panic!("the pinch of the top is reachable and clear: {found:?}");
-            };
-            assert_eq!((score, chosen), (0.5, pinch));
-            let blockers = deeper_blockers(&plan, target, &chosen, score, arm)
+        let model = PandaModel::load_default().unwrap();
+        let cell = Cell::sim();
+        let arms = ArmModels::new(&model, &cell).unwrap();
+        let quality = BetweenFingers::default();
+        let (start, _) = kinematics::observation::cell_observation(
+            &model,
+            &cell,
+            &cell.table().unwrap_or_default(),
+        )
+        .unwrap();
+        let arm = arms.planning(start, &quality);
+        // The deep grasp's fingers run into the −x box; the pinch of the top clears it.
+        let found = first_pick(&plan, target, &arm);
+        let Candidate::Found(score, _, _, chosen) = found else {
+            panic!("the pinch of the top is reachable and clear: {found:?}");
+        };
+        assert_eq!((score, chosen), (0.5, pinch));
+        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
+            .unwrap()
+            .expect("the −x box blocks the deep grasp");
+        assert_eq!(blockers[0].label, LabelImage::object_label(1));
+        assert!(blockers[0].alpha > 0.0 && blockers[1..].iter().all(|b| b.alpha == 0.0));
+        // A grasp that reaches the target's middle is taken as it is.
+        assert!(
+            deeper_blockers(&plan, target, &deep, 0.8, &arm)
                 .unwrap()
-                .expect("the −x box blocks the deep grasp");
-            assert_eq!(blockers[0].label, LabelImage::object_label(1));
-            assert!(blockers[0].alpha > 0.0 && blockers[1..].iter().all(|b| b.alpha == 0.0));
-            // A grasp that reaches the target's middle is taken as it is.
-            assert!(
-                deeper_blockers(&plan, target, &deep, 0.8, arm)
-                    .unwrap()
-                    .is_none()
-            );
-            // Tilted 27° from over the target's open +x side, as the drill's cascade chose after
-            // a look: its fingertips reach the middle, but the −x pad reaches over the −x box
-            // to meet the target's top edge with its tip alone. The −x box is removed first.
-            let r = nalgebra::Matrix3::new(
-                -0.860, -0.275, -0.429, //
-                -0.378, 0.910, 0.174, //
-                0.342, 0.311, -0.886,
-            );
-            let tilted = Grasp {
-                pose: Isometry3::from_parts(
-                    nalgebra::Translation3::new(0.5497, 0.0075, 0.1555),
-                    nalgebra::UnitQuaternion::from_matrix(&r),
-                ),
-                width: 0.08,
-            };
-            let points = &plan.clouds.object;
-            assert!(quality.reaches_middle(&tilted, &GatePoints::new(points)));
-            assert!(!quality.grips_with_both_pads(&tilted, points));
-            let plan = GraspPlan {
-                ranked: vec![scored(deep, 0.8), scored(tilted, 0.55)],
-                ..plan
-            };
-            let found = first_pick(&plan, target, arm);
-            let Candidate::Found(score, _, _, chosen) = found else {
-                panic!("the tilted grasp is reachable and clear: {found:?}");
-            };
-            assert_eq!((score, chosen), (0.55, tilted));
-            let blockers = deeper_blockers(&plan, target, &chosen, score, arm)
-                .unwrap()
-                .expect("the −x box blocks the deep grasp");
-            assert_eq!(blockers[0].label, LabelImage::object_label(1));
-        });
+                .is_none()
+        );
+        // Tilted 27° from over the target's open +x side, as the drill's cascade chose after
+        // a look: its fingertips reach the middle, but the −x pad reaches over the −x box
+        // to meet the target's top edge with its tip alone. The −x box is removed first.
+        let r = nalgebra::Matrix3::new(
+            -0.860, -0.275, -0.429, //
+            -0.378, 0.910, 0.174, //
+            0.342, 0.311, -0.886,
+        );
+        let tilted = Grasp {
+            pose: Isometry3::from_parts(
+                nalgebra::Translation3::new(0.5497, 0.0075, 0.1555),
+                nalgebra::UnitQuaternion::from_matrix(&r),
+            ),
+            width: 0.08,
+        };
+        let points = &plan.clouds.object;
+        assert!(quality.reaches_middle(&tilted, &GatePoints::new(points)));
+        assert!(!quality.grips_with_both_pads(&tilted, points));
+        let plan = GraspPlan {
+            ranked: vec![scored(deep, 0.8), scored(tilted, 0.55)],
+            ..plan
+        };
+        let found = first_pick(&plan, target, &arm);
+        let Candidate::Found(score, _, _, chosen) = found else {
+            panic!("the tilted grasp is reachable and clear: {found:?}");
+        };
+        assert_eq!((score, chosen), (0.55, tilted));
+        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
+            .unwrap()
+            .expect("the −x box blocks the deep grasp");
+        assert_eq!(blockers[0].label, LabelImage::object_label(1));
     }
 
     #[test]

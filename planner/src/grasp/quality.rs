@@ -210,12 +210,6 @@ impl BetweenFingers {
         .all(|z| tip - z >= needed)
     }
 
-    /// How many of `points` (world frame) lie between the pads of `grasp`: inside the
-    /// opening along the closing axis, over the pads' depth and width.
-    pub fn between_pads(&self, grasp: &Grasp, points: &[Point3<f32>]) -> usize {
-        self.in_pad_slab(grasp, points, self.pad_half_width).count()
-    }
-
     /// `points` (world frame) in the frame of `grasp` that lie inside the opening along the
     /// closing axis, over the pads' depth, and within `half_width` of the pads' centre line
     /// across their width.
