@@ -53,7 +53,7 @@ impl Executive {
                 chosen,
                 tcp,
             );
-            if let Planned::Blocked(blockers, _) = &planned {
+            if let Planned::Blocked(blockers, _, _) = &planned {
                 written = written.and(write_blockers(
                     &dir.join(format!("{name}-blockers.png")),
                     cloud,
@@ -83,6 +83,7 @@ impl Executive {
                             "only pinches of object {}'s top or edge are clear of the scene",
                             id_of_label(target)
                         ),
+                        Some((score, width, motion, grasp)),
                     ),
                     Ok(None) => {
                         tracing::debug!(
@@ -108,7 +109,7 @@ impl Executive {
                 let why = refused_summary(&refused);
                 return match path_blockers(plan, target, &refused, &arm) {
                     Ok(blockers) if blockers.first().is_some_and(|b| b.alpha > 0.0) => {
-                        Planned::Blocked(blockers, every_grasp_collides(target))
+                        Planned::Blocked(blockers, every_grasp_collides(target), None)
                     }
                     Ok(_) => Planned::NoGrasp(why),
                     Err(e) => Planned::NoGrasp(format!("{why}; blockers not ranked: {e}")),
@@ -123,7 +124,7 @@ impl Executive {
         if good.clone().next().is_some() && good.all(|s| s.collision >= COLLIDES) {
             let net = self.models.collision_net.as_ref();
             return match rank_blockers(plan, target, &self.arms.gripper, &self.config, net) {
-                Ok(blockers) => Planned::Blocked(blockers, every_grasp_collides(target)),
+                Ok(blockers) => Planned::Blocked(blockers, every_grasp_collides(target), None),
                 Err(e) => Planned::NoGrasp(format!("blockers not ranked: {e}")),
             };
         }

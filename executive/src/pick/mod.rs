@@ -322,49 +322,53 @@ impl Executive {
                     self.go(Stage::Idle, why);
                     return Ok(PickResult::NoGrasp);
                 }
-                Planned::Blocked(blockers, why) => {
+                Planned::Blocked(blockers, why, weak) => {
                     self.go(Stage::RankBlockers, why);
                     let best = blockers.first().filter(|b| b.alpha > 0.0);
                     let Some(b) = best.copied() else {
                         self.go(Stage::Idle, "no object's removal frees a grasp");
                         return Ok(PickResult::NoGrasp);
                     };
-                    let ranking: Vec<String> = blockers
-                        .iter()
-                        .map(|b| format!("{} α {:.3}", id_of_label(b.label), b.alpha))
-                        .collect();
                     if depth >= MAX_DEPTH || report.blockers.len() >= MAX_REMOVALS {
+                        let blocked = format!(
+                            "blocked by object {} and no removal left",
+                            id_of_label(b.label)
+                        );
+                        // A weak grasp beats none: the pinch is tried as it is.
+                        let Some(weak) = weak else {
+                            self.go(Stage::Idle, blocked);
+                            return Ok(PickResult::NoGrasp);
+                        };
+                        tracing::info!("{blocked}: the pinch of the target is tried as it is");
+                        weak
+                    } else {
+                        let ranking: Vec<String> = blockers
+                            .iter()
+                            .map(|b| format!("{} α {:.3}", id_of_label(b.label), b.alpha))
+                            .collect();
                         self.go(
-                            Stage::Idle,
+                            Stage::Observe,
                             format!(
-                                "blocked by object {} and no removal left",
-                                id_of_label(b.label)
+                                "removing object {} first (frees {} grasps; ranking {})",
+                                id_of_label(b.label),
+                                b.freed,
+                                ranking.join(", ")
                             ),
                         );
-                        return Ok(PickResult::NoGrasp);
+                        let mut sub = PickReport {
+                            target: b.label,
+                            attempts: 0,
+                            score: 0.0,
+                            result: PickResult::Missed,
+                            stage_seconds: Vec::new(),
+                            blockers: Vec::new(),
+                        };
+                        let removed = self.try_pick(b.label, &mut sub, depth + 1)?;
+                        report.stage_seconds.extend(sub.stage_seconds);
+                        report.blockers.push((b.label, removed));
+                        attempt -= 1; // A removal is not a grasp attempt on the target.
+                        continue;
                     }
-                    self.go(
-                        Stage::Observe,
-                        format!(
-                            "removing object {} first (frees {} grasps; ranking {})",
-                            id_of_label(b.label),
-                            b.freed,
-                            ranking.join(", ")
-                        ),
-                    );
-                    let mut sub = PickReport {
-                        target: b.label,
-                        attempts: 0,
-                        score: 0.0,
-                        result: PickResult::Missed,
-                        stage_seconds: Vec::new(),
-                        blockers: Vec::new(),
-                    };
-                    let removed = self.try_pick(b.label, &mut sub, depth + 1)?;
-                    report.stage_seconds.extend(sub.stage_seconds);
-                    report.blockers.push((b.label, removed));
-                    attempt -= 1; // A removal is not a grasp attempt on the target.
-                    continue;
                 }
             };
             report.score = score;

@@ -11,7 +11,8 @@ pub(super) enum Planned {
     Pick(f64, f64, Motion, Grasp),
     /// No grasp, and why.
     NoGrasp(String),
-    /// The good grasps collide with the clutter: the objects in the way, and why the target
-    /// counts as blocked.
-    Blocked(Vec<Blocker>, String),
+    /// The good grasps collide with the clutter: the objects in the way, why the target
+    /// counts as blocked, and the weak pick found instead (a pinch of its top or edge, as
+    /// [`Planned::Pick`]), taken when no removal is left.
+    Blocked(Vec<Blocker>, String, Option<(f64, f64, Motion, Grasp)>),
 }
