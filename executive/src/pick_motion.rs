@@ -557,16 +557,22 @@ mod tests {
         )
         .unwrap();
         let arm = arms.planning(start, &quality);
-        // The deep grasp's fingers run into the −x box; the pinch of the top clears it.
-        let found = first_pick(&plan, target, &arm);
-        let Candidate::Found(score, _, _, chosen) = found else {
-            panic!("the pinch of the top is reachable and clear: {found:?}");
+        // `weak` (scored `score`) is the grasp found, and put off for the −x box, which
+        // blocks the deep grasp: the blockers.
+        let put_off = |plan: &GraspPlan, weak: Grasp, score: f64| {
+            let found = first_pick(plan, target, &arm);
+            let Candidate::Found(s, _, _, chosen) = found else {
+                panic!("the weak grasp is reachable and clear: {found:?}");
+            };
+            assert_eq!((s, chosen), (score, weak));
+            let blockers = deeper_blockers(plan, target, &chosen, score, &arm)
+                .unwrap()
+                .expect("the −x box blocks the deep grasp");
+            assert_eq!(blockers[0].label, LabelImage::object_label(1));
+            blockers
         };
-        assert_eq!((score, chosen), (0.5, pinch));
-        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
-            .unwrap()
-            .expect("the −x box blocks the deep grasp");
-        assert_eq!(blockers[0].label, LabelImage::object_label(1));
+        // The deep grasp's fingers run into the −x box; the pinch of the top clears it.
+        let blockers = put_off(&plan, pinch, 0.5);
         assert!(blockers[0].alpha > 0.0 && blockers[1..].iter().all(|b| b.alpha == 0.0));
         // A grasp that reaches the target's middle is taken as it is.
         assert!(
@@ -596,15 +602,7 @@ mod tests {
             ranked: vec![scored(deep, 0.8), scored(tilted, 0.55)],
             ..plan
         };
-        let found = first_pick(&plan, target, &arm);
-        let Candidate::Found(score, _, _, chosen) = found else {
-            panic!("the tilted grasp is reachable and clear: {found:?}");
-        };
-        assert_eq!((score, chosen), (0.55, tilted));
-        let blockers = deeper_blockers(&plan, target, &chosen, score, &arm)
-            .unwrap()
-            .expect("the −x box blocks the deep grasp");
-        assert_eq!(blockers[0].label, LabelImage::object_label(1));
+        put_off(&plan, tilted, 0.55);
     }
 
     #[test]
