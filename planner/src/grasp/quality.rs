@@ -183,31 +183,27 @@ impl BetweenFingers {
         let between: Vec<Point3<f64>> = self
             .in_pad_slab(grasp, points, self.pad_half_width)
             .collect();
-        let nearest = |facing: &dyn Fn(&Point3<f64>) -> bool| {
-            between
-                .iter()
-                .filter(|q| facing(q))
-                .map(|q| q.z)
-                .fold(f64::INFINITY, f64::min)
+        let Some(first) = between.iter().map(|q| q.z).reduce(f64::min) else {
+            return false;
         };
         let lo = between.iter().map(|q| q.x).fold(f64::INFINITY, f64::min);
         let hi = between
             .iter()
             .map(|q| q.x)
             .fold(f64::NEG_INFINITY, f64::max);
-        let tip = self.pad_depth[1];
-        let first = nearest(&|_| true);
-        if !first.is_finite() {
-            return false;
+        // The point nearest the palm facing each pad.
+        let (mut near_lo, mut near_hi) = (f64::INFINITY, f64::INFINITY);
+        for q in &between {
+            if q.x <= lo + self.contact_band {
+                near_lo = near_lo.min(q.z);
+            }
+            if q.x >= hi - self.contact_band {
+                near_hi = near_hi.min(q.z);
+            }
         }
+        let tip = self.pad_depth[1];
         let needed = self.pad_contact.min(0.5 * (tip - first));
-        let band = self.contact_band;
-        [
-            nearest(&|q| q.x <= lo + band),
-            nearest(&|q| q.x >= hi - band),
-        ]
-        .iter()
-        .all(|z| tip - z >= needed)
+        tip - near_lo.max(near_hi) >= needed
     }
 
     /// `points` (world frame) in the frame of `grasp` that lie inside the opening along the
