@@ -153,11 +153,11 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
 /// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], best first, at most
 /// [`CANDIDATES`]) that holds the target across rather than by a corner
 /// ([`BetweenFingers::holds_across`]), with a pick motion that stays clear of the observed
-/// scene; a candidate whose transit meets the scene is tried once more with the transit
-/// coming down onto the pre-grasp from the carry height. With no other object in view, the
-/// candidates are the grasps by their quality alone: the collision scorer judges the hand
-/// against the clutter, and where there is none the path check, which sees the table as it
-/// is, decides.
+/// scene, the firm grasps tried before the weak ([`tried_in_turn`]); a candidate whose
+/// transit meets the scene is tried once more with the transit coming down onto the
+/// pre-grasp from the carry height. With no other object in view, the candidates are the
+/// grasps by their quality alone: the collision scorer judges the hand against the clutter,
+/// and where there is none the path check, which sees the table as it is, decides.
 pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candidate {
     let scene = match observed(plan, target) {
         Ok(scene) => scene,
@@ -166,10 +166,7 @@ pub fn first_pick(plan: &GraspPlan, target: u16, arm: &ArmPlanning<'_>) -> Candi
     let checker = PathChecker::new(arm.models.ik.model(), &arm.models.arm);
     let lift = lift_height(&plan.clouds, target, &arm.models.reach);
     let mut colliding = Vec::new();
-    for s in candidates(plan, target)
-        .into_iter()
-        .filter(|s| arm.quality.holds_across(&s.grasp, &plan.clouds.object))
-    {
+    for s in tried_in_turn(plan, target, arm.quality) {
         let direct = PickRequest {
             opening: s.grasp.width,
             lift_height: lift,
@@ -253,6 +250,21 @@ fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
     }
     out.truncate(CANDIDATES);
     out
+}
+
+/// The candidates that hold the target across, in the order [`first_pick`] tries them: the
+/// firm ones ([`firm`]) first, then the weak, each by score. A weak grasp scored above a
+/// firm one is tried only when no firm grasp has a clear pick motion: on 60 held-out scenes
+/// (`clutch eval --seed 1`) the firm candidates held in 91 % of their trials, the weak ones
+/// in 55 %.
+fn tried_in_turn(plan: &GraspPlan, target: u16, quality: &BetweenFingers) -> Vec<ScoredGrasp> {
+    let points = &plan.clouds.object;
+    let object = GatePoints::new(points);
+    let (firm, weak): (Vec<ScoredGrasp>, Vec<ScoredGrasp>) = candidates(plan, target)
+        .into_iter()
+        .filter(|s| quality.holds_across(&s.grasp, points))
+        .partition(|s| firm(quality, &s.grasp, &object, points));
+    firm.into_iter().chain(weak).collect()
 }
 
 /// `pick` followed by the first carry to the drop zone (object in hand, `holding` m between
@@ -353,7 +365,8 @@ pub fn deeper_blockers(
 /// ([`BetweenFingers::grips_with_both_pads`]). As a filter of the first choice the second
 /// passes over as many grasps that would have held as ones that would not (on 60 held-out
 /// scenes, `clutch eval --seed 1`: targets with no grasp chosen 7.5 % → 15.3 %, dropped
-/// 6.1 % → 1.9 %), so it only decides whether to clear the way for a better grasp.
+/// 6.1 % → 1.9 %), so it orders the candidates ([`tried_in_turn`]) and decides whether to
+/// clear the way for a better grasp, and rules none out.
 fn firm(
     quality: &BetweenFingers,
     grasp: &Grasp,
@@ -484,6 +497,100 @@ mod tests {
         out
     }
 
+    /// The clouds of boxes `(label, lo, hi)` on a table at z = 0, `target` among them.
+    fn box_clouds(boxes: &[(u16, [f32; 3], [f32; 3])], target: u16) -> TargetClouds {
+        let mut cloud = LabeledCloud::default();
+        for (label, lo, hi) in boxes {
+            let points = box_surface(*lo, *hi);
+            cloud
+                .labels
+                .extend(std::iter::repeat_n(*label, points.len()));
+            cloud.points.extend(points);
+        }
+        let object = cloud.with_label(target);
+        TargetClouds {
+            plane: Plane {
+                normal: Vector3::z(),
+                d: 0.0,
+            },
+            cloud: cloud.clone(),
+            object,
+            scene: cloud,
+            centroid: Point3::new(0.5, 0.0, 0.03),
+        }
+    }
+
+    /// From above a 7 cm target's top at (0.5, 0), closing along x, the fingertips `depth`
+    /// into the target.
+    fn from_above(depth: f64) -> Grasp {
+        Grasp {
+            pose: Isometry3::from_parts(
+                nalgebra::Translation3::new(0.5, 0.0, 0.07 - depth + 0.112),
+                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+            ),
+            width: 0.08,
+        }
+    }
+
+    /// `grasp` scored `score`, clear of the clutter.
+    fn scored(grasp: Grasp, score: f64) -> ScoredGrasp {
+        ScoredGrasp {
+            grasp,
+            quality: score,
+            collision: 0.0,
+            score,
+        }
+    }
+
+    /// The simulated cell's arm models and its observation pose.
+    fn sim_arms() -> (ArmModels, JointVector) {
+        let model = PandaModel::load_default().unwrap();
+        let cell = Cell::sim();
+        let arms = ArmModels::new(&model, &cell).unwrap();
+        let (start, _) = kinematics::observation::cell_observation(
+            &model,
+            &cell,
+            &cell.table().unwrap_or_default(),
+        )
+        .unwrap();
+        (arms, start)
+    }
+
+    #[test]
+    fn a_firm_grasp_is_tried_before_a_better_scored_pinch_of_the_top() {
+        // A 4 × 4 cm box 7 cm tall, a neighbour 20 cm away: both grasps are reachable and
+        // clear; the deep one is taken though the pinch scored more, and the pinch when it
+        // is the only one.
+        let target = LabelImage::object_label(0);
+        let boxes = [
+            (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
+            (
+                LabelImage::object_label(1),
+                [0.48, 0.2, 0.0],
+                [0.52, 0.24, 0.05],
+            ),
+        ];
+        let (deep, pinch) = (from_above(0.035), from_above(0.012));
+        let plan = GraspPlan {
+            clouds: box_clouds(&boxes, target),
+            ranked: vec![scored(pinch, 0.8), scored(deep, 0.5)],
+            timing: Default::default(),
+        };
+        let (arms, start) = sim_arms();
+        let quality = BetweenFingers::default();
+        let arm = arms.planning(start, &quality);
+        let found = |plan: &GraspPlan| match first_pick(plan, target, &arm) {
+            Candidate::Found(score, _, _, grasp) => (score, grasp),
+            other => panic!("both grasps are reachable and clear: {other:?}"),
+        };
+        assert_eq!(found(&plan), (0.5, deep));
+        let pinch_only = GraspPlan {
+            ranked: vec![scored(pinch, 0.8)],
+            ..plan
+        };
+        assert_eq!(found(&pinch_only), (0.8, pinch));
+    }
+
     #[test]
     fn a_pinch_of_the_top_or_edge_is_put_off_for_the_deeper_grasps_a_removal_frees() {
         // As in the operator drill: a 4 × 4 cm box 7 cm tall between three 5 cm boxes 5 mm
@@ -507,55 +614,14 @@ mod tests {
                 [0.515, 0.055, 0.05],
             ),
         ];
-        let mut cloud = LabeledCloud::default();
-        for (label, lo, hi) in boxes {
-            let points = box_surface(lo, hi);
-            cloud
-                .labels
-                .extend(std::iter::repeat_n(label, points.len()));
-            cloud.points.extend(points);
-        }
-        let object = cloud.with_label(target);
-        let clouds = TargetClouds {
-            plane: Plane {
-                normal: Vector3::z(),
-                d: 0.0,
-            },
-            cloud: cloud.clone(),
-            object,
-            scene: cloud,
-            centroid: Point3::new(0.5, 0.0, 0.03),
-        };
-        // From above, closing along x, the fingertips `depth` into the target.
-        let from_above = |depth: f64| Grasp {
-            pose: Isometry3::from_parts(
-                nalgebra::Translation3::new(0.5, 0.0, 0.07 - depth + 0.112),
-                nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
-            ),
-            width: 0.08,
-        };
-        let scored = |grasp: Grasp, score: f64| ScoredGrasp {
-            grasp,
-            quality: score,
-            collision: 0.0,
-            score,
-        };
         let (deep, pinch) = (from_above(0.035), from_above(0.012));
         let plan = GraspPlan {
-            clouds,
+            clouds: box_clouds(&boxes, target),
             ranked: vec![scored(deep, 0.8), scored(pinch, 0.5)],
             timing: Default::default(),
         };
-        let model = PandaModel::load_default().unwrap();
-        let cell = Cell::sim();
-        let arms = ArmModels::new(&model, &cell).unwrap();
+        let (arms, start) = sim_arms();
         let quality = BetweenFingers::default();
-        let (start, _) = kinematics::observation::cell_observation(
-            &model,
-            &cell,
-            &cell.table().unwrap_or_default(),
-        )
-        .unwrap();
         let arm = arms.planning(start, &quality);
         // `weak` (scored `score`) is the grasp found, and put off for the −x box, which
         // blocks the deep grasp: the blockers.
