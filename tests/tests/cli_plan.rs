@@ -36,8 +36,7 @@ fn the_chosen_grasps_on_a_seeded_scene_mostly_succeed_in_physics() {
         );
         let v = json_of(&out);
         assert_eq!(v["method"], "cascaded");
-        // 300 sampled, and more where few were clear (refined once more under both scores).
-        assert!(v["proposals"].as_u64().unwrap() >= 300);
+        assert_eq!(v["proposals"], 300);
         let grasps = v["grasps"].as_array().unwrap();
         if !grasps.is_empty() {
             let chosen = &v["chosen"];
@@ -55,34 +54,6 @@ fn the_chosen_grasps_on_a_seeded_scene_mostly_succeed_in_physics() {
     eprintln!("verdicts of the chosen grasps: {verdicts:?}");
     let held = verdicts.iter().filter(|v| *v == "success").count();
     assert!(held >= 5, "{held} of 8 chosen grasps held: {verdicts:?}");
-    std::fs::remove_dir_all(&dir).ok();
-}
-
-/// A flat plate, 1.2 cm tall (`clutch eval --seed 1`'s twelfth scene of these families):
-/// CollisionNet classes all but a few of the grasps the evaluator keeps as colliding (the
-/// open hand in the table), fewer than 10 are clear, and the kept grasps are refined once
-/// more under quality × (1 − collision), ranked beside the 300 proposals. An extrusion of
-/// the same scene with plenty clear is planned from the 300 alone.
-#[test]
-fn few_clear_grasps_are_refined_once_more_under_both_scores() {
-    let dir = workdir("few-clear");
-    let scene = dir.join("scene.json");
-    let s = scene.to_str().unwrap();
-    let families = "torus,polytope,extrusion";
-    let args = ["scene", "gen", "--seed", "1100011", "--families", families];
-    let written = clutch(&[&args[..], &["--objects", "6", "--out", s]].concat());
-    assert!(written.status.success());
-    let proposals = |target: &str| {
-        let out = clutch(&["plan", "--scene", s, "--target", target, "--json"]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        json_of(&out)["proposals"].as_u64().unwrap()
-    };
-    assert!(proposals("2") > 300);
-    assert_eq!(proposals("4"), 300);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -127,10 +127,6 @@ pub struct LearnedConfig {
     /// classes them as colliding (they keep their collision score, which blocker ranking
     /// reads).
     pub collision_threshold: f64,
-    /// Fewer grasps than this clear of the clutter among those the evaluator keeps, and the
-    /// kept grasps are refined once more under quality × (1 − collision), the refined ones
-    /// ranked beside the rest (the cascade with a collision scorer only).
-    pub min_clear: usize,
 }
 
 impl Default for LearnedConfig {
@@ -141,7 +137,6 @@ impl Default for LearnedConfig {
             refinement: Refinement::default(),
             quality_threshold: 0.5,
             collision_threshold: 0.5,
-            min_clear: 10,
         }
     }
 }
@@ -424,18 +419,25 @@ fn plan_learned(
     let (refined, mut quality, _) = refinement.run(&proposals, &initial, cores(), |gs| {
         serial.gated(&config.quality, &object, gs)
     })?;
-    let finish = |refined: &[Grasp], quality: &mut [f64]| -> Result<Vec<Grasp>> {
-        finished(
-            refined,
-            quality,
-            config,
-            gripper,
-            &object,
-            &clouds.plane,
-            &gated,
-        )
-    };
-    let mut grasps = finish(&refined, &mut quality)?;
+    // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
+    // again where it is now.
+    let finished = in_shares(&refined, cores(), 1, "preshaping", |_, part| {
+        Ok(part
+            .iter()
+            .map(|g| {
+                let shaped = config.quality.preshape(g, &object);
+                let kept = config.standoff.apply(gripper, &shaped, &clouds.plane);
+                (kept, kept != shaped)
+            })
+            .collect::<Vec<_>>())
+    })?
+    .concat();
+    let grasps: Vec<Grasp> = finished.iter().map(|(g, _)| *g).collect();
+    let moved: Vec<usize> = (0..finished.len()).filter(|&i| finished[i].1).collect();
+    let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
+    for (&i, q) in moved.iter().zip(rescored) {
+        quality[i] = q;
+    }
     timing.evaluation = lap(&mut clock);
     let survivors: Vec<usize> = (0..grasps.len())
         .filter(|&i| quality[i] >= lc.quality_threshold)
@@ -455,69 +457,7 @@ fn plan_learned(
     for (&i, c) in survivors.iter().zip(scores) {
         collision[i] = c;
     }
-    // Where the collision scorer finds few of the grasps the evaluator keeps clear, those
-    // grasps climb the product of the two scores once more: the chains that climbed the
-    // evaluator alone may have ended in the clutter or the table beside a way in.
-    let clear = survivors
-        .iter()
-        .filter(|&&i| collision[i] < lc.collision_threshold)
-        .count();
-    let few = clear < lc.min_clear;
-    if let (Some(context), false, true) = (&collision_context, kept.is_empty(), few) {
-        let serial_collision = context.on_one_thread();
-        let start: Vec<f64> = survivors
-            .iter()
-            .map(|&i| quality[i] * (1.0 - collision[i]))
-            .collect();
-        let (cleared, _, _) = refinement.run(&kept, &start, cores(), |gs| {
-            let q = serial.gated(&config.quality, &object, gs)?;
-            let c = serial_collision.score(gs)?;
-            Ok(q.iter().zip(c).map(|(q, c)| q * (1.0 - c)).collect())
-        })?;
-        let mut cleared_quality = gated(&cleared)?;
-        let cleared = finish(&cleared, &mut cleared_quality)?;
-        let cleared_collision: Vec<f64> = context
-            .score(&cleared)?
-            .into_iter()
-            .zip(&cleared_quality)
-            .map(|(c, &q)| if q >= lc.quality_threshold { c } else { 1.0 })
-            .collect();
-        grasps.extend(cleared);
-        quality.extend(cleared_quality);
-        collision.extend(cleared_collision);
-    }
     let ranked = rank(&grasps, &quality, &collision, lc.collision_threshold);
     timing.collision = lap(&mut clock);
     Ok(ranked)
-}
-
-/// `refined` opened to fit and moved clear of the table, on the cores; a moved grasp's
-/// `quality` is scored again (`gated`) where it is now.
-fn finished(
-    refined: &[Grasp],
-    quality: &mut [f64],
-    config: &GraspPlanConfig,
-    gripper: &Gripper,
-    object: &GatePoints,
-    plane: &perception::plane::Plane,
-    gated: &impl Fn(&[Grasp]) -> Result<Vec<f64>>,
-) -> Result<Vec<Grasp>> {
-    let shaped = in_shares(refined, cores(), 1, "preshaping", |_, part| {
-        Ok(part
-            .iter()
-            .map(|g| {
-                let shaped = config.quality.preshape(g, object);
-                let kept = config.standoff.apply(gripper, &shaped, plane);
-                (kept, kept != shaped)
-            })
-            .collect::<Vec<_>>())
-    })?
-    .concat();
-    let grasps: Vec<Grasp> = shaped.iter().map(|(g, _)| *g).collect();
-    let moved: Vec<usize> = (0..shaped.len()).filter(|&i| shaped[i].1).collect();
-    let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
-    for (&i, q) in moved.iter().zip(rescored) {
-        quality[i] = q;
-    }
-    Ok(grasps)
 }
