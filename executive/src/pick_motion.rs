@@ -497,10 +497,13 @@ mod tests {
         out
     }
 
-    /// The clouds of boxes `(label, lo, hi)` on a table at z = 0, `target` among them.
-    fn box_clouds(boxes: &[(u16, [f32; 3], [f32; 3])], target: u16) -> TargetClouds {
+    /// The plan of `ranked` for a 4 × 4 cm box 7 cm tall at (0.5, 0) (object 0) among the
+    /// boxes `neighbours` (`(label, lo, hi)`), on a table at z = 0.
+    fn box_plan(neighbours: &[(u16, [f32; 3], [f32; 3])], ranked: Vec<ScoredGrasp>) -> GraspPlan {
+        let target = LabelImage::object_label(0);
         let mut cloud = LabeledCloud::default();
-        for (label, lo, hi) in boxes {
+        let the_box = (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]);
+        for (label, lo, hi) in std::iter::once(&the_box).chain(neighbours) {
             let points = box_surface(*lo, *hi);
             cloud
                 .labels
@@ -508,7 +511,7 @@ mod tests {
             cloud.points.extend(points);
         }
         let object = cloud.with_label(target);
-        TargetClouds {
+        let clouds = TargetClouds {
             plane: Plane {
                 normal: Vector3::z(),
                 d: 0.0,
@@ -517,6 +520,11 @@ mod tests {
             object,
             scene: cloud,
             centroid: Point3::new(0.5, 0.0, 0.03),
+        };
+        GraspPlan {
+            clouds,
+            ranked,
+            timing: Default::default(),
         }
     }
 
@@ -562,20 +570,13 @@ mod tests {
         // clear; the deep one is taken though the pinch scored more, and the pinch when it
         // is the only one.
         let target = LabelImage::object_label(0);
-        let boxes = [
-            (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
-            (
-                LabelImage::object_label(1),
-                [0.48, 0.2, 0.0],
-                [0.52, 0.24, 0.05],
-            ),
-        ];
+        let neighbour = (
+            LabelImage::object_label(1),
+            [0.48, 0.2, 0.0],
+            [0.52, 0.24, 0.05],
+        );
         let (deep, pinch) = (from_above(0.035), from_above(0.012));
-        let plan = GraspPlan {
-            clouds: box_clouds(&boxes, target),
-            ranked: vec![scored(pinch, 0.8), scored(deep, 0.5)],
-            timing: Default::default(),
-        };
+        let plan = box_plan(&[neighbour], vec![scored(pinch, 0.8), scored(deep, 0.5)]);
         let (arms, start) = sim_arms();
         let quality = BetweenFingers::default();
         let arm = arms.planning(start, &quality);
@@ -596,8 +597,7 @@ mod tests {
         // As in the operator drill: a 4 × 4 cm box 7 cm tall between three 5 cm boxes 5 mm
         // away, on −x and ±y; nothing on +x.
         let target = LabelImage::object_label(0);
-        let boxes = [
-            (target, [0.48, -0.02, 0.0], [0.52, 0.02, 0.07]),
+        let neighbours = [
             (
                 LabelImage::object_label(1),
                 [0.435, -0.03, 0.0],
@@ -615,11 +615,7 @@ mod tests {
             ),
         ];
         let (deep, pinch) = (from_above(0.035), from_above(0.012));
-        let plan = GraspPlan {
-            clouds: box_clouds(&boxes, target),
-            ranked: vec![scored(deep, 0.8), scored(pinch, 0.5)],
-            timing: Default::default(),
-        };
+        let plan = box_plan(&neighbours, vec![scored(deep, 0.8), scored(pinch, 0.5)]);
         let (arms, start) = sim_arms();
         let quality = BetweenFingers::default();
         let arm = arms.planning(start, &quality);
