@@ -37,7 +37,7 @@ fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
 #[test]
 fn the_cascade_is_matched_against_the_geometric_operating_point() {
     let r = eval("matched", &["--methods", "cascaded,geometric"]);
-    assert_eq!(r["quality_threshold"], 0.5);
+    assert_eq!(r["quality_threshold"], 0.3);
     let methods = r["methods"].as_array().unwrap();
     let (cascade, geometric) = (&methods[0], &methods[1]);
     assert_eq!(cascade["method"], "cascaded");

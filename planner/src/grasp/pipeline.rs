@@ -121,7 +121,11 @@ pub struct LearnedConfig {
     /// Metropolis–Hastings refinement.
     pub refinement: Refinement,
     /// Grasps whose evaluator probability is below this are dropped before the collision
-    /// scorer.
+    /// scorer. The ranking puts the better grasps first either way; the threshold decides
+    /// which of the rest may still be chosen when the clutter rules those out. On low
+    /// objects (plates and polytopes 1–3 cm tall) the grasps from above that the table
+    /// standoff moved up to the table score 0.3–0.5, and held in 76 % of their trials where
+    /// they held the target across (seed 1, `clutch eval --families polytope`).
     pub quality_threshold: f64,
     /// Grasps whose collision probability is at or above this score 0: the collision scorer
     /// classes them as colliding (they keep their collision score, which blocker ranking
@@ -135,7 +139,7 @@ impl Default for LearnedConfig {
             samples: 200,
             surface_normal_proposals: 100,
             refinement: Refinement::default(),
-            quality_threshold: 0.5,
+            quality_threshold: 0.3,
             collision_threshold: 0.5,
         }
     }

@@ -13,8 +13,10 @@ use perception::plane::Plane;
 pub struct TableStandoff {
     /// Height the open hand's lowest point keeps above the table plane (m).
     pub clearance: f64,
-    /// Farthest a grasp is moved back along its approach (m): farther, and the pads no
-    /// longer reach the object the grasp was meant for.
+    /// Farthest a grasp is moved back along its approach (m), about the length of a
+    /// finger: a grasp deeper in the table than that was not meant for the object above it.
+    /// Whether a moved grasp's pads still hold the object is the quality score's question,
+    /// asked again where the grasp is now.
     pub max_backoff: f64,
     /// Least downward component of the approach (cosine with the table's normal) for a
     /// grasp to be moved: backing off a side grasp hardly raises it.
@@ -25,7 +27,7 @@ impl Default for TableStandoff {
     fn default() -> Self {
         Self {
             clearance: 0.004,
-            max_backoff: 0.025,
+            max_backoff: 0.06,
             min_descent: 0.3,
         }
     }
@@ -114,6 +116,20 @@ mod tests {
         let approach = tilted.pose.rotation * Vector3::z();
         assert!(shift.cross(&approach).norm() < 1e-9 && shift.dot(&approach) < 0.0);
         assert!((lowest_height(&gripper, &moved, &plane) - standoff.clearance).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_grasp_of_a_low_object_put_a_few_centimetres_into_the_table_is_raised() {
+        let gripper = Gripper::load(&PandaModel::load_default().unwrap()).unwrap();
+        let standoff = TableStandoff::default();
+        let plane = table();
+        // A plate 2 cm tall grasped as deep as a tall box: the fingertips 4 cm into the table.
+        let deep = from_above(0.02 + 0.065, 0.0);
+        let depth = -lowest_height(&gripper, &deep, &plane);
+        assert!(depth > 0.035 && depth < standoff.max_backoff, "{depth}");
+        let moved = standoff.apply(&gripper, &deep, &plane);
+        let h = lowest_height(&gripper, &moved, &plane);
+        assert!((h - standoff.clearance).abs() < 1e-6, "{h}");
     }
 
     #[test]
