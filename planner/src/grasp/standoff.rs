@@ -99,37 +99,31 @@ mod tests {
         let gripper = Gripper::load(&PandaModel::load_default().unwrap()).unwrap();
         let standoff = TableStandoff::default();
         let plane = table();
+        // Moved, and its open hand just clears the table.
+        let raised = |grasp: &Grasp| {
+            let moved = standoff.apply(&gripper, grasp, &plane);
+            let h = lowest_height(&gripper, &moved, &plane);
+            assert!((h - standoff.clearance).abs() < 1e-6, "{h}");
+            moved
+        };
         // Palm 10 cm above the table: the fingertips (10.5 cm out) reach into it.
         let deep = from_above(0.02 + 0.10, 0.0);
         assert!(lowest_height(&gripper, &deep, &plane) < 0.0);
-        let moved = standoff.apply(&gripper, &deep, &plane);
-        let h = lowest_height(&gripper, &moved, &plane);
-        assert!((h - standoff.clearance).abs() < 1e-6, "{h}");
+        let moved = raised(&deep);
         assert_eq!(moved.pose.rotation, deep.pose.rotation);
         assert!(moved.pose.translation.z > deep.pose.translation.z);
+        // A plate 2 cm tall grasped as deep as a tall box: the fingertips 4 cm into the table.
+        let low = from_above(0.02 + 0.065, 0.0);
+        let depth = -lowest_height(&gripper, &low, &plane);
+        assert!(depth > 0.035 && depth < standoff.max_backoff, "{depth}");
+        raised(&low);
         // Tilted 30° about y, the hand's wide side dips: moved back along its own approach,
         // not straight up.
         let tilted = from_above(0.02 + 0.125, 30f64.to_radians());
         assert!(lowest_height(&gripper, &tilted, &plane) < standoff.clearance);
-        let moved = standoff.apply(&gripper, &tilted, &plane);
-        let shift = moved.pose.translation.vector - tilted.pose.translation.vector;
+        let shift = raised(&tilted).pose.translation.vector - tilted.pose.translation.vector;
         let approach = tilted.pose.rotation * Vector3::z();
         assert!(shift.cross(&approach).norm() < 1e-9 && shift.dot(&approach) < 0.0);
-        assert!((lowest_height(&gripper, &moved, &plane) - standoff.clearance).abs() < 1e-6);
-    }
-
-    #[test]
-    fn a_grasp_of_a_low_object_put_a_few_centimetres_into_the_table_is_raised() {
-        let gripper = Gripper::load(&PandaModel::load_default().unwrap()).unwrap();
-        let standoff = TableStandoff::default();
-        let plane = table();
-        // A plate 2 cm tall grasped as deep as a tall box: the fingertips 4 cm into the table.
-        let deep = from_above(0.02 + 0.065, 0.0);
-        let depth = -lowest_height(&gripper, &deep, &plane);
-        assert!(depth > 0.035 && depth < standoff.max_backoff, "{depth}");
-        let moved = standoff.apply(&gripper, &deep, &plane);
-        let h = lowest_height(&gripper, &moved, &plane);
-        assert!((h - standoff.clearance).abs() < 1e-6, "{h}");
     }
 
     #[test]
