@@ -38,6 +38,7 @@ fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
 fn the_cascade_is_matched_against_the_geometric_operating_point() {
     let r = eval("matched", &["--methods", "cascaded,geometric"]);
     assert_eq!(r["quality_threshold"], 0.3);
+    assert_eq!(r["sampling_rounds"], 3);
     let methods = r["methods"].as_array().unwrap();
     let (cascade, geometric) = (&methods[0], &methods[1]);
     assert_eq!(cascade["method"], "cascaded");
@@ -89,6 +90,7 @@ fn bad_flags_are_clear_errors() {
     for (args, says) in [
         (&["--quality-threshold", "1.5"][..], "(0, 1]"),
         (&["--collision-threshold", "0"][..], "(0, 1]"),
+        (&["--sampling-rounds", "0"][..], "must be ≥ 1"),
         (&["--reference", "nope"][..], "unknown method"),
         (&["--methods", "cascaded,bogus"][..], "unknown method"),
     ] {

@@ -1,10 +1,16 @@
 //! The learned cascade's networks against their training side: the Rust mirror of the
 //! centring and grouping gives the exporter's indices, every ONNX graph run through tract
 //! gives the exporter's golden outputs within 1e-4, and a missing or damaged model is a
-//! clear error that says how to regenerate it. Models: `$CLUTCH_MODELS` or `models/`.
+//! clear error that says how to regenerate it; a target with few grasps kept is sampled
+//! again. Models: `$CLUTCH_MODELS` or `models/`.
 
 use std::path::{Path, PathBuf};
 
+use kinematics::PandaModel;
+use kinematics::camera::LabelImage;
+use kinematics::cell::Cell;
+use kinematics::gripper::Gripper;
+use kinematics::observation::cell_observation;
 use nalgebra::Point3;
 use planner::grasp::learned::cloud_input::centre_of;
 use planner::grasp::learned::default_models_dir;
@@ -12,7 +18,9 @@ use planner::grasp::learned::grouping::group;
 use planner::grasp::learned::manifest::Manifest;
 use planner::grasp::learned::network::{Input, Network};
 use planner::grasp::learned::{Models, Need};
+use planner::grasp::pipeline::{GraspPlan, GraspPlanConfig, Method, Observation, plan_grasps};
 use sim::npy;
+use sim::scene::generate::{GenerateConfig, generate};
 
 fn array(dir: &Path, name: &str) -> npy::Array {
     let path = dir.join(format!("{name}.npy"));
@@ -168,4 +176,68 @@ fn a_missing_or_damaged_model_says_how_to_regenerate_it() {
         "the untouched sampler still loads"
     );
     std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// The cascade's plan for object 0 of a seeded scene, with `rounds` and `enough_kept`.
+fn plan_with_rounds(rounds: usize, enough_kept: usize) -> GraspPlan {
+    let scene = generate(&GenerateConfig::new(1_000_007, 4)).unwrap();
+    let cell = Cell::sim();
+    let model = PandaModel::load_default().unwrap();
+    let (_, camera) = cell_observation(&model, &cell, &scene.table).unwrap();
+    let intrinsics = cell.intrinsics();
+    let frame = sim::camera::render::RenderScene::new(&scene)
+        .unwrap()
+        .render(&intrinsics, &camera);
+    let observation = Observation {
+        depth: &frame.depth,
+        labels: &frame.labels,
+        intrinsics: &intrinsics,
+        camera,
+    };
+    let mut config = GraspPlanConfig::default();
+    config.learned.rounds = rounds;
+    config.learned.enough_kept = enough_kept;
+    let models = Method::load_models(&[Method::Cascaded], &default_models_dir()).unwrap();
+    plan_grasps(
+        &observation,
+        LabelImage::object_label(0),
+        Method::Cascaded,
+        &Gripper::load(&model).unwrap(),
+        &config,
+        &models,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_target_with_few_grasps_kept_is_sampled_again() {
+    let once = plan_with_rounds(1, 0);
+    // The grasps the evaluator keeps that the collision scorer finds clear.
+    let kept = |p: &GraspPlan| {
+        let learned = GraspPlanConfig::default().learned;
+        p.ranked
+            .iter()
+            .filter(|s| {
+                s.quality >= learned.quality_threshold && s.collision < learned.collision_threshold
+            })
+            .count()
+    };
+    assert!(kept(&once) > 0, "the first round keeps some grasps");
+    // Enough kept after the first round: no other round runs.
+    let enough = plan_with_rounds(3, kept(&once));
+    assert_eq!(enough.ranked.len(), once.ranked.len());
+    // Never enough: every round runs, the first round's grasps among the rest.
+    let thrice = plan_with_rounds(3, usize::MAX);
+    let samples = GraspPlanConfig::default().learned.samples;
+    assert!(thrice.ranked.len() >= once.ranked.len() + 2 * samples);
+    assert!(kept(&thrice) > kept(&once), "later rounds keep more grasps");
+    // One fewer than the first round kept: the second round runs.
+    let twice = plan_with_rounds(3, kept(&once) + 1);
+    assert!(twice.ranked.len() > once.ranked.len());
+    assert!(
+        once.ranked
+            .iter()
+            .all(|s| thrice.ranked.iter().any(|t| t.grasp == s.grasp)),
+        "the first round is the same with more rounds after it"
+    );
 }

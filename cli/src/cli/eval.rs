@@ -50,6 +50,10 @@ pub struct EvalArgs {
     /// colliding (default: the planner's).
     #[arg(long)]
     collision_threshold: Option<f64>,
+    /// Most rounds of sampling the learned methods run on a target few of whose grasps
+    /// their evaluator keeps (default: the planner's; 1 for one round only).
+    #[arg(long)]
+    sampling_rounds: Option<usize>,
     /// The method whose operating point (success and coverage at the lowest threshold) the
     /// others' curves are matched against, when it is among --methods.
     #[arg(long, default_value = "geometric")]
@@ -171,6 +175,7 @@ struct EvalOut {
     seed: u64,
     quality_threshold: f64,
     collision_threshold: f64,
+    sampling_rounds: usize,
     methods: Vec<MethodOut>,
 }
 
@@ -208,6 +213,11 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
             }
             *threshold = v;
         }
+    }
+    match args.sampling_rounds {
+        Some(0) => return Err("--sampling-rounds 0 must be ≥ 1".into()),
+        Some(rounds) => learned.rounds = rounds,
+        None => {}
     }
     let families = Family::parse_list(&args.families).map_err(|e| format!("--families: {e}"))?;
     let model = setup.model()?;
@@ -268,6 +278,7 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         seed: args.seed,
         quality_threshold: learned.quality_threshold,
         collision_threshold: learned.collision_threshold,
+        sampling_rounds: learned.rounds,
         methods,
     };
     write_atomically(

@@ -109,6 +109,9 @@ impl Method {
     }
 }
 
+/// How far apart the seeds of successive sampling rounds are.
+const ROUND_SEED_STEP: u64 = 0x9E37_79B9_7F4A_7C15;
+
 /// Settings of the learned cascade.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LearnedConfig {
@@ -127,6 +130,13 @@ pub struct LearnedConfig {
     /// standoff moved up to the table score 0.3–0.5, and held in 76 % of their trials where
     /// they held the target across (seed 1, `clutch eval --families polytope`).
     pub quality_threshold: f64,
+    /// Most rounds of sampling, refinement and collision scoring: while fewer than
+    /// `enough_kept` of the grasps so far pass `quality_threshold` and stay under
+    /// `collision_threshold`, another round samples `samples` latents and
+    /// `surface_normal_proposals` more with another seed (1: one round only).
+    pub rounds: usize,
+    /// Grasps kept and clear of the clutter that end the sampling rounds.
+    pub enough_kept: usize,
     /// Grasps whose collision probability is at or above this score 0: the collision scorer
     /// classes them as colliding (they keep their collision score, which blocker ranking
     /// reads).
@@ -140,6 +150,8 @@ impl Default for LearnedConfig {
             surface_normal_proposals: 100,
             refinement: Refinement::default(),
             quality_threshold: 0.3,
+            rounds: 3,
+            enough_kept: 20,
             collision_threshold: 0.5,
         }
     }
@@ -197,7 +209,7 @@ pub struct PlanTiming {
     /// learned scorers' encoders run beside them, on a second thread.
     pub sampling: f64,
     /// The evaluator: first scores, the refinement's iterations, the openings and the
-    /// table standoff.
+    /// table standoff, and the further sampling rounds of a target with few grasps kept.
     pub evaluation: f64,
     /// The collision scorer's head on the surviving grasps, and the final ranking.
     pub collision: f64,
@@ -347,9 +359,10 @@ fn plan_learned(
     let object = GatePoints::new(&clouds.object);
     let lc = &config.learned;
     let seed = config.sampler.seed;
-    let surface_normal = |samples: usize| -> Vec<Grasp> {
+    let surface_normal = |samples: usize, seed: u64| -> Vec<Grasp> {
         SurfaceNormalSampler {
             samples,
+            seed,
             ..config.sampler
         }
         .sample(&clouds.object, eye)
@@ -357,9 +370,9 @@ fn plan_learned(
         .map(|g| Grasp { width: OPEN, ..g })
         .collect()
     };
-    let sample = || -> Result<Vec<Grasp>> {
+    let sample = |seed: u64| -> Result<Vec<Grasp>> {
         Ok(match method {
-            Method::SurfaceNormalCollisionNet => surface_normal(config.sampler.samples),
+            Method::SurfaceNormalCollisionNet => surface_normal(config.sampler.samples, seed),
             Method::InstanceAgnostic => {
                 loaded(&models.sampler_agnostic, Need::SamplerAgnostic, method)?
                     .sample(&view, lc.samples, seed)?
@@ -367,7 +380,7 @@ fn plan_learned(
             _ => {
                 let mut vae = loaded(&models.sampler, Need::Sampler, method)?
                     .sample(&view, lc.samples, seed)?;
-                vae.extend(surface_normal(lc.surface_normal_proposals));
+                vae.extend(surface_normal(lc.surface_normal_proposals, seed));
                 vae
             }
         })
@@ -395,7 +408,7 @@ fn plan_learned(
             Some(c) => c.context(&view).map(|c| (None, Some(c))),
             None => evaluator.context(&view).map(|e| (Some(e), None)),
         });
-        let proposals = sample();
+        let proposals = sample(seed);
         let after = collision_net.map(|_| evaluator.context(&view));
         let (early, collision_context) = beside.join().unwrap_or_else(|_| {
             Err(PlannerError::Model {
@@ -413,55 +426,85 @@ fn plan_learned(
     // The evaluator is not trusted where the observed cloud rules a grasp out (the gate is
     // cheap and most proposals fail it, so the network scores only the rest).
     let gated = |gs: &[Grasp]| context.gated(&config.quality, &object, gs);
-    let initial = gated(&proposals)?;
-    let refinement = Refinement {
-        seed,
-        ..lc.refinement
-    };
     // The chains split over the cores, each group scoring its own proposals on its thread.
     let serial = context.on_one_thread();
-    let (refined, mut quality, _) = refinement.run(&proposals, &initial, cores(), |gs| {
-        serial.gated(&config.quality, &object, gs)
-    })?;
-    // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
-    // again where it is now.
-    let finished = in_shares(&refined, cores(), 1, "preshaping", |_, part| {
-        Ok(part
-            .iter()
-            .map(|g| {
-                let shaped = config.quality.preshape(g, &object);
-                let kept = config.standoff.apply(gripper, &shaped, &clouds.plane);
-                (kept, kept != shaped)
-            })
-            .collect::<Vec<_>>())
-    })?
-    .concat();
-    let grasps: Vec<Grasp> = finished.iter().map(|(g, _)| *g).collect();
-    let moved: Vec<usize> = (0..finished.len()).filter(|&i| finished[i].1).collect();
-    let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
-    for (&i, q) in moved.iter().zip(rescored) {
-        quality[i] = q;
-    }
-    timing.evaluation = lap(&mut clock);
-    let survivors: Vec<usize> = (0..grasps.len())
-        .filter(|&i| quality[i] >= lc.quality_threshold)
-        .collect();
-    let mut collision = vec![1.0; grasps.len()];
-    let kept: Vec<Grasp> = survivors.iter().map(|&i| grasps[i]).collect();
-    let scores: Vec<f64> = match (method, &collision_context) {
-        (_, Some(context)) => context.score(&kept)?,
-        (Method::CascadedVoxel, None) => {
-            let checker = VoxelChecker::new(&clouds.cloud, target, &clouds.plane, &config.voxel);
-            kept.iter()
-                .map(|g| checker.collision(gripper, g, false))
-                .collect()
+    let finish = |proposals: &[Grasp], seed: u64| -> Result<(Vec<Grasp>, Vec<f64>)> {
+        let initial = gated(proposals)?;
+        let refinement = Refinement {
+            seed,
+            ..lc.refinement
+        };
+        let (refined, mut quality, _) = refinement.run(proposals, &initial, cores(), |gs| {
+            serial.gated(&config.quality, &object, gs)
+        })?;
+        // Opened to fit and moved clear of the table, on the cores; a moved grasp is scored
+        // again where it is now.
+        let finished = in_shares(&refined, cores(), 1, "preshaping", |_, part| {
+            Ok(part
+                .iter()
+                .map(|g| {
+                    let shaped = config.quality.preshape(g, &object);
+                    let kept = config.standoff.apply(gripper, &shaped, &clouds.plane);
+                    (kept, kept != shaped)
+                })
+                .collect::<Vec<_>>())
+        })?
+        .concat();
+        let grasps: Vec<Grasp> = finished.iter().map(|(g, _)| *g).collect();
+        let moved: Vec<usize> = (0..finished.len()).filter(|&i| finished[i].1).collect();
+        let rescored = gated(&moved.iter().map(|&i| grasps[i]).collect::<Vec<_>>())?;
+        for (&i, q) in moved.iter().zip(rescored) {
+            quality[i] = q;
         }
-        _ => vec![0.0; kept.len()],
+        Ok((grasps, quality))
     };
-    for (&i, c) in survivors.iter().zip(scores) {
-        collision[i] = c;
+    // The collision scorer on the grasps the evaluator keeps; the others carry 1, unscored.
+    let collisions = |grasps: &[Grasp], quality: &[f64]| -> Result<Vec<f64>> {
+        let survivors: Vec<usize> = (0..grasps.len())
+            .filter(|&i| quality[i] >= lc.quality_threshold)
+            .collect();
+        let kept: Vec<Grasp> = survivors.iter().map(|&i| grasps[i]).collect();
+        let scores: Vec<f64> = match (method, &collision_context) {
+            (_, Some(context)) => context.score(&kept)?,
+            (Method::CascadedVoxel, None) => {
+                let checker =
+                    VoxelChecker::new(&clouds.cloud, target, &clouds.plane, &config.voxel);
+                kept.iter()
+                    .map(|g| checker.collision(gripper, g, false))
+                    .collect()
+            }
+            _ => vec![0.0; kept.len()],
+        };
+        let mut collision = vec![1.0; grasps.len()];
+        for (&i, c) in survivors.iter().zip(scores) {
+            collision[i] = c;
+        }
+        Ok(collision)
+    };
+    let (mut grasps, mut quality) = finish(&proposals, seed)?;
+    timing.evaluation = lap(&mut clock);
+    let mut collision = collisions(&grasps, &quality)?;
+    timing.collision = lap(&mut clock);
+    // A target few of whose grasps are kept and clear of the clutter is sampled again, with
+    // other seeds.
+    for round in 1..lc.rounds.max(1) {
+        let clear = (0..grasps.len())
+            .filter(|&i| {
+                quality[i] >= lc.quality_threshold && collision[i] < lc.collision_threshold
+            })
+            .count();
+        if clear >= lc.enough_kept {
+            break;
+        }
+        let seed = seed.wrapping_add(ROUND_SEED_STEP.wrapping_mul(round as u64));
+        let (more, scored) = finish(&sample(seed)?, seed)?;
+        timing.evaluation += lap(&mut clock);
+        collision.extend(collisions(&more, &scored)?);
+        timing.collision += lap(&mut clock);
+        grasps.extend(more);
+        quality.extend(scored);
     }
     let ranked = rank(&grasps, &quality, &collision, lc.collision_threshold);
-    timing.collision = lap(&mut clock);
+    timing.collision += lap(&mut clock);
     Ok(ranked)
 }
