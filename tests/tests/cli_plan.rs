@@ -36,7 +36,9 @@ fn the_chosen_grasps_on_a_seeded_scene_mostly_succeed_in_physics() {
         );
         let v = json_of(&out);
         assert_eq!(v["method"], "cascaded");
-        assert_eq!(v["proposals"], 300);
+        // 200 latents and 100 surface-normal proposals a round, 1 to 3 rounds.
+        let proposals = v["proposals"].as_u64().unwrap();
+        assert!([300, 600, 900].contains(&proposals), "{proposals}");
         let grasps = v["grasps"].as_array().unwrap();
         if !grasps.is_empty() {
             let chosen = &v["chosen"];
