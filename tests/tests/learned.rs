@@ -217,9 +217,7 @@ fn a_target_with_few_grasps_kept_is_sampled_again() {
         let learned = GraspPlanConfig::default().learned;
         p.ranked
             .iter()
-            .filter(|s| {
-                s.quality >= learned.quality_threshold && s.collision < learned.collision_threshold
-            })
+            .filter(|s| learned.keeps_clear(s.quality, s.collision))
             .count()
     };
     assert!(kept(&once) > 0, "the first round keeps some grasps");

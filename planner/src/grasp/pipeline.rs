@@ -143,6 +143,14 @@ pub struct LearnedConfig {
     pub collision_threshold: f64,
 }
 
+impl LearnedConfig {
+    /// True for a grasp the evaluator keeps (`quality` at or above `quality_threshold`) and
+    /// the collision scorer finds clear (`collision` under `collision_threshold`).
+    pub fn keeps_clear(&self, quality: f64, collision: f64) -> bool {
+        quality >= self.quality_threshold && collision < self.collision_threshold
+    }
+}
+
 impl Default for LearnedConfig {
     fn default() -> Self {
         LearnedConfig {
@@ -487,11 +495,9 @@ fn plan_learned(
     timing.collision = lap(&mut clock);
     // A target few of whose grasps are kept and clear of the clutter is sampled again, with
     // other seeds.
-    for round in 1..lc.rounds.max(1) {
+    for round in 1..lc.rounds {
         let clear = (0..grasps.len())
-            .filter(|&i| {
-                quality[i] >= lc.quality_threshold && collision[i] < lc.collision_threshold
-            })
+            .filter(|&i| lc.keeps_clear(quality[i], collision[i]))
             .count();
         if clear >= lc.enough_kept {
             break;
