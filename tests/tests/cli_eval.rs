@@ -1,5 +1,6 @@
 //! `clutch eval` end to end on one held-out scene: the files it writes, the cascade's curve
-//! matched against the geometric planner's operating point, the thresholds, bad flags.
+//! matched against the geometric planner's operating point, the thresholds, the first
+//! choices tried alone, bad flags.
 
 use clutch_tests::clutch;
 
@@ -26,9 +27,13 @@ fn eval(name: &str, extra: &[&str]) -> serde_json::Value {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let csv = std::fs::read_to_string(dir.join("curves.csv")).unwrap();
-    assert!(csv.starts_with("method,threshold,success,coverage,selected\n"));
-    assert!(dir.join("chart.png").exists());
+    if extra.contains(&"--first-choice-only") {
+        assert!(!dir.join("curves.csv").exists() && !dir.join("chart.png").exists());
+    } else {
+        let csv = std::fs::read_to_string(dir.join("curves.csv")).unwrap();
+        assert!(csv.starts_with("method,threshold,success,coverage,selected\n"));
+        assert!(dir.join("chart.png").exists());
+    }
     let results = std::fs::read_to_string(dir.join("results.json")).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     serde_json::from_str(&results).unwrap()
@@ -83,6 +88,28 @@ fn a_higher_quality_threshold_lets_fewer_grasps_through() {
         all["methods"][0].get("matched").is_none(),
         "no reference run"
     );
+}
+
+#[test]
+fn the_first_choices_alone_are_the_full_runs_first_choices() {
+    let full = eval("full", &["--methods", "cascaded"]);
+    let fast = eval("fast", &["--methods", "cascaded", "--first-choice-only"]);
+    assert_eq!(full["every_grasp"], true);
+    assert_eq!(fast["every_grasp"], false);
+    let (f, q) = (&full["methods"][0], &fast["methods"][0]);
+    for key in ["targets", "first_pick", "chosen", "none_chosen", "unchosen"] {
+        assert_eq!(f[key], q[key], "{key}");
+    }
+    assert_eq!(
+        f["by_split"][0]["first_pick"],
+        q["by_split"][0]["first_pick"]
+    );
+    assert!(f["success"].is_number() && f["auc"].is_number());
+    for key in ["success", "coverage", "auc", "proposals_scored", "outcomes"] {
+        assert!(q[key].is_null(), "{key}: {}", q[key]);
+    }
+    assert!(q["by_shape"][0]["success"].is_null());
+    assert_eq!(q["curve"].as_array().map(Vec::len), Some(0));
 }
 
 #[test]

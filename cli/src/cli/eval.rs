@@ -58,6 +58,12 @@ pub struct EvalArgs {
     /// others' curves are matched against, when it is among --methods.
     #[arg(long, default_value = "geometric")]
     reference: String,
+    /// Try in physics only each target's first choice, not every scored grasp: the pick
+    /// column and how the chosen grasps ended, in about a tenth of the time; success,
+    /// coverage, AUC and the ranking's ROC area are not measured (`-`, null in results.json)
+    /// and no curves.csv or chart.png is written.
+    #[arg(long)]
+    first_choice_only: bool,
     /// Output folder for results.json, curves.csv and chart.png.
     #[arg(long, default_value = "eval")]
     out: PathBuf,
@@ -69,9 +75,9 @@ struct MethodOut {
     ground_truth_positives: usize,
     #[serde(flatten)]
     summary: Summary,
-    auc: f64,
+    auc: Option<f64>,
     /// How the trials of the grasps counted in `success` ended.
-    outcomes: OutcomeCounts,
+    outcomes: Option<OutcomeCounts>,
     /// The summary per target shape.
     by_shape: Vec<ShapeOut>,
     /// The summary on the families trained on and on those held out.
@@ -102,9 +108,10 @@ const STEPS: usize = 20;
 #[derive(Serialize)]
 struct Summary {
     targets: usize,
-    proposals_scored: usize,
-    success: f64,
-    coverage: f64,
+    /// The grasps scored and tried in physics (None: only the first choices were tried).
+    proposals_scored: Option<usize>,
+    success: Option<f64>,
+    coverage: Option<f64>,
     /// Share of the targets whose chosen grasp (the executive's choice) succeeds, failed
     /// where none is chosen.
     first_pick: f64,
@@ -121,13 +128,14 @@ struct Summary {
 }
 
 impl Summary {
-    /// The summary of `targets`, success and coverage read at the lowest threshold of `curve`.
-    fn of(targets: &[TargetResult], curve: &[CurvePoint]) -> Summary {
+    /// The summary of `targets`, success and coverage read at the lowest threshold of `curve`
+    /// (None where only the first choices were tried).
+    fn of(targets: &[TargetResult], curve: Option<&[CurvePoint]>) -> Summary {
         Summary {
             targets: targets.len(),
-            proposals_scored: targets.iter().map(|t| t.proposals.len()).sum(),
-            success: curve[0].success,
-            coverage: curve[0].coverage,
+            proposals_scored: curve.map(|_| targets.iter().map(|t| t.proposals.len()).sum()),
+            success: curve.map(|c| c[0].success),
+            coverage: curve.map(|c| c[0].coverage),
             first_pick: first_pick(targets),
             chosen: choice_shares(targets),
             none_chosen: targets
@@ -147,19 +155,24 @@ struct ShapeOut {
     shape: &'static str,
     #[serde(flatten)]
     summary: Summary,
-    auc: f64,
+    auc: Option<f64>,
+}
+
+/// The success–coverage curve of `targets`, where every scored grasp was tried.
+fn measured_curve(targets: &[TargetResult], every_grasp: bool) -> Option<Vec<CurvePoint>> {
+    every_grasp.then(|| curve(targets, STEPS))
 }
 
 /// The summaries of groups of targets.
-fn groups(groups: &[(&'static str, Vec<TargetResult>)]) -> Vec<ShapeOut> {
+fn groups(groups: &[(&'static str, Vec<TargetResult>)], every_grasp: bool) -> Vec<ShapeOut> {
     groups
         .iter()
         .map(|(shape, group)| {
-            let c = curve(group, STEPS);
+            let c = measured_curve(group, every_grasp);
             ShapeOut {
                 shape,
-                summary: Summary::of(group, &c),
-                auc: auc(&c),
+                summary: Summary::of(group, c.as_deref()),
+                auc: c.as_deref().map(auc),
             }
         })
         .collect()
@@ -176,6 +189,8 @@ struct EvalOut {
     quality_threshold: f64,
     collision_threshold: f64,
     sampling_rounds: usize,
+    /// Whether every scored grasp was tried in physics, or only the first choices.
+    every_grasp: bool,
     methods: Vec<MethodOut>,
 }
 
@@ -231,27 +246,29 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         truth_pairs: args.truth_pairs,
         learned,
         cell: setup.cell.clone(),
+        every_grasp: !args.first_choice_only,
     };
+    let every = config.every_grasp;
     let mut bar = Progress::new("scenes");
     let results = evaluate(&config, &model, |d, t| bar.update(d, t))?;
     let mut methods: Vec<MethodOut> = results
         .iter()
         .map(|(m, targets)| {
-            let c = curve(targets, STEPS);
+            let c = measured_curve(targets, every);
             MethodOut {
                 method: m.name(),
                 ground_truth_positives: targets.iter().map(|t| t.ground_truth.len()).sum(),
-                summary: Summary::of(targets, &c),
-                auc: auc(&c),
-                outcomes: outcomes(targets, c[0].threshold),
-                by_shape: groups(&by_shape(targets)),
-                by_split: groups(&by_split(targets)),
+                summary: Summary::of(targets, c.as_deref()),
+                auc: c.as_deref().map(auc),
+                outcomes: c.as_deref().map(|c| outcomes(targets, c[0].threshold)),
+                by_shape: groups(&by_shape(targets), every),
+                by_split: groups(&by_split(targets), every),
                 matched: None,
-                curve: c,
+                curve: c.unwrap_or_default(),
             }
         })
         .collect();
-    if let Some((success, coverage)) = methods
+    if let Some((Some(success), Some(coverage))) = methods
         .iter()
         .find(|m| m.method == reference)
         .map(|r| (r.summary.success, r.summary.coverage))
@@ -279,35 +296,16 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         quality_threshold: learned.quality_threshold,
         collision_threshold: learned.collision_threshold,
         sampling_rounds: learned.rounds,
+        every_grasp: every,
         methods,
     };
     write_atomically(
         &args.out.join("results.json"),
         serde_json::to_string_pretty(&out)?.as_bytes(),
     )?;
-    let mut csv = String::from("method,threshold,success,coverage,selected\n");
-    for m in &out.methods {
-        for p in &m.curve {
-            csv.push_str(&format!(
-                "{},{:.4},{:.6},{:.6},{}\n",
-                m.method, p.threshold, p.success, p.coverage, p.selected
-            ));
-        }
+    if every {
+        write_curves(&args.out, args.scenes, &out.methods)?;
     }
-    write_atomically(&args.out.join("curves.csv"), csv.as_bytes())?;
-    let curves: Vec<(String, f64, Vec<CurvePoint>)> = out
-        .methods
-        .iter()
-        .map(|m| (m.method.to_string(), m.auc, m.curve.clone()))
-        .collect();
-    let (w, h, px) = chart::draw(
-        &format!("SUCCESS VS COVERAGE, {} SCENES", args.scenes),
-        &curves,
-    );
-    write_atomically(
-        &args.out.join("chart.png"),
-        &kinematics::camera_images::png_rgb8(w, h, &px),
-    )?;
     println!(
         "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5} {:>5}   trials: {:>5} {:>5} {:>5} {:>5} {:>5}",
         "method",
@@ -325,22 +323,23 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         "drop"
     );
     for m in &out.methods {
-        let o = &m.outcomes;
+        let o = m.outcomes.as_ref();
+        let count = |n: fn(&OutcomeCounts) -> usize| o.map_or("-".into(), |o| n(o).to_string());
         println!(
-            "{:<18} {:>7} {:>8.3} {:>9.3} {:>6.3} {:>6} {:>5.3} {:>5}           {:>5} {:>5} {:>5} {:>5} {:>5}",
+            "{:<18} {:>7} {:>8} {:>9} {:>6} {:>6} {:>5.3} {:>5}           {:>5} {:>5} {:>5} {:>5} {:>5}",
             m.method,
             m.summary.targets,
-            m.summary.success,
-            m.summary.coverage,
-            m.auc,
+            num(m.summary.success),
+            num(m.summary.coverage),
+            num(m.auc),
             m.ground_truth_positives,
             m.summary.first_pick,
             rank(m.summary.ranking_auroc),
-            o.success,
-            o.colliding,
-            o.blocked,
-            o.missed,
-            o.dropped
+            count(|o| o.success),
+            count(|o| o.colliding),
+            count(|o| o.blocked),
+            count(|o| o.missed),
+            count(|o| o.dropped)
         );
     }
     for (what, rows) in [
@@ -376,14 +375,16 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         for (method, groups) in rows {
             for s in groups {
                 println!(
-                    "{:<18} {:<12} {:>7} {:>9} {:>8.3} {:>9.3} {:>6.3} {:>5.3} {:>7.3} {:>6.3} {:>5}",
+                    "{:<18} {:<12} {:>7} {:>9} {:>8} {:>9} {:>6} {:>5.3} {:>7.3} {:>6.3} {:>5}",
                     method,
                     s.shape,
                     s.summary.targets,
-                    s.summary.proposals_scored,
-                    s.summary.success,
-                    s.summary.coverage,
-                    s.auc,
+                    s.summary
+                        .proposals_scored
+                        .map_or("-".into(), |n| n.to_string()),
+                    num(s.summary.success),
+                    num(s.summary.coverage),
+                    num(s.auc),
                     s.summary.first_pick,
                     s.summary.chosen.blocked,
                     s.summary.none_chosen,
@@ -423,14 +424,15 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
             );
         }
     }
-    if let Some(r) = out.methods.iter().find(|m| m.method == reference) {
+    if let Some((Some(success), Some(coverage))) = out
+        .methods
+        .iter()
+        .find(|m| m.method == reference)
+        .map(|r| (r.summary.success, r.summary.coverage))
+    {
         println!(
-            "\nagainst {reference}'s operating point (success {:.3}, coverage {:.3}):\n{:<18} {:>40}   {:>40}",
-            r.summary.success,
-            r.summary.coverage,
-            "method",
-            "best success at its coverage",
-            "best coverage at its success"
+            "\nagainst {reference}'s operating point (success {success:.3}, coverage {coverage:.3}):\n{:<18} {:>40}   {:>40}",
+            "method", "best success at its coverage", "best coverage at its success"
         );
         let show = |p: Option<CurvePoint>, first: fn(&CurvePoint) -> (f64, f64), other: &str| {
             p.map_or("-".to_string(), |p| {
@@ -452,10 +454,44 @@ pub fn run(setup: &Setup<'_>, args: &EvalArgs) -> Result<(), CliError> {
         }
     }
     println!(
-        "wrote {}/results.json, curves.csv, chart.png",
-        args.out.display()
+        "wrote {}/results.json{}",
+        args.out.display(),
+        if every { ", curves.csv, chart.png" } else { "" }
     );
     Ok(())
+}
+
+/// Writes every method's success–coverage curve into `out`: curves.csv and chart.png.
+fn write_curves(
+    out: &std::path::Path,
+    scenes: usize,
+    methods: &[MethodOut],
+) -> Result<(), CliError> {
+    let mut csv = String::from("method,threshold,success,coverage,selected\n");
+    for m in methods {
+        for p in &m.curve {
+            csv.push_str(&format!(
+                "{},{:.4},{:.6},{:.6},{}\n",
+                m.method, p.threshold, p.success, p.coverage, p.selected
+            ));
+        }
+    }
+    write_atomically(&out.join("curves.csv"), csv.as_bytes())?;
+    let curves: Vec<(String, f64, Vec<CurvePoint>)> = methods
+        .iter()
+        .map(|m| (m.method.to_string(), m.auc.unwrap_or(0.0), m.curve.clone()))
+        .collect();
+    let (w, h, px) = chart::draw(&format!("SUCCESS VS COVERAGE, {scenes} SCENES"), &curves);
+    write_atomically(
+        &out.join("chart.png"),
+        &kinematics::camera_images::png_rgb8(w, h, &px),
+    )?;
+    Ok(())
+}
+
+/// A share for the tables, `-` where it was not measured.
+fn num(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |v| format!("{v:.3}"))
 }
 
 /// A ranking AUROC for the table, `-` where it is undefined.

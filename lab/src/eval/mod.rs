@@ -5,7 +5,8 @@
 //! (`clutch dataset`) uses seeds below it, so no evaluated object is ever trained on; and
 //! whole families ([`Family::HELD_OUT`]) never enter training, so the evaluation reports
 //! shapes of families the networks saw and of families they never did side by side. Each
-//! target's first choice is the executive's ([`first_pick`]), tried in the scene.
+//! target's first choice is the executive's ([`first_pick`]), tried in the scene; every other
+//! scored grasp too, unless [`EvalConfig::every_grasp`] is off.
 
 pub mod chart;
 pub mod metrics;
@@ -55,6 +56,10 @@ pub struct EvalConfig {
     pub learned: LearnedConfig,
     /// The cell: its camera sees the scenes, its table carries them, its arm plans.
     pub cell: Cell,
+    /// Whether every scored grasp is tried in physics (success, coverage, AUC, the ranking's
+    /// ROC area), or only each target's first choice: those trials take about nine tenths
+    /// of an evaluation's time.
+    pub every_grasp: bool,
 }
 
 /// The ground-truth labelling used for coverage.
@@ -140,7 +145,11 @@ fn eval_scene(
                 }
             };
             let mut proposals = Vec::new();
-            for s in plan.ranked.iter().filter(|s| s.score > 0.0) {
+            for s in plan
+                .ranked
+                .iter()
+                .filter(|s| config.every_grasp && s.score > 0.0)
+            {
                 let outcome = trial_in_scene(&scene, i, &s.grasp, gripper, &trial)?;
                 proposals.push(Evaluated {
                     score: s.score,
