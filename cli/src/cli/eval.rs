@@ -59,7 +59,8 @@ pub struct EvalArgs {
     #[arg(long, default_value = "geometric")]
     reference: String,
     /// Try in physics only each target's first choice, not every scored grasp: the pick
-    /// column and how the chosen grasps ended, in about a tenth of the time; success,
+    /// column and how the chosen grasps ended, in about a tenth of the time once the objects'
+    /// ground truth is cached; success,
     /// coverage, AUC and the ranking's ROC area are not measured (`-`, null in results.json)
     /// and no curves.csv or chart.png is written.
     #[arg(long)]

@@ -58,7 +58,7 @@ pub struct EvalConfig {
     pub cell: Cell,
     /// Whether every scored grasp is tried in physics (success, coverage, AUC, the ranking's
     /// ROC area), or only each target's first choice: those trials take about nine tenths
-    /// of an evaluation's time.
+    /// of an evaluation's time once the objects' ground truth is cached.
     pub every_grasp: bool,
 }
 
