@@ -557,6 +557,15 @@ mod tests {
         }
     }
 
+    /// A 4 × 4 cm neighbour 5 cm tall, 20 cm beside the box of [`box_plan`].
+    fn far_neighbour() -> (u16, [f32; 3], [f32; 3]) {
+        (
+            LabelImage::object_label(1),
+            [0.48, 0.2, 0.0],
+            [0.52, 0.24, 0.05],
+        )
+    }
+
     /// The simulated cell's arm models and its observation pose.
     fn sim_arms() -> (ArmModels, JointVector) {
         let model = PandaModel::load_default().unwrap();
@@ -577,11 +586,7 @@ mod tests {
         // clear; the deep one is taken though the pinch scored more, and the pinch when it
         // is the only one.
         let target = LabelImage::object_label(0);
-        let neighbour = (
-            LabelImage::object_label(1),
-            [0.48, 0.2, 0.0],
-            [0.52, 0.24, 0.05],
-        );
+        let neighbour = far_neighbour();
         let (deep, pinch) = (from_above(0.035), from_above(0.012));
         let plan = box_plan(&[neighbour], vec![scored(pinch, 0.8), scored(deep, 0.5)]);
         let (arms, start) = sim_arms();
@@ -605,11 +610,7 @@ mod tests {
         // first scores more for standing further from the clutter, the second is likelier
         // to hold, and is taken; with its quality under the first's, the first is.
         let target = LabelImage::object_label(0);
-        let neighbour = (
-            LabelImage::object_label(1),
-            [0.48, 0.2, 0.0],
-            [0.52, 0.24, 0.05],
-        );
+        let neighbour = far_neighbour();
         let along_x = from_above(0.035);
         let turn = nalgebra::UnitQuaternion::from_axis_angle(
             &Vector3::z_axis(),
