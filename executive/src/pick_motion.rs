@@ -150,9 +150,9 @@ pub fn refused_summary(refused: &[Refusal]) -> String {
     }
 }
 
-/// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], the [`CANDIDATES`] best, tried by
-/// the evaluator's quality: [`candidates`]) that holds the target across rather than by a corner
-/// ([`BetweenFingers::holds_across`]), with a pick motion that stays clear of the observed
+/// The first of `plan`'s candidates (score ≥ [`MIN_SCORE`], the [`CANDIDATES`] best, tried
+/// by the evaluator's quality: [`candidates`]) that holds the target across rather than by a
+/// corner ([`BetweenFingers::holds_across`]), with a pick motion that stays clear of the observed
 /// scene, the firm grasps tried before the weak ([`tried_in_turn`]); a candidate whose
 /// transit meets the scene is tried once more with the transit coming down onto the
 /// pre-grasp from the carry height. With no other object in view, the candidates are the
@@ -261,9 +261,9 @@ fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
 
 /// The candidates that hold the target across, in the order [`first_pick`] tries them: the
 /// firm ones ([`firm`]) first, then the weak, each by quality ([`candidates`]). A weak grasp
-/// scored above a firm one is tried only when no firm grasp has a clear pick motion: on 60 held-out scenes
-/// (`clutch eval --seed 1`) the firm candidates held in 91 % of their trials, the weak ones
-/// in 55 %.
+/// scored above a firm one is tried only when no firm grasp has a clear pick motion: on 60
+/// held-out scenes (`clutch eval --seed 1`) the firm candidates held in 91 % of their
+/// trials, the weak ones in 55 %.
 fn tried_in_turn(plan: &GraspPlan, target: u16, quality: &BetweenFingers) -> Vec<ScoredGrasp> {
     let points = &plan.clouds.object;
     let object = GatePoints::new(points);

@@ -60,9 +60,8 @@ pub struct EvalArgs {
     reference: String,
     /// Try in physics only each target's first choice, not every scored grasp: the pick
     /// column and how the chosen grasps ended, in about a tenth of the time once the objects'
-    /// ground truth is cached; success,
-    /// coverage, AUC and the ranking's ROC area are not measured (`-`, null in results.json)
-    /// and no curves.csv or chart.png is written.
+    /// ground truth is cached; success, coverage, AUC and the ranking's ROC area are not
+    /// measured (`-`, null in results.json) and no curves.csv or chart.png is written.
     #[arg(long)]
     first_choice_only: bool,
     /// Output folder for results.json, curves.csv and chart.png.

@@ -145,11 +145,12 @@ fn eval_scene(
                 }
             };
             let mut proposals = Vec::new();
-            for s in plan
-                .ranked
-                .iter()
-                .filter(|s| config.every_grasp && s.score > 0.0)
-            {
+            let tried = if config.every_grasp {
+                &plan.ranked[..]
+            } else {
+                &[]
+            };
+            for s in tried.iter().filter(|s| s.score > 0.0) {
                 let outcome = trial_in_scene(&scene, i, &s.grasp, gripper, &trial)?;
                 proposals.push(Evaluated {
                     score: s.score,
