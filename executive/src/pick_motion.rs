@@ -13,6 +13,7 @@ use kinematics::gripper::{Grasp, Gripper};
 use kinematics::{ArmCollision, IkConfig, IkSolver, JointVector, PandaModel};
 use nalgebra::{Isometry3, Point3};
 use perception::observation::TargetClouds;
+use perception::visibility::View;
 use planner::PlannerError;
 use planner::grasp::blockers::{Blocker, most_blocking_first, other_objects};
 use planner::grasp::pipeline::GraspPlan;
@@ -27,6 +28,11 @@ use planner::motion::{LineSampling, Motion, MotionLimits, SegmentKind};
 pub const CANDIDATES: usize = 30;
 /// Lowest score of a grasp worth trying (quality × (1 − collision)).
 pub const MIN_SCORE: f64 = 0.1;
+/// How far into a finger from its pad's face the places [`fingers_seen`] tests lie (m).
+const FINGER_OFFSET: f64 = 0.005;
+/// How far behind the surface the camera saw a point must lie to count as hidden (m): more
+/// than the depth noise.
+const HIDDEN_MARGIN: f64 = 0.005;
 /// Voxel of the observed scene for the path check (m): at 1 cm the target's voxels grew into
 /// the palm of rim pinches (a mug's, a bowl's), which were refused; at 5 mm the first choice
 /// rose from 0.317 to 0.383 and from 0.375 to 0.417 of the targets on two sets of held-out
@@ -263,7 +269,11 @@ fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
 /// firm ones ([`firm`]) first, then the weak, each by quality ([`candidates`]). A weak grasp
 /// scored above a firm one is tried only when no firm grasp has a clear pick motion: on 60
 /// held-out scenes (`clutch eval --seed 1`) the firm candidates held in 91 % of their
-/// trials, the weak ones in 55 %.
+/// trials, the weak ones in 55 %. Within each tier the grasps whose fingers come down where
+/// the camera saw ([`fingers_seen`]) go first: of the candidates whose fingers would go
+/// behind a surface it saw, a fifth to all put the open hand into the target, against 5 %
+/// of the others (packed development scenes, seed 1); first choice 0.841 → 0.853 packed,
+/// 0.890 → 0.895 scattered (seed 1), 0.795 → 0.806 packed (seed 2).
 fn tried_in_turn(plan: &GraspPlan, target: u16, quality: &BetweenFingers) -> Vec<ScoredGrasp> {
     let points = &plan.clouds.object;
     let object = GatePoints::new(points);
@@ -271,7 +281,34 @@ fn tried_in_turn(plan: &GraspPlan, target: u16, quality: &BetweenFingers) -> Vec
         .into_iter()
         .filter(|s| quality.holds_across(&s.grasp, points))
         .partition(|s| firm(quality, &s.grasp, &object, points));
-    firm.into_iter().chain(weak).collect()
+    let seen_first = |tier: Vec<ScoredGrasp>| {
+        let (seen, hidden): (Vec<ScoredGrasp>, Vec<ScoredGrasp>) =
+            tier.into_iter().partition(|s| {
+                plan.view
+                    .as_ref()
+                    .is_none_or(|v| fingers_seen(quality, &s.grasp, v))
+            });
+        seen.into_iter().chain(hidden)
+    };
+    seen_first(firm).chain(seen_first(weak)).collect()
+}
+
+/// True when no place of either finger of `grasp` at the open width ([`FINGER_OFFSET`] into
+/// the finger from its pad's face, over the pad's width and depth) lies hidden from `view`
+/// behind a surface the camera saw ([`HIDDEN_MARGIN`]): a finger that comes down where the
+/// camera could not see may meet the target's unseen side.
+fn fingers_seen(quality: &BetweenFingers, grasp: &Grasp, view: &View) -> bool {
+    let x = 0.5 * grasp.width + FINGER_OFFSET;
+    let [near, far] = quality.pad_depth;
+    let y = 0.8 * quality.pad_half_width;
+    [-x, x].iter().all(|&x| {
+        [-y, 0.0, y].iter().all(|&y| {
+            [0.125, 0.5, 0.875].iter().all(|t| {
+                let p = grasp.pose * Point3::new(x, y, near + t * (far - near));
+                !view.hidden(&p, HIDDEN_MARGIN)
+            })
+        })
+    })
 }
 
 /// `pick` followed by the first carry to the drop zone (object in hand, `holding` m between
@@ -471,6 +508,7 @@ mod tests {
             clouds: clouds(points),
             ranked: ranked.clone(),
             timing: Default::default(),
+            view: None,
         };
         let alone = candidates(&plan(&[(0.05, target)]), target);
         let scores: Vec<f64> = alone.iter().map(|s| s.score).collect();
@@ -532,6 +570,7 @@ mod tests {
             clouds,
             ranked,
             timing: Default::default(),
+            view: None,
         }
     }
 
@@ -640,6 +679,57 @@ mod tests {
         let far = graded(along_x, 0.65, 0.08);
         assert_eq!(found(vec![far, graded(along_y, 0.9, 0.45)]), along_y);
         assert_eq!(found(vec![far, graded(along_y, 0.6, 0.0)]), along_x);
+    }
+
+    #[test]
+    fn a_grasp_whose_fingers_come_down_where_the_camera_could_not_see_is_tried_after_one_seen() {
+        // The box's two grasps from above as in the test before, the one closing along y
+        // the likelier to hold. A camera 1 m above the box saw a surface at the box's top
+        // height beside it on ±y (|y| > 3 cm) and nothing else: the along-y fingers would
+        // come down behind that surface, the along-x ones where it saw nothing in the way.
+        let target = LabelImage::object_label(0);
+        let along_x = from_above(0.035);
+        let along_y = Grasp {
+            pose: along_x.pose
+                * nalgebra::UnitQuaternion::from_axis_angle(
+                    &Vector3::z_axis(),
+                    std::f64::consts::FRAC_PI_2,
+                ),
+            ..along_x
+        };
+        let k = Cell::sim().intrinsics();
+        let camera = Isometry3::from_parts(
+            nalgebra::Translation3::new(0.5, 0.0, 1.0),
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        );
+        let top_depth = 1.0 - 0.07;
+        let mut depth = kinematics::camera::DepthImage::empty(k.width, k.height);
+        for v in 0..k.height {
+            let y = (f64::from(v) + 0.5 - k.cy) / k.fy * top_depth;
+            if y.abs() > 0.03 {
+                for u in 0..k.width {
+                    depth.data[(v * k.width + u) as usize] = top_depth as f32;
+                }
+            }
+        }
+        let (arms, start) = sim_arms();
+        let quality = BetweenFingers::default();
+        let arm = arms.planning(start, &quality);
+        let found = |view: Option<View>| {
+            let plan = GraspPlan {
+                view,
+                ..box_plan(
+                    &[far_neighbour()],
+                    vec![scored(along_y, 0.9), scored(along_x, 0.65)],
+                )
+            };
+            match first_pick(&plan, target, &arm) {
+                Candidate::Found(_, _, _, grasp) => grasp,
+                other => panic!("both grasps are reachable and clear: {other:?}"),
+            }
+        };
+        assert_eq!(found(None), along_y);
+        assert_eq!(found(Some(View::new(&depth, &k, &camera))), along_x);
     }
 
     #[test]

@@ -9,6 +9,7 @@ use kinematics::gripper::Grasp;
 use nalgebra::{Isometry3, Point3};
 use perception::cloud::depth_to_cloud;
 use perception::observation::{TargetClouds, TargetConfig, perceive_target};
+use perception::visibility::View;
 
 use super::collision::voxel::{VoxelChecker, VoxelConfig};
 use super::learned::refine::Refinement;
@@ -232,6 +233,9 @@ pub struct GraspPlan {
     pub ranked: Vec<ScoredGrasp>,
     /// Where the time went.
     pub timing: PlanTiming,
+    /// What the camera saw, to tell where a grasp's fingers would go into space it could not
+    /// see; None where that is not known (every place counts as seen).
+    pub view: Option<View>,
 }
 
 /// Plans grasps for the object labelled `target` in `observation` with `method`, whose
@@ -285,6 +289,11 @@ pub fn plan_grasps(
         clouds,
         ranked,
         timing,
+        view: Some(View::new(
+            observation.depth,
+            observation.intrinsics,
+            &observation.camera,
+        )),
     })
 }
 
