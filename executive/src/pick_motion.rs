@@ -270,10 +270,10 @@ fn candidates(plan: &GraspPlan, target: u16) -> Vec<ScoredGrasp> {
 /// scored above a firm one is tried only when no firm grasp has a clear pick motion: on 60
 /// held-out scenes (`clutch eval --seed 1`) the firm candidates held in 91 % of their
 /// trials, the weak ones in 55 %. Within each tier the grasps whose fingers come down where
-/// the camera saw ([`fingers_seen`]) go first: of the candidates whose fingers would go
-/// behind a surface it saw, a fifth to all put the open hand into the target, against 5 %
-/// of the others (packed development scenes, seed 1); first choice 0.841 → 0.853 packed,
-/// 0.890 → 0.895 scattered (seed 1), 0.795 → 0.806 packed (seed 2).
+/// the camera saw ([`fingers_seen`]) go first: in physics, 25 % of the candidates whose
+/// fingers would go behind a surface it saw put the open hand into the target, against 5 %
+/// of the others (4,745 candidates on 45 packed development scenes, seed 1); first choice
+/// 0.841 → 0.853 packed, 0.890 → 0.895 scattered (seed 1), 0.795 → 0.806 packed (seed 2).
 fn tried_in_turn(plan: &GraspPlan, target: u16, quality: &BetweenFingers) -> Vec<ScoredGrasp> {
     let points = &plan.clouds.object;
     let object = GatePoints::new(points);
