@@ -586,6 +586,18 @@ mod tests {
         }
     }
 
+    /// `grasp` (from above, closing along x) turned a quarter about its approach.
+    fn closing_along_y(grasp: Grasp) -> Grasp {
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(
+            &Vector3::z_axis(),
+            std::f64::consts::FRAC_PI_2,
+        );
+        Grasp {
+            pose: grasp.pose * turn,
+            ..grasp
+        }
+    }
+
     /// `grasp` scored `score`, clear of the clutter.
     fn scored(grasp: Grasp, score: f64) -> ScoredGrasp {
         ScoredGrasp {
@@ -651,14 +663,7 @@ mod tests {
         let target = LabelImage::object_label(0);
         let neighbour = far_neighbour();
         let along_x = from_above(0.035);
-        let turn = nalgebra::UnitQuaternion::from_axis_angle(
-            &Vector3::z_axis(),
-            std::f64::consts::FRAC_PI_2,
-        );
-        let along_y = Grasp {
-            pose: along_x.pose * turn,
-            ..along_x
-        };
+        let along_y = closing_along_y(along_x);
         let graded = |grasp: Grasp, quality: f64, collision: f64| ScoredGrasp {
             grasp,
             quality,
@@ -689,14 +694,7 @@ mod tests {
         // come down behind that surface, the along-x ones where it saw nothing in the way.
         let target = LabelImage::object_label(0);
         let along_x = from_above(0.035);
-        let along_y = Grasp {
-            pose: along_x.pose
-                * nalgebra::UnitQuaternion::from_axis_angle(
-                    &Vector3::z_axis(),
-                    std::f64::consts::FRAC_PI_2,
-                ),
-            ..along_x
-        };
+        let along_y = closing_along_y(along_x);
         let k = Cell::sim().intrinsics();
         let camera = Isometry3::from_parts(
             nalgebra::Translation3::new(0.5, 0.0, 1.0),
